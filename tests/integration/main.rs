@@ -1,3 +1,5 @@
-//! Cross-crate integration tests: the CPU reference renderer against independent geometry.
+//! Cross-crate integration tests: the CPU reference renderer against independent geometry,
+//! and the GPU renderer against the CPU reference.
 
+mod gpu_vs_cpu;
 mod reference;

@@ -44,6 +44,8 @@ enum Command {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum Backend {
+    /// WGSL compute kernels through wgpu (f32); falls back to the CPU without an adapter.
+    Gpu,
     /// The f64 reference renderer on the CPU (rayon).
     Cpu,
 }
@@ -61,7 +63,7 @@ struct RenderArgs {
     /// Output EXR with channels Z, N.x, N.y, N.z, iterations, hit, back, singular, edge.
     #[arg(long, value_name = "OUT.exr")]
     exr: Option<PathBuf>,
-    #[arg(long, value_enum, default_value = "cpu")]
+    #[arg(long, value_enum, default_value = "gpu")]
     backend: Backend,
     #[command(flatten)]
     overrides: Overrides,
@@ -317,8 +319,9 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     let parse_ms = t_parse.elapsed().as_secs_f64() * 1e3;
 
     let t_render = Instant::now();
-    let frame = match args.backend {
-        Backend::Cpu => render_cpu(&scene)?,
+    let (frame, ran_on) = match args.backend {
+        Backend::Gpu => render_gpu(&scene)?,
+        Backend::Cpu => (render_cpu(&scene)?, RanOn::Cpu),
     };
     let render_ms = t_render.elapsed().as_secs_f64() * 1e3;
 
@@ -332,15 +335,34 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     let write_ms = t_write.elapsed().as_secs_f64() * 1e3;
 
     let r = &scene.render;
+    let (device, tolerance, clock) = match &ran_on {
+        RanOn::Cpu => ("cpu (f64)".to_owned(), format!("{:e}", r.tolerance), ""),
+        RanOn::Gpu {
+            adapter,
+            timestamps,
+        } => {
+            let used = r.tolerance.max(surfcast_gpu::F32_TOLERANCE_FLOOR);
+            let tolerance = if used > r.tolerance {
+                format!("{used:e} (f32 floor; asked {:e})", r.tolerance)
+            } else {
+                format!("{used:e}")
+            };
+            let clock = if *timestamps {
+                " (GPU timestamps)"
+            } else {
+                " (wall clock)"
+            };
+            (format!("gpu (f32) {adapter}"), tolerance, clock)
+        }
+    };
     writeln!(
         out,
-        "rendered {} (degree {}, {}x{}) on cpu (f64), {} tolerance {:e} cap {}",
+        "rendered {} (degree {}, {}x{}) on {device}, {} tolerance {tolerance} cap {}",
         scene.origin,
         scene.degree(),
         frame.width,
         frame.height,
         r.finder.name(),
-        r.tolerance,
         r.max_iterations
     )?;
     let s = &frame.stats;
@@ -368,11 +390,43 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         .collect();
     writeln!(
         out,
-        "  ms: {}; render total {render_ms:.1}",
+        "  ms{clock}: {}; render total {render_ms:.1}",
         stages.join(", ")
     )?;
     for p in [&args.output, &args.exr].into_iter().flatten() {
         writeln!(out, "  wrote {}", p.display())?;
     }
     Ok(())
+}
+
+/// Where a frame was rendered.
+enum RanOn {
+    Cpu,
+    Gpu { adapter: String, timestamps: bool },
+}
+
+/// Renders on the GPU; without any adapter, warns once and renders on the CPU instead. Any
+/// other GPU failure (device creation, out of memory, device loss) is an error.
+fn render_gpu(scene: &Scene) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
+    let context = match surfcast_gpu::Context::new() {
+        Ok(c) => c,
+        Err(surfcast_gpu::GpuError::NoAdapter(why)) => {
+            eprintln!(
+                "surfcast: warning: no GPU adapter ({why}); rendering on the CPU. For a GPU \
+                 driver install one, e.g. `apt-get install mesa-vulkan-drivers` (lavapipe)"
+            );
+            return Ok((render_cpu(scene)?, RanOn::Cpu));
+        }
+        Err(e) => return Err(e).context("GPU backend"),
+    };
+    let renderer =
+        surfcast_gpu::Renderer::new(&context, Default::default()).context("GPU backend")?;
+    let frame = renderer.render(scene).context("GPU render")?;
+    Ok((
+        frame,
+        RanOn::Gpu {
+            adapter: context.adapter_description(),
+            timestamps: context.has_timestamps(),
+        },
+    ))
 }

@@ -157,6 +157,16 @@ fn first_polygon_zero(c: &[f64], tau: impl Fn(usize) -> f64) -> Option<(usize, f
 /// Safe left drop: if c_0..c_{k-1} share a sign (k the first sign change), the spline has no
 /// zero on [T_d, T_k] by the convex hull property, so c_0..c_{k-d-1} and their knots go.
 ///
+/// Safe right drop: if moreover c_k..c_{k+d} share the sign of c_k, then f(T_{k+d}) has that
+/// sign too (at T_{k+d} only B-splines with indices in k..k+d are non-zero, since no interior
+/// knot has multiplicity above d), so the smallest zero lies in [T_d, T_{k+d}]. The
+/// coefficients c_0..c_{k+d} with knots T_0..T_{2d+k+1} describe the same spline on
+/// [T_d, T_{k+d+1}], so everything right of them goes. The finder tries this only when the
+/// window would outgrow [`window_capacity`] coefficients; together with the left drop it
+/// keeps the window within that capacity, which is what lets the GPU kernel hold it in fixed
+/// arrays. Neither drop changes the sequence of estimates. If the window is full and cannot
+/// be cut (sign changes crowd the zero), the search stops unconverged.
+///
 /// Stops when successive estimates differ by less than `tolerance` and the estimate passes
 /// the acceptance test (a sign change within `tolerance`, or |p| at rounding level), or at
 /// `max_iterations`.
@@ -181,6 +191,7 @@ pub fn knot_insertion(
     let inv_d = 1.0 / d as f64;
     let mut previous: Option<f64> = None;
     let mut iterations = 0;
+    let mut truncated = false;
     loop {
         let tau = |k: usize| knots[k + 1..=k + d].iter().sum::<f64>() * inv_d;
         let Some((k, x)) = first_polygon_zero(coeffs, tau) else {
@@ -194,8 +205,8 @@ pub fn knot_insertion(
         {
             return found(x, iterations, true);
         }
-        // The right end's knots are never dropped or passed, so c_last = p(b).
-        if k == coeffs.len() - 1 && coeffs[k] == 0.0 {
+        // Until a right drop, the right end's knots are in place, so c_last = p(b).
+        if !truncated && k == coeffs.len() - 1 && coeffs[k] == 0.0 {
             return found(b, iterations, true);
         }
         if x >= b {
@@ -206,10 +217,30 @@ pub fn knot_insertion(
         }
         previous = Some(x);
         // Safe left drop.
+        let mut k = k;
         if k > d {
             let drop = k - d;
             coeffs.drain(..drop);
             knots.drain(..drop);
+            k = d;
+        }
+        // Safe right drop, when the window is full.
+        if coeffs.len() >= window_capacity(d) {
+            let keep = k + d + 1;
+            let run_shares_sign = keep <= coeffs.len()
+                && coeffs[k..keep]
+                    .iter()
+                    .all(|&v| (v > 0.0) == (coeffs[k] > 0.0) && v != 0.0);
+            if !run_shares_sign {
+                return found(x, iterations, false);
+            }
+            coeffs.truncate(keep);
+            knots.truncate(keep + d + 1);
+            truncated = true;
+        }
+        // After a right drop the spline is known on [T_d, T_n] only.
+        if x >= knots[coeffs.len()] {
+            return found(x, iterations, false);
         }
         // Boehm insertion of x: the largest μ with T_μ ≤ x, below the right end block.
         let n = coeffs.len();
@@ -229,6 +260,15 @@ pub fn knot_insertion(
         knots.insert(mu + 1, x);
         iterations += 1;
     }
+}
+
+/// The most coefficients the knot-insertion window holds for degree d: 3(d + 1). A right
+/// drop leaves at most 2d + 1 (d + 1 up to the first sign change after a left drop, d right
+/// of it); the rest is room for the knots that overshoot to the right of the zero before the
+/// run of like signs right of it is long enough to cut. 2(d + 1) proved too tight on random
+/// quartics with a second zero close by.
+pub const fn window_capacity(d: usize) -> usize {
+    3 * (d + 1)
 }
 
 /// The cases both finders settle before iterating: a constant (no zero to find) and p(a) =

@@ -250,6 +250,15 @@ impl FrustumForm {
         }
     }
 
+    /// A form from its (d+1)^3 coefficients, g_ijk at index (i (d+1) + j) (d+1) + k; `None`
+    /// when the count does not match the degree.
+    pub fn from_coefficients(degree: usize, coefficients: Vec<f64>) -> Option<FrustumForm> {
+        (coefficients.len() == (degree + 1).pow(3)).then_some(FrustumForm {
+            degree,
+            coefficients,
+        })
+    }
+
     pub fn degree(&self) -> usize {
         self.degree
     }

@@ -1,0 +1,133 @@
+//! The wgpu instance, adapter, device and queue that the renderer runs on.
+
+use std::sync::{Arc, Mutex, Once};
+
+use crate::GpuError;
+
+/// A device and queue with what the renderer needs to know about them.
+///
+/// [`Context::new`] creates its own from the environment: `WGPU_BACKEND` (e.g. `vulkan`,
+/// `gl`), `WGPU_ADAPTER_NAME` (a substring of the adapter's name), `WGPU_POWER_PREF`
+/// (`low`/`high`) and the instance flags wgpu reads (`WGPU_VALIDATION`, `WGPU_DEBUG`).
+/// [`Context::from_device`] wraps a device that the caller already has (the viewer shares
+/// egui's).
+#[derive(Clone, Debug)]
+pub struct Context {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// Errors that escaped every error scope, recorded instead of panicking (only for devices
+    /// this type created).
+    uncaptured: Arc<Mutex<Vec<String>>>,
+}
+
+/// Features the renderer uses when the adapter has them.
+fn wanted_features() -> wgpu::Features {
+    wgpu::Features::TIMESTAMP_QUERY
+}
+
+impl Context {
+    /// An instance from the environment, its adapter (as chosen by the `WGPU_*` variables,
+    /// else the default one) and a device with the adapter's own limits for storage buffers,
+    /// so that large images need fewer tiles.
+    pub fn new() -> Result<Context, GpuError> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<Context, GpuError> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
+            Ok(name) => {
+                let wanted = name.to_lowercase();
+                instance
+                    .enumerate_adapters(wgpu::Backends::all())
+                    .await
+                    .into_iter()
+                    .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+                    .ok_or(GpuError::NoAdapter(format!(
+                        "no adapter's name contains WGPU_ADAPTER_NAME={name}"
+                    )))?
+            }
+            Err(_) => instance
+                .request_adapter(&wgpu::RequestAdapterOptions {
+                    power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+                    ..Default::default()
+                })
+                .await
+                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
+        };
+        let info = adapter.get_info();
+        let supported = adapter.limits();
+        let limits = wgpu::Limits {
+            max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
+            max_buffer_size: supported.max_buffer_size,
+            ..wgpu::Limits::default()
+        };
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("surfcast device"),
+                required_features: adapter.features() & wanted_features(),
+                required_limits: limits,
+                experimental_features: wgpu::ExperimentalFeatures::disabled(),
+                memory_hints: wgpu::MemoryHints::Performance,
+                trace: wgpu::Trace::Off,
+            })
+            .await
+            .map_err(|e| GpuError::Device(e.to_string()))?;
+        let uncaptured = Arc::new(Mutex::new(Vec::new()));
+        let sink = uncaptured.clone();
+        device.on_uncaptured_error(Arc::new(move |e| {
+            if let Ok(mut v) = sink.lock() {
+                v.push(e.to_string());
+            }
+        }));
+        static LOGGED: Once = Once::new();
+        LOGGED.call_once(|| log_adapter(&info));
+        Ok(Context {
+            device,
+            queue,
+            info,
+            uncaptured,
+        })
+    }
+
+    /// Wraps a device created elsewhere. Timestamps are used only if the device was created
+    /// with `TIMESTAMP_QUERY`; the buffer limits are the device's.
+    pub fn from_device(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Self {
+        Context {
+            device,
+            queue,
+            info,
+            uncaptured: Arc::default(),
+        }
+    }
+
+    /// "name (backend, device type)", e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)".
+    pub fn adapter_description(&self) -> String {
+        describe(&self.info)
+    }
+
+    pub fn has_timestamps(&self) -> bool {
+        self.device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+    }
+
+    /// The first error that escaped the error scopes since the last call, if any.
+    pub(crate) fn take_uncaptured(&self) -> Option<String> {
+        let mut v = self.uncaptured.lock().ok()?;
+        let first = v.first().cloned();
+        v.clear();
+        first
+    }
+}
+
+fn describe(info: &wgpu::AdapterInfo) -> String {
+    format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+}
+
+/// Logs the adapter once per process through the `log` facade (the CLI prints it itself).
+fn log_adapter(info: &wgpu::AdapterInfo) {
+    log::info!("surfcast-gpu: adapter {}", describe(info));
+}

@@ -1,0 +1,202 @@
+//! Host-side mirrors of the structs in `shaders/shared/layout.wgsl`.
+//!
+//! Every struct here is `#[repr(C)]` and [`Pod`], uses only 4-byte scalars and 16-byte
+//! `[f32; 4]` vectors (no vec3 in buffers), and must match its WGSL twin field for field; the
+//! test `layouts_match_naga` checks the sizes against naga's layout of the parsed shader.
+
+use bytemuck::{Pod, Zeroable};
+use surfcast_core::Frustum;
+use surfcast_core::poly::Polynomial;
+use surfcast_core::scene::Scene;
+use surfcast_core::shade::{Material, ResolvedLight, srgb_to_linear};
+
+/// Largest degree the kernels' fixed arrays hold; `shaders/shared/layout.wgsl` repeats it.
+pub const MAX_DEGREE: u32 = 32;
+/// Lights the shading uniform holds (`MAX_LIGHTS` in WGSL), as many as a scene may have.
+pub const MAX_LIGHTS: usize = 8;
+
+/// `RootOut.status` bits.
+pub const STATUS_SEARCHED: u32 = 1;
+pub const STATUS_HIT: u32 = 2;
+pub const STATUS_CONVERGED: u32 = 4;
+
+/// Must match `View` in shaders/shared/layout.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct View {
+    pub eye: [f32; 4],
+    pub fwd: [f32; 4],
+    pub right: [f32; 4],
+    pub up: [f32; 4],
+    /// Centre in xyz, radius in w.
+    pub clip: [f32; 4],
+    pub tx: f32,
+    pub ty: f32,
+    pub z_near: f32,
+    pub z_far: f32,
+    pub width: u32,
+    pub height: u32,
+    pub row_offset: u32,
+    pub tile_rows: u32,
+    pub degree: u32,
+    pub term_count: u32,
+    pub max_iterations: u32,
+    pub light_count: u32,
+    pub tolerance: f32,
+    /// Packed RGBA8 of the background, red in the lowest byte.
+    pub background: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
+fn vec4(v: surfcast_core::Vec3, w: f64) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w as f32]
+}
+
+impl View {
+    /// The view of a whole frame (`row_offset` 0, `tile_rows` = height).
+    pub fn new(frustum: &Frustum, degree: u32) -> View {
+        View {
+            eye: vec4(frustum.eye, 1.0),
+            fwd: vec4(frustum.fwd, 0.0),
+            right: vec4(frustum.right, 0.0),
+            up: vec4(frustum.up, 0.0),
+            clip: vec4(frustum.clip.center, frustum.clip.radius),
+            tx: frustum.tx as f32,
+            ty: frustum.ty as f32,
+            z_near: frustum.z_near as f32,
+            z_far: frustum.z_far as f32,
+            width: frustum.width,
+            height: frustum.height,
+            row_offset: 0,
+            tile_rows: frustum.height,
+            degree,
+            term_count: 0,
+            max_iterations: 0,
+            light_count: 0,
+            tolerance: 0.0,
+            background: 0,
+            _pad0: 0,
+            _pad1: 0,
+        }
+    }
+}
+
+/// Must match `RootOut` in shaders/shared/layout.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct RootOut {
+    /// Frustum coordinate w of the hit (meaningful when `status` has [`STATUS_HIT`]).
+    pub w: f32,
+    pub iterations: u32,
+    pub status: u32,
+    pub _pad: u32,
+}
+
+impl RootOut {
+    pub fn searched(&self) -> bool {
+        self.status & STATUS_SEARCHED != 0
+    }
+    pub fn hit(&self) -> bool {
+        self.status & STATUS_HIT != 0
+    }
+    pub fn converged(&self) -> bool {
+        self.status & STATUS_CONVERGED != 0
+    }
+}
+
+/// Must match `Term` in shaders/shared/layout.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct Term {
+    pub coefficient: f32,
+    pub x: u32,
+    pub y: u32,
+    pub z: u32,
+}
+
+/// f's monomials for the shading kernel. A zero polynomial gets one zero term, so that the
+/// buffer is never empty.
+pub fn terms(f: &Polynomial) -> Vec<Term> {
+    let mut out: Vec<Term> = f
+        .terms()
+        .iter()
+        .map(|t| Term {
+            coefficient: t.coefficient as f32,
+            x: t.exponents[0],
+            y: t.exponents[1],
+            z: t.exponents[2],
+        })
+        .collect();
+    if out.is_empty() {
+        out.push(Term::zeroed());
+    }
+    out
+}
+
+/// Must match `Material` in shaders/shared/layout.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct MaterialUniform {
+    /// Linear-light base colour in rgb.
+    pub color: [f32; 4],
+    pub ambient: f32,
+    pub diffuse: f32,
+    pub specular: f32,
+    pub shininess: f32,
+}
+
+impl From<&Material> for MaterialUniform {
+    fn from(m: &Material) -> Self {
+        let [r, g, b] = srgb_to_linear(m.color);
+        MaterialUniform {
+            color: [r as f32, g as f32, b as f32, 1.0],
+            ambient: m.ambient as f32,
+            diffuse: m.diffuse as f32,
+            specular: m.specular as f32,
+            shininess: m.shininess as f32,
+        }
+    }
+}
+
+/// Must match `Light` in shaders/shared/layout.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct LightUniform {
+    pub direction: [f32; 4],
+    pub radiance: [f32; 4],
+}
+
+/// Must match `Shading` in shaders/shared/layout.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct Shading {
+    pub front: MaterialUniform,
+    pub back: MaterialUniform,
+    pub lights: [LightUniform; MAX_LIGHTS],
+}
+
+impl Shading {
+    /// The scene's materials and its lights resolved for `frustum` (at most [`MAX_LIGHTS`],
+    /// which scene validation enforces).
+    pub fn new(scene: &Scene, lights: &[ResolvedLight]) -> Shading {
+        let mut out = Shading {
+            front: (&scene.front).into(),
+            back: (&scene.back).into(),
+            lights: [LightUniform::zeroed(); MAX_LIGHTS],
+        };
+        for (slot, l) in out.lights.iter_mut().zip(lights) {
+            let [r, g, b] = l.radiance;
+            *slot = LightUniform {
+                direction: vec4(l.direction, 0.0),
+                radiance: [r as f32, g as f32, b as f32, 0.0],
+            };
+        }
+        out
+    }
+}
+
+/// Packs RGBA8 into one u32, red in the lowest byte (the order the shading kernel writes).
+pub fn pack_rgba8(c: [u8; 4]) -> u32 {
+    u32::from_le_bytes(c)
+}

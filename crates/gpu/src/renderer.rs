@@ -1,0 +1,744 @@
+//! The GPU renderer: uploads one view's data, runs the passes tile by tile and reads back a
+//! [`Frame`], the same type the CPU reference renderer returns.
+//!
+//! Passes, in order (each the twin of a CPU stage in surfcast-core):
+//! 1. `column_coefficients`, once per frame: H_p = Σ_i g_ijk B_i(u_p) for every column p;
+//! 2. `ray_coefficients`: c_k = Σ_j H_p[j][k] B_j(v_r) for every pixel of the tile;
+//! 3. `clip`: the clip-sphere interval [w0, w1] and the restriction of c to it;
+//! 4. `roots`: the smallest root by knot insertion or Bézier subdivision (f32);
+//! 5. `shade`: normal, two-sided Blinn-Phong, RGBA8 and the AOVs.
+//!
+//! Images whose per-pixel buffers would not fit one storage binding are split into tiles of
+//! whole rows. Pass times come from timestamp queries when the device has them, else from
+//! the wall clock around one submission per pass.
+
+use std::collections::HashMap;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use bytemuck::Pod;
+use surfcast_core::bernstein;
+use surfcast_core::frame::{Frame, IterationStats, PixelFlags, StageTiming};
+use surfcast_core::roots::{RootFinder, RootSettings};
+use surfcast_core::scene::Scene;
+use surfcast_core::shade::{self, ResolvedLight};
+use surfcast_core::vff::FrustumForm;
+use surfcast_core::{Frustum, MAX_DEGREE};
+use wgpu::util::DeviceExt;
+
+use crate::GpuError;
+use crate::context::Context;
+use crate::layout::{self, RootOut, Shading, View};
+use crate::shaders::Kernel;
+
+/// The GPU works in f32: tolerances below this (in w) are raised to it. It is 8 ulps of f32
+/// at 1, the top of the w range; below it successive estimates can no longer be told apart
+/// from rounding.
+pub const F32_TOLERANCE_FLOOR: f64 = 1e-6;
+
+/// Choices that do not change the picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RendererOptions {
+    /// Compile each kernel for the scene's degree (an override constant, so loop bounds are
+    /// compile-time constants) instead of reading the degree at run time.
+    pub specialize_degree: bool,
+    /// Most pixels per tile; `None` for as many as the device's buffer limits allow.
+    pub max_tile_pixels: Option<u64>,
+}
+
+impl Default for RendererOptions {
+    fn default() -> Self {
+        RendererOptions {
+            specialize_degree: true,
+            max_tile_pixels: None,
+        }
+    }
+}
+
+/// Output of the shading pass for a set of pixels.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ShadeOutput {
+    pub rgba: Vec<u8>,
+    pub depth: Vec<f32>,
+    pub normal: Vec<[f32; 3]>,
+    pub flags: Vec<u32>,
+}
+
+/// Runs the passes on one [`Context`]. Pipelines are created on first use and kept in one
+/// table, keyed by kernel and degree constant.
+#[derive(Debug)]
+pub struct Renderer {
+    context: Context,
+    options: RendererOptions,
+    modules: HashMap<Kernel, wgpu::ShaderModule>,
+    pipelines: Mutex<HashMap<(Kernel, u32), wgpu::ComputePipeline>>,
+}
+
+/// Bytes per pixel of the largest per-pixel buffer: the ray coefficients (4 (d + 1)) or the
+/// root records (16).
+fn bytes_per_pixel(degree: usize) -> u64 {
+    (4 * (degree as u64 + 1)).max(16)
+}
+
+/// GPU buffers of one frame: per-frame inputs and per-tile work and output buffers.
+struct Buffers {
+    view: wgpu::Buffer,
+    shading: wgpu::Buffer,
+    terms: wgpu::Buffer,
+    form: wgpu::Buffer,
+    column_basis: wgpu::Buffer,
+    row_basis: wgpu::Buffer,
+    columns: wgpu::Buffer,
+    coefficients: wgpu::Buffer,
+    intervals: wgpu::Buffer,
+    roots: wgpu::Buffer,
+    rgba: wgpu::Buffer,
+    depth: wgpu::Buffer,
+    normals: wgpu::Buffer,
+    flags: wgpu::Buffer,
+}
+
+/// Per-pass seconds, summed over tiles.
+#[derive(Default)]
+struct PassTimes(Vec<(&'static str, f64)>);
+
+impl PassTimes {
+    fn add(&mut self, pass: &'static str, seconds: f64) {
+        match self.0.iter_mut().find(|(p, _)| *p == pass) {
+            Some((_, s)) => *s += seconds,
+            None => self.0.push((pass, seconds)),
+        }
+    }
+}
+
+const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
+    .union(wgpu::BufferUsages::COPY_DST)
+    .union(wgpu::BufferUsages::COPY_SRC);
+
+impl Renderer {
+    /// Compiles the shader modules (naga validates them here as well as in the tests).
+    pub fn new(context: &Context, options: RendererOptions) -> Result<Renderer, GpuError> {
+        let device = &context.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let modules = Kernel::ALL
+            .iter()
+            .map(|&k| {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(k.file()),
+                    source: wgpu::ShaderSource::Wgsl(k.source().into()),
+                });
+                (k, module)
+            })
+            .collect();
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Validation(e.to_string()));
+        }
+        Ok(Renderer {
+            context: context.clone(),
+            options,
+            modules,
+            pipelines: Mutex::new(HashMap::new()),
+        })
+    }
+
+    pub fn context(&self) -> &Context {
+        &self.context
+    }
+
+    pub fn options(&self) -> RendererOptions {
+        self.options
+    }
+
+    /// The root kernel a finder runs on.
+    fn roots_kernel(finder: RootFinder) -> Kernel {
+        match finder {
+            RootFinder::KnotInsertion => Kernel::RootsKnotInsertion,
+            RootFinder::BezierSubdivision => Kernel::RootsBezierSubdivision,
+        }
+    }
+
+    /// The pipeline of `kernel` for `degree` (or the run-time-degree one), created once.
+    fn pipeline(&self, kernel: Kernel, degree: usize) -> wgpu::ComputePipeline {
+        let constant = if self.options.specialize_degree {
+            degree as u32
+        } else {
+            0
+        };
+        let mut table = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
+        table
+            .entry((kernel, constant))
+            .or_insert_with(|| {
+                let constants = [("DEGREE", f64::from(constant))];
+                self.context
+                    .device
+                    .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some(kernel.file()),
+                        layout: None,
+                        module: &self.modules[&kernel],
+                        entry_point: Some("main"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            zero_initialize_workgroup_memory: false,
+                        },
+                        cache: None,
+                    })
+            })
+            .clone()
+    }
+
+    /// Renders `scene`: the view frustum form on the CPU (f64), everything per pixel on the GPU.
+    pub fn render(&self, scene: &Scene) -> Result<Frame, GpuError> {
+        let frustum = scene.frustum()?;
+        let t = Instant::now();
+        let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
+        let vff_seconds = t.elapsed().as_secs_f64();
+        let mut frame = self.render_with_form(scene, &frustum, &form)?;
+        frame.timings.insert(
+            0,
+            StageTiming {
+                stage: "frustum_form",
+                seconds: vff_seconds,
+            },
+        );
+        Ok(frame)
+    }
+
+    /// Rows per tile for an image of `width` columns and ray degree `degree`.
+    pub fn tile_rows(&self, width: u32, height: u32, degree: usize) -> u32 {
+        let limits = self.context.device.limits();
+        let bytes = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        let mut pixels = bytes / bytes_per_pixel(degree);
+        if let Some(cap) = self.options.max_tile_pixels {
+            pixels = pixels.min(cap);
+        }
+        // Dispatches are 8 rows per workgroup, at most 65535 workgroups per dimension.
+        let rows = (pixels / u64::from(width)).clamp(1, 65535 * 8);
+        rows.min(u64::from(height)) as u32
+    }
+
+    /// Renders with a precomputed view frustum form (which must belong to `frustum`).
+    pub fn render_with_form(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+    ) -> Result<Frame, GpuError> {
+        let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
+        let background = shade::to_rgba8(scene.background);
+        let mut frame = Frame::new(frustum.width, frustum.height, background);
+        let degree = form.degree();
+        let mut view = View::new(frustum, degree as u32);
+        view.term_count = layout::terms(&scene.polynomial).len() as u32;
+        view.max_iterations = scene.render.max_iterations;
+        view.tolerance = scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32;
+        view.light_count = lights.len().min(layout::MAX_LIGHTS) as u32;
+        view.background = layout::pack_rgba8(background);
+        let shading = Shading::new(scene, &lights);
+        let roots_kernel = Self::roots_kernel(scene.render.finder);
+
+        self.scoped(|| {
+            let t = Instant::now();
+            let tile_rows = self.tile_rows(frustum.width, frustum.height, degree);
+            let buffers =
+                self.buffers(frustum, form, &scene.polynomial, &view, &shading, tile_rows);
+            let mut times = PassTimes::default();
+            let upload = t.elapsed().as_secs_f64();
+            let mut readback = 0.0;
+            self.run(
+                &[Kernel::ColumnCoefficients],
+                &buffers,
+                &view,
+                degree,
+                &mut times,
+            )?;
+            let width = frustum.width as usize;
+            for row_offset in (0..frustum.height).step_by(tile_rows as usize) {
+                let rows = tile_rows.min(frustum.height - row_offset);
+                let tile_view = View {
+                    row_offset,
+                    tile_rows: rows,
+                    ..view
+                };
+                self.run(
+                    &[
+                        Kernel::RayCoefficients,
+                        Kernel::Clip,
+                        roots_kernel,
+                        Kernel::Shade,
+                    ],
+                    &buffers,
+                    &tile_view,
+                    degree,
+                    &mut times,
+                )?;
+                let t = Instant::now();
+                let pixels = rows as usize * width;
+                let start = row_offset as usize * width;
+                let roots: Vec<RootOut> = self.read(&buffers.roots, pixels)?;
+                let rgba: Vec<u32> = self.read(&buffers.rgba, pixels)?;
+                let depth: Vec<f32> = self.read(&buffers.depth, pixels)?;
+                let normals: Vec<f32> = self.read(&buffers.normals, 3 * pixels)?;
+                let flags: Vec<u32> = self.read(&buffers.flags, pixels)?;
+                for q in 0..pixels {
+                    let i = start + q;
+                    frame.rgba[4 * i..4 * i + 4].copy_from_slice(&rgba[q].to_le_bytes());
+                    frame.depth[i] = depth[q];
+                    frame.normal[i] = [normals[3 * q], normals[3 * q + 1], normals[3 * q + 2]];
+                    frame.flags[i] = PixelFlags(flags[q] as u8);
+                    frame.iterations[i] = roots[q].iterations;
+                }
+                frame.stats.merge(&stats(&roots));
+                readback += t.elapsed().as_secs_f64();
+            }
+            frame.timings.push(StageTiming {
+                stage: "upload",
+                seconds: upload,
+            });
+            for (stage, seconds) in times.0 {
+                frame.timings.push(StageTiming { stage, seconds });
+            }
+            frame.timings.push(StageTiming {
+                stage: "readback",
+                seconds: readback,
+            });
+            Ok(())
+        })?;
+        Ok(frame)
+    }
+
+    /// Runs `f` inside out-of-memory and validation error scopes and turns what they catch,
+    /// and errors that escaped them, into a [`GpuError`].
+    fn scoped(&self, f: impl FnOnce() -> Result<(), GpuError>) -> Result<(), GpuError> {
+        let device = &self.context.device;
+        let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let result = f();
+        let validation = pollster::block_on(validation.pop());
+        let oom = pollster::block_on(oom.pop());
+        if let Some(e) = oom {
+            return Err(GpuError::OutOfMemory(e.to_string()));
+        }
+        if let Some(e) = validation {
+            return Err(GpuError::Validation(e.to_string()));
+        }
+        if let Some(e) = self.context.take_uncaptured() {
+            return Err(GpuError::Validation(e));
+        }
+        result
+    }
+
+    fn storage(&self, label: &str, bytes: u64) -> wgpu::Buffer {
+        self.context.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            // Bindings must not be empty; sizes are kept multiples of 4.
+            size: bytes.max(16).next_multiple_of(4),
+            usage: STORAGE,
+            mapped_at_creation: false,
+        })
+    }
+
+    fn init<T: Pod>(&self, label: &str, data: &[T], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        let bytes: &[u8] = bytemuck::cast_slice(data);
+        let mut padded = bytes.to_vec();
+        padded.resize(bytes.len().max(16).next_multiple_of(4), 0);
+        self.context
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: &padded,
+                usage,
+            })
+    }
+
+    fn buffers(
+        &self,
+        frustum: &Frustum,
+        form: &FrustumForm,
+        f: &surfcast_core::Polynomial,
+        view: &View,
+        shading: &Shading,
+        tile_rows: u32,
+    ) -> Buffers {
+        let n = form.degree() + 1;
+        let basis = |count: u32, t: &dyn Fn(u32) -> f64| {
+            let mut out = vec![0.0f32; count as usize * n];
+            let mut b = [0.0f64; MAX_DEGREE as usize + 1];
+            for (p, row) in out.chunks_mut(n).enumerate() {
+                bernstein::basis_into(t(p as u32), &mut b[..n]);
+                for (o, x) in row.iter_mut().zip(&b) {
+                    *o = *x as f32;
+                }
+            }
+            out
+        };
+        let form32: Vec<f32> = form.coefficients().iter().map(|&g| g as f32).collect();
+        let pixels = u64::from(frustum.width) * u64::from(tile_rows);
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        Buffers {
+            view: self.init("view", std::slice::from_ref(view), uniform),
+            shading: self.init("shading", std::slice::from_ref(shading), uniform),
+            terms: self.init("terms", &layout::terms(f), STORAGE),
+            form: self.init("frustum form", &form32, STORAGE),
+            column_basis: self.init(
+                "column basis",
+                &basis(frustum.width, &|p| frustum.u_of_column(p)),
+                STORAGE,
+            ),
+            row_basis: self.init(
+                "row basis",
+                &basis(frustum.height, &|r| frustum.v_of_row(r)),
+                STORAGE,
+            ),
+            columns: self.storage("columns", 4 * u64::from(frustum.width) * (n * n) as u64),
+            coefficients: self.storage("ray coefficients", 4 * pixels * n as u64),
+            intervals: self.storage("clip intervals", 8 * pixels),
+            roots: self.storage("roots", 16 * pixels),
+            rgba: self.storage("rgba", 4 * pixels),
+            depth: self.storage("depth", 4 * pixels),
+            normals: self.storage("normals", 12 * pixels),
+            flags: self.storage("flags", 4 * pixels),
+        }
+    }
+
+    /// The bind group of `kernel`'s pipeline over `buffers`, in binding order.
+    fn bind_group(
+        &self,
+        kernel: Kernel,
+        pipeline: &wgpu::ComputePipeline,
+        b: &Buffers,
+    ) -> wgpu::BindGroup {
+        let list: Vec<&wgpu::Buffer> = match kernel {
+            Kernel::ColumnCoefficients => vec![&b.view, &b.form, &b.column_basis, &b.columns],
+            Kernel::RayCoefficients => vec![&b.view, &b.columns, &b.row_basis, &b.coefficients],
+            Kernel::Clip => vec![&b.view, &b.coefficients, &b.intervals],
+            Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => {
+                vec![&b.view, &b.coefficients, &b.intervals, &b.roots]
+            }
+            Kernel::Shade => vec![
+                &b.view, &b.shading, &b.terms, &b.roots, &b.rgba, &b.depth, &b.normals, &b.flags,
+            ],
+        };
+        let entries: Vec<wgpu::BindGroupEntry> = list
+            .iter()
+            .enumerate()
+            .map(|(i, buffer)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: buffer.as_entire_binding(),
+            })
+            .collect();
+        self.context
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(kernel.file()),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &entries,
+            })
+    }
+
+    /// Workgroup counts of `kernel` for `view`'s tile.
+    fn workgroups(kernel: Kernel, view: &View, degree: usize) -> (u32, u32) {
+        let n = degree as u32 + 1;
+        match kernel {
+            Kernel::ColumnCoefficients => ((n * n).div_ceil(64), view.width),
+            _ => (view.width.div_ceil(8), view.tile_rows.div_ceil(8)),
+        }
+    }
+
+    /// Writes `view`, runs `kernels` in order and waits for them. With timestamps all passes
+    /// go in one submission; without, each pass is its own submission timed on the wall clock.
+    fn run(
+        &self,
+        kernels: &[Kernel],
+        buffers: &Buffers,
+        view: &View,
+        degree: usize,
+        times: &mut PassTimes,
+    ) -> Result<(), GpuError> {
+        let ctx = &self.context;
+        ctx.queue
+            .write_buffer(&buffers.view, 0, bytemuck::bytes_of(view));
+        let encode = |encoder: &mut wgpu::CommandEncoder,
+                      kernel: Kernel,
+                      timestamps: Option<(&wgpu::QuerySet, u32)>| {
+            let pipeline = self.pipeline(kernel, degree);
+            let group = self.bind_group(kernel, &pipeline, buffers);
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(kernel.pass()),
+                timestamp_writes: timestamps.map(|(query_set, i)| {
+                    wgpu::ComputePassTimestampWrites {
+                        query_set,
+                        beginning_of_pass_write_index: Some(2 * i),
+                        end_of_pass_write_index: Some(2 * i + 1),
+                    }
+                }),
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            let (x, y) = Self::workgroups(kernel, view, degree);
+            pass.dispatch_workgroups(x, y, 1);
+        };
+        if ctx.has_timestamps() {
+            let count = 2 * kernels.len() as u32;
+            let query_set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count,
+            });
+            let resolve = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamp resolve"),
+                size: 8 * u64::from(count),
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let mut encoder = ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("passes"),
+                });
+            for (i, &k) in kernels.iter().enumerate() {
+                encode(&mut encoder, k, Some((&query_set, i as u32)));
+            }
+            encoder.resolve_query_set(&query_set, 0..count, &resolve, 0);
+            ctx.queue.submit([encoder.finish()]);
+            let ticks: Vec<u64> = self.read(&resolve, count as usize)?;
+            let period = f64::from(ctx.queue.get_timestamp_period()) * 1e-9;
+            for (i, &k) in kernels.iter().enumerate() {
+                let dt = ticks[2 * i + 1].saturating_sub(ticks[2 * i]);
+                times.add(k.pass(), dt as f64 * period);
+            }
+        } else {
+            for &k in kernels {
+                let t = Instant::now();
+                let mut encoder =
+                    ctx.device
+                        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                            label: Some(k.pass()),
+                        });
+                encode(&mut encoder, k, None);
+                let index = ctx.queue.submit([encoder.finish()]);
+                self.wait(Some(index))?;
+                times.add(k.pass(), t.elapsed().as_secs_f64());
+            }
+        }
+        Ok(())
+    }
+
+    fn wait(&self, index: Option<wgpu::SubmissionIndex>) -> Result<(), GpuError> {
+        self.context
+            .device
+            .poll(wgpu::PollType::Wait {
+                submission_index: index,
+                timeout: None,
+            })
+            .map(|_| ())
+            .map_err(|e| GpuError::DeviceLost(e.to_string()))
+    }
+
+    /// Copies the first `count` elements of `buffer` back to the host.
+    fn read<T: Pod>(&self, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<T>, GpuError> {
+        let ctx = &self.context;
+        let size = (count * std::mem::size_of::<T>()) as u64;
+        if size == 0 {
+            return Ok(Vec::new());
+        }
+        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        let index = ctx.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait(Some(index))?;
+        rx.recv()
+            .map_err(|e| GpuError::Map(e.to_string()))?
+            .map_err(|e| GpuError::Map(e.to_string()))?;
+        let view = staging
+            .get_mapped_range(..)
+            .map_err(|e| GpuError::Map(e.to_string()))?;
+        let out = bytemuck::cast_slice::<u8, T>(&view).to_vec();
+        drop(view);
+        staging.unmap();
+        Ok(out)
+    }
+}
+
+/// Root-finder statistics of one tile's root records.
+fn stats(roots: &[RootOut]) -> IterationStats {
+    let mut s = IterationStats::default();
+    for r in roots.iter().filter(|r| r.searched()) {
+        s.rays_searched += 1;
+        s.hits += u64::from(r.hit());
+        s.not_converged += u64::from(!r.converged());
+        s.total_iterations += u64::from(r.iterations);
+        s.max_iterations = s.max_iterations.max(r.iterations);
+    }
+    s
+}
+
+/// Single passes on caller-supplied data, for the GPU-vs-CPU twin tests and the benchmarks.
+/// Each runs on a single tile of the whole image.
+impl Renderer {
+    fn single_tile(&self, frustum: &Frustum, degree: usize) -> Result<(), GpuError> {
+        if self.tile_rows(frustum.width, frustum.height, degree) < frustum.height {
+            return Err(GpuError::ImageTooLarge(format!(
+                "{}x{} needs tiles; single passes take one tile",
+                frustum.width, frustum.height
+            )));
+        }
+        Ok(())
+    }
+
+    fn stage_buffers(&self, scene: &Scene, frustum: &Frustum, form: &FrustumForm) -> Buffers {
+        let mut view = View::new(frustum, form.degree() as u32);
+        view.term_count = layout::terms(&scene.polynomial).len() as u32;
+        view.max_iterations = scene.render.max_iterations;
+        view.tolerance = scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32;
+        let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
+        view.light_count = lights.len() as u32;
+        view.background = layout::pack_rgba8(shade::to_rgba8(scene.background));
+        let shading = Shading::new(scene, &lights);
+        self.buffers(
+            frustum,
+            form,
+            &scene.polynomial,
+            &view,
+            &shading,
+            frustum.height,
+        )
+    }
+
+    fn stage_view(&self, scene: &Scene, frustum: &Frustum, degree: usize) -> View {
+        let lights = scene.lights.len().min(layout::MAX_LIGHTS) as u32;
+        View {
+            term_count: layout::terms(&scene.polynomial).len() as u32,
+            max_iterations: scene.render.max_iterations,
+            tolerance: scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
+            light_count: lights,
+            background: layout::pack_rgba8(shade::to_rgba8(scene.background)),
+            ..View::new(frustum, degree as u32)
+        }
+    }
+
+    /// The column and pixel passes: every pixel's ray coefficients, (d + 1) per pixel in
+    /// row-major pixel order.
+    pub fn ray_coefficients(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+    ) -> Result<Vec<f32>, GpuError> {
+        let d = form.degree();
+        self.single_tile(frustum, d)?;
+        let mut out = Vec::new();
+        self.scoped(|| {
+            let b = self.stage_buffers(scene, frustum, form);
+            let view = self.stage_view(scene, frustum, d);
+            let kernels = [Kernel::ColumnCoefficients, Kernel::RayCoefficients];
+            self.run(&kernels, &b, &view, d, &mut PassTimes::default())?;
+            out = self.read(&b.coefficients, pixels(frustum) * (d + 1))?;
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    /// The clip pass on given ray coefficients: the restricted coefficients and the
+    /// intervals ((1, 0) for rays that miss the clip sphere).
+    pub fn clip(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+        coefficients: &[f32],
+    ) -> Result<(Vec<f32>, Vec<[f32; 2]>), GpuError> {
+        let d = form.degree();
+        self.single_tile(frustum, d)?;
+        let mut out = (Vec::new(), Vec::new());
+        self.scoped(|| {
+            let b = self.stage_buffers(scene, frustum, form);
+            let view = self.stage_view(scene, frustum, d);
+            self.context
+                .queue
+                .write_buffer(&b.coefficients, 0, bytemuck::cast_slice(coefficients));
+            self.run(&[Kernel::Clip], &b, &view, d, &mut PassTimes::default())?;
+            out.0 = self.read(&b.coefficients, pixels(frustum) * (d + 1))?;
+            out.1 = self.read(&b.intervals, pixels(frustum))?;
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    /// The roots pass of `settings.finder` on given restricted coefficients and intervals.
+    pub fn roots(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+        settings: &RootSettings,
+        coefficients: &[f32],
+        intervals: &[[f32; 2]],
+    ) -> Result<Vec<RootOut>, GpuError> {
+        let d = form.degree();
+        self.single_tile(frustum, d)?;
+        let mut out = Vec::new();
+        self.scoped(|| {
+            let b = self.stage_buffers(scene, frustum, form);
+            let view = View {
+                max_iterations: settings.max_iterations,
+                tolerance: settings.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
+                ..self.stage_view(scene, frustum, d)
+            };
+            let q = &self.context.queue;
+            q.write_buffer(&b.coefficients, 0, bytemuck::cast_slice(coefficients));
+            q.write_buffer(&b.intervals, 0, bytemuck::cast_slice(intervals));
+            let kernel = Self::roots_kernel(settings.finder);
+            self.run(&[kernel], &b, &view, d, &mut PassTimes::default())?;
+            out = self.read(&b.roots, pixels(frustum))?;
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    /// The shading pass on given root records.
+    pub fn shade(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+        roots: &[RootOut],
+    ) -> Result<ShadeOutput, GpuError> {
+        let d = form.degree();
+        self.single_tile(frustum, d)?;
+        let mut out = ShadeOutput::default();
+        self.scoped(|| {
+            let b = self.stage_buffers(scene, frustum, form);
+            let view = self.stage_view(scene, frustum, d);
+            self.context
+                .queue
+                .write_buffer(&b.roots, 0, bytemuck::cast_slice(roots));
+            self.run(&[Kernel::Shade], &b, &view, d, &mut PassTimes::default())?;
+            let n = pixels(frustum);
+            let rgba: Vec<u32> = self.read(&b.rgba, n)?;
+            out.rgba = rgba.iter().flat_map(|c| c.to_le_bytes()).collect();
+            out.depth = self.read(&b.depth, n)?;
+            let normals: Vec<f32> = self.read(&b.normals, 3 * n)?;
+            out.normal = normals.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+            out.flags = self.read(&b.flags, n)?;
+            Ok(())
+        })?;
+        Ok(out)
+    }
+}
+
+fn pixels(frustum: &Frustum) -> usize {
+    frustum.width as usize * frustum.height as usize
+}

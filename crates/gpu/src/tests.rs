@@ -1,0 +1,124 @@
+//! Shader validation and layout tests: no adapter needed.
+
+use crate::layout::{LightUniform, MaterialUniform, RootOut, Shading, Term, View};
+use crate::shaders::{self, Kernel};
+
+/// naga with the capabilities the renderer's device has: none beyond core WGSL (the device
+/// asks only for timestamp queries, which are not a shader capability).
+fn validate(kernel: Kernel) -> (naga::Module, naga::valid::ModuleInfo) {
+    let source = kernel.source();
+    let module = naga::front::wgsl::parse_str(&source)
+        .unwrap_or_else(|e| panic!("{}: {}", kernel.file(), e.emit_to_string(&source)));
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{}: {}", kernel.file(), e.emit_to_string(&source)));
+    (module, info)
+}
+
+#[test]
+fn every_kernel_parses_and_validates() {
+    for kernel in Kernel::ALL {
+        let (module, _) = validate(kernel);
+        let entry = module
+            .entry_points
+            .iter()
+            .find(|e| e.name == "main")
+            .unwrap_or_else(|| panic!("{}: no entry point main", kernel.file()));
+        assert_eq!(entry.stage, naga::ShaderStage::Compute, "{}", kernel.file());
+        assert!(
+            module
+                .overrides
+                .iter()
+                .any(|(_, o)| o.name.as_deref() == Some("DEGREE")),
+            "{}: no DEGREE override",
+            kernel.file()
+        );
+    }
+}
+
+#[test]
+fn source_table_holds_every_file_under_shaders() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders");
+    let mut on_disk = Vec::new();
+    for sub in ["", "shared"] {
+        for entry in std::fs::read_dir(dir.join(sub)).expect("shaders/ exists") {
+            let path = entry.expect("readable").path();
+            if path.extension().is_some_and(|e| e == "wgsl") {
+                let name = path
+                    .file_name()
+                    .expect("file")
+                    .to_string_lossy()
+                    .into_owned();
+                on_disk.push(if sub.is_empty() {
+                    name
+                } else {
+                    format!("{sub}/{name}")
+                });
+            }
+        }
+    }
+    on_disk.sort();
+    let mut table: Vec<String> = shaders::files().map(str::to_owned).collect();
+    table.sort();
+    assert_eq!(on_disk, table);
+    // Each kernel file is one kernel; the rest are shared.
+    for kernel in Kernel::ALL {
+        assert!(!kernel.file().starts_with("shared/"));
+    }
+}
+
+#[test]
+fn imports_are_resolved_once() {
+    let source = Kernel::RootsKnotInsertion.source();
+    assert!(!source.contains("#import"));
+    assert_eq!(source.matches("struct View {").count(), 1);
+}
+
+#[test]
+fn layouts_match_naga() {
+    let (module, _) = validate(Kernel::Shade);
+    let size_of = |name: &str| {
+        module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .map(|(_, t)| t.inner.size(module.to_ctx()) as usize)
+            .unwrap_or_else(|| panic!("no WGSL struct {name}"))
+    };
+    assert_eq!(size_of("View"), std::mem::size_of::<View>());
+    assert_eq!(size_of("RootOut"), std::mem::size_of::<RootOut>());
+    assert_eq!(size_of("Term"), std::mem::size_of::<Term>());
+    assert_eq!(size_of("Material"), std::mem::size_of::<MaterialUniform>());
+    assert_eq!(size_of("Light"), std::mem::size_of::<LightUniform>());
+    assert_eq!(size_of("Shading"), std::mem::size_of::<Shading>());
+}
+
+#[test]
+fn wgsl_constants_match_rust() {
+    let source = Kernel::Shade.source();
+    let value = |name: &str| -> u32 {
+        let line = source
+            .lines()
+            .find(|l| l.starts_with(&format!("const {name}: u32 = ")))
+            .unwrap_or_else(|| panic!("no const {name}"));
+        line.trim_end_matches("u;")
+            .rsplit(' ')
+            .next()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("cannot read {line}"))
+    };
+    let d = crate::layout::MAX_DEGREE;
+    assert_eq!(d, surfcast_core::MAX_DEGREE);
+    assert_eq!(value("MAX_DEGREE"), d);
+    assert_eq!(value("MAX_COEFFS"), d + 1);
+    let window = surfcast_core::roots::window_capacity(d as usize) as u32;
+    assert_eq!(value("WINDOW"), window);
+    assert_eq!(value("WINDOW_KNOTS"), window + d + 1);
+    assert_eq!(value("MAX_LIGHTS") as usize, crate::layout::MAX_LIGHTS);
+    assert_eq!(value("STATUS_HIT"), crate::layout::STATUS_HIT);
+    assert_eq!(value("STATUS_SEARCHED"), crate::layout::STATUS_SEARCHED);
+    assert_eq!(value("STATUS_CONVERGED"), crate::layout::STATUS_CONVERGED);
+}

@@ -1,0 +1,455 @@
+//! Each GPU pass against its CPU twin in surfcast-core, on the same inputs, with stated
+//! tolerances. Runs on lavapipe in CI; see `surfcast_gpu::testing::context_or_skip`.
+
+use surfcast_core::bernstein;
+use surfcast_core::frame::PixelFlags;
+use surfcast_core::ray;
+use surfcast_core::render::shade_hit;
+use surfcast_core::roots::{self, RootFinder, RootScratch, RootSettings};
+use surfcast_core::scene::Scene;
+use surfcast_core::{Frustum, FrustumForm, gallery};
+use surfcast_gpu::layout::{RootOut, STATUS_CONVERGED, STATUS_HIT, STATUS_SEARCHED};
+use surfcast_gpu::{Renderer, RendererOptions, testing};
+
+const EPS32: f64 = f32::EPSILON as f64;
+
+fn scene(name: &str, width: u32, height: u32) -> Scene {
+    let mut s = gallery::scene(name).expect("gallery scene");
+    s.width = width;
+    s.height = height;
+    s
+}
+
+fn renderer(test: &str) -> Option<Renderer> {
+    let ctx = testing::context_or_skip(test)?;
+    Some(Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile"))
+}
+
+fn form_of(scene: &Scene) -> (Frustum, FrustumForm) {
+    let fr = scene.frustum().expect("valid view");
+    let form = FrustumForm::by_interpolation(&scene.polynomial, &fr);
+    (fr, form)
+}
+
+/// (u, v) of every pixel in row-major order.
+fn pixels(fr: &Frustum) -> impl Iterator<Item = (f64, f64)> + '_ {
+    (0..fr.height)
+        .flat_map(move |r| (0..fr.width).map(move |p| (fr.u_of_column(p), fr.v_of_row(r))))
+}
+
+/// Column and pixel passes vs `ray::column_coefficients` / `ray::pixel_coefficients` in f64.
+///
+/// Bound: c_k = Σ_ij g_ijk B_i(u) B_j(v) with g, B_i(u) and B_j(v) each rounded to f32 (3
+/// roundings), then n products and sums in each of two passes (2n + 2 more): |Δc_k| ≤
+/// (2n + 5) ε32 S_k with S_k = Σ_ij |g_ijk| B_i(u) B_j(v) (standard γ_m bound, first order).
+#[test]
+fn ray_coefficients_match_the_cpu_twin() {
+    let Some(r) = renderer("ray_coefficients_match_the_cpu_twin") else {
+        return;
+    };
+    for name in ["torus", "barth_sextic", "chmutov_octic"] {
+        let s = scene(name, 37, 23);
+        let (fr, form) = form_of(&s);
+        let gpu = r.ray_coefficients(&s, &fr, &form).expect("gpu pass");
+        let d = form.degree();
+        let n = d + 1;
+        let abs_form = FrustumForm::from_coefficients(
+            d,
+            form.coefficients().iter().map(|g| g.abs()).collect(),
+        )
+        .expect("same size");
+        let (mut col, mut abs_col) = (vec![0.0; n * n], vec![0.0; n * n]);
+        let (mut c, mut bound) = (vec![0.0; n], vec![0.0; n]);
+        let mut worst: f64 = 0.0;
+        for (q, (u, v)) in pixels(&fr).enumerate() {
+            ray::column_coefficients(&form, u, &mut col);
+            ray::pixel_coefficients(&col, d, v, &mut c);
+            ray::column_coefficients(&abs_form, u, &mut abs_col);
+            ray::pixel_coefficients(&abs_col, d, v, &mut bound);
+            for k in 0..n {
+                let err = (f64::from(gpu[q * n + k]) - c[k]).abs();
+                let tol = (2 * n + 5) as f64 * EPS32 * bound[k];
+                assert!(err <= tol, "{name} pixel {q} k {k}: {err:e} > {tol:e}");
+                worst = worst.max(err / bound[k].max(f64::MIN_POSITIVE));
+            }
+        }
+        println!("{name}: worst |Δc| / S = {:.2} ε32", worst / EPS32);
+    }
+}
+
+/// Clip pass vs `Frustum::clip_interval` and `ray::restrict_to_clip`.
+///
+/// Intervals: the f32 quadratic solve has relative error about 10 ε32 in z away from grazing
+/// rays (disc ≥ 1e-3 a R² here), 1e-5 in w leaves room for the f32 view. Coefficients: the
+/// CPU restricts the same f32 input to the GPU's own interval in f64, leaving only the two
+/// de Casteljau passes' rounding, 2n ε32 Σ|c| (each level is a convex combination).
+#[test]
+fn clip_matches_the_cpu_twin() {
+    let Some(r) = renderer("clip_matches_the_cpu_twin") else {
+        return;
+    };
+    let s = scene("kummer_quartic", 41, 29);
+    let (fr, form) = form_of(&s);
+    let input = r.ray_coefficients(&s, &fr, &form).expect("gpu pass");
+    let (clipped, intervals) = r.clip(&s, &fr, &form, &input).expect("gpu pass");
+    let n = form.degree() + 1;
+    let (mut inside, mut checked) = (0, 0);
+    for (q, (u, v)) in pixels(&fr).enumerate() {
+        let [g0, g1] = intervals[q];
+        let cpu = fr.clip_interval(u, v);
+        // Grazing rays: decided by the sign of a nearly zero discriminant; skip them.
+        let d = fr.direction(u, v);
+        let oc = fr.eye - fr.clip.center;
+        let disc = d.dot(oc).powi(2) - d.dot(d) * (oc.dot(oc) - fr.clip.radius.powi(2));
+        if disc.abs() < 1e-3 * d.dot(d) * fr.clip.radius.powi(2) {
+            continue;
+        }
+        checked += 1;
+        match cpu {
+            None => assert!(g0 >= g1, "pixel {q}: gpu interval {g0}..{g1}, cpu none"),
+            Some((w0, w1)) => {
+                inside += 1;
+                assert!(
+                    (f64::from(g0) - w0).abs() < 1e-5 && (f64::from(g1) - w1).abs() < 1e-5,
+                    "pixel {q}: gpu {g0}..{g1}, cpu {w0}..{w1}"
+                );
+                let mut c: Vec<f64> = input[q * n..(q + 1) * n]
+                    .iter()
+                    .map(|&x| f64::from(x))
+                    .collect();
+                let size: f64 = c.iter().map(|x| x.abs()).sum();
+                ray::restrict_to_clip(&mut c, f64::from(g0), f64::from(g1));
+                for k in 0..n {
+                    let err = (f64::from(clipped[q * n + k]) - c[k]).abs();
+                    assert!(
+                        err <= 2.0 * n as f64 * EPS32 * size,
+                        "pixel {q} k {k}: {err:e}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        inside > checked / 3,
+        "the view must be mostly inside the sphere"
+    );
+}
+
+/// How far an f32 root may be from the f64 root x of the same coefficients c on [a, b]: the
+/// asked tolerance plus the root's f32 conditioning. Evaluating p in f32 by convex
+/// combinations has error δ ≤ n ε32 Σ|c| (n - 1 levels, one rounding each, plus the inputs);
+/// a value error δ moves a root of multiplicity m by about (m! δ / |p^(m)(x)|)^(1/m). The
+/// bound takes the smallest over m = 1..3 with δ = 4 n ε32 Σ|c|, a factor 4 for the rounding
+/// of the estimates themselves.
+fn root_bound(c: &[f64], a: f64, b: f64, x: f64, tol: f64) -> f64 {
+    let n = c.len() as f64;
+    let delta = 4.0 * n * EPS32 * c.iter().map(|v| v.abs()).sum::<f64>();
+    let t = ((x - a) / (b - a)).clamp(0.0, 1.0);
+    let mut derivative = c.to_vec();
+    let mut best = f64::INFINITY;
+    let mut factorial = 1.0;
+    for m in 1..=3 {
+        if derivative.len() < 2 {
+            break;
+        }
+        derivative = bernstein::derivative(&derivative);
+        factorial *= f64::from(m);
+        // d^m/dw^m = (d^m/dt^m) / (b - a)^m.
+        let slope = bernstein::eval(&derivative, t).abs() / (b - a).powi(m);
+        if slope > 0.0 {
+            best = best.min((factorial * delta / slope).powf(1.0 / f64::from(m)));
+        }
+    }
+    tol + best
+}
+
+/// The clip pass's output for `scene`, as the roots pass sees it.
+fn roots_input(r: &Renderer, s: &Scene) -> (Frustum, FrustumForm, Vec<f32>, Vec<[f32; 2]>) {
+    let (fr, form) = form_of(s);
+    let input = r.ray_coefficients(s, &fr, &form).expect("gpu pass");
+    let (clipped, intervals) = r.clip(s, &fr, &form, &input).expect("gpu pass");
+    (fr, form, clipped, intervals)
+}
+
+/// Roots pass vs `roots::smallest_root` in f64 on the very same f32 inputs, both finders.
+///
+/// Hit or miss must agree on all but 0.5% of searched rays (near-tangent rays, where f32 and
+/// f64 rounding can make or remove a sign change). Where both hit, |Δw| must stay within
+/// [`root_bound`]; 99% must meet it (the rest: rays where a nearby second root or a flat
+/// crossing lets f32 rounding pick a different zero of the polygon).
+#[test]
+fn roots_match_the_cpu_twin() {
+    let Some(r) = renderer("roots_match_the_cpu_twin") else {
+        return;
+    };
+    for name in [
+        "torus",
+        "barth_sextic",
+        "chmutov_octic",
+        "cayley_cubic",
+        "heart",
+    ] {
+        let s = scene(name, 48, 40);
+        let (fr, form, clipped, intervals) = roots_input(&r, &s);
+        let n = form.degree() + 1;
+        for finder in RootFinder::ALL {
+            let settings = RootSettings {
+                finder,
+                tolerance: 1e-5,
+                max_iterations: 300,
+            };
+            let gpu = r
+                .roots(&s, &fr, &form, &settings, &clipped, &intervals)
+                .expect("gpu pass");
+            let mut scratch = RootScratch::default();
+            let (mut searched, mut disagree, mut both, mut close) = (0, 0, 0, 0);
+            let mut worst: f64 = 0.0;
+            for q in 0..gpu.len() {
+                let [a, b] = intervals[q].map(f64::from);
+                if a >= b {
+                    assert!(
+                        !gpu[q].searched(),
+                        "{name} pixel {q}: searched outside the sphere"
+                    );
+                    continue;
+                }
+                searched += 1;
+                let c: Vec<f64> = clipped[q * n..(q + 1) * n]
+                    .iter()
+                    .map(|&x| f64::from(x))
+                    .collect();
+                let cpu = roots::smallest_root(&c, a, b, &settings, &mut scratch);
+                assert!(gpu[q].searched(), "{name} pixel {q}: not searched");
+                match (cpu.root, gpu[q].hit()) {
+                    (Some(x), true) => {
+                        both += 1;
+                        let err = (f64::from(gpu[q].w) - x).abs();
+                        worst = worst.max(err);
+                        if err <= root_bound(&c, a, b, x, settings.tolerance) {
+                            close += 1;
+                        }
+                    }
+                    (None, false) => {}
+                    _ => disagree += 1,
+                }
+            }
+            println!(
+                "{name} {finder:?}: {searched} rays, {disagree} hit/miss disagreements, \
+                 {close}/{both} roots within the bound, worst |Δw| {worst:.2e}"
+            );
+            assert!(both > 0, "{name}: no hits to compare");
+            assert!(
+                disagree as f64 <= 0.005 * searched as f64,
+                "{name} {finder:?}: {disagree}/{searched}"
+            );
+            assert!(
+                close as f64 >= 0.99 * both as f64,
+                "{name} {finder:?}: {close}/{both}"
+            );
+        }
+    }
+}
+
+/// Ray polynomials that reach every exit of the kernels: the right drop of the window (many
+/// iterations near a cluster), the iteration cap, a root at the left end and a miss. Inputs
+/// are planted in Bernstein form; the GPU must agree with the CPU twin on each.
+#[test]
+fn roots_edge_cases_match_the_cpu_twin() {
+    let Some(r) = renderer("roots_edge_cases_match_the_cpu_twin") else {
+        return;
+    };
+    let s = scene("cayley_cubic", 4, 2);
+    let (fr, form) = form_of(&s);
+    // Cubic Bernstein polynomials on [0, 1] (the interval given to the kernel).
+    let power = |roots: &[f64]| {
+        let mut a = vec![1.0];
+        for &z in roots {
+            let mut next = vec![0.0; a.len() + 1];
+            for (i, &x) in a.iter().enumerate() {
+                next[i] -= z * x;
+                next[i + 1] += x;
+            }
+            a = next;
+        }
+        bernstein::from_power(&a)
+    };
+    let cases: Vec<Vec<f64>> = vec![
+        power(&[0.3, 0.31, 0.9]),    // a cluster
+        power(&[0.0, 0.5, 0.7]),     // p(a) = 0
+        power(&[1.5, 1.6, -0.4]),    // no root in [0, 1]
+        power(&[0.62, 0.625, 0.63]), // three close roots: long search
+        power(&[0.25, 0.75, 0.5]),
+        power(&[0.999, 2.0, 3.0]),
+        vec![1.0, -1.0, 1.0, -1.0], // (1 - 2t)^3: alternating polygon, triple root
+        vec![0.5, 0.5, 0.5, 0.5],   // constant
+    ];
+    let coefficients: Vec<f32> = cases.iter().flatten().map(|&x| x as f32).collect();
+    let intervals = vec![[0.0f32, 1.0]; 8];
+    for finder in RootFinder::ALL {
+        for max_iterations in [3, 200] {
+            let settings = RootSettings {
+                finder,
+                tolerance: 1e-6,
+                max_iterations,
+            };
+            let gpu = r
+                .roots(&s, &fr, &form, &settings, &coefficients, &intervals)
+                .expect("gpu pass");
+            for (i, case) in cases.iter().enumerate() {
+                let c: Vec<f64> = case.iter().map(|&x| f64::from(x as f32)).collect();
+                let cpu =
+                    roots::smallest_root(&c, 0.0, 1.0, &settings, &mut RootScratch::default());
+                let g = gpu[i];
+                let what =
+                    format!("case {i} {finder:?} cap {max_iterations}: gpu {g:?}, cpu {cpu:?}");
+                assert_eq!(cpu.root.is_some(), g.hit(), "{what}");
+                assert_eq!(cpu.converged, g.converged(), "{what}");
+                if let Some(x) = cpu.root {
+                    let bound = root_bound(&c, 0.0, 1.0, x, settings.tolerance);
+                    assert!(
+                        (f64::from(g.w) - x).abs() <= bound,
+                        "{what}, bound {bound:e}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Shading pass vs `render::shade_hit` at the CPU's own roots.
+///
+/// Normals: ∇f in f32 from the monomials, at a point with relative error ~ε32 (the f32 view
+/// and w); 1 - n_gpu·n_cpu ≤ 1e-4 (0.8°) where ‖∇f‖ is not small. Colours: a normal off by
+/// 1e-2 rad moves a channel by under 2/255, so ≤ 2 levels; depth to 4 ε32 relative.
+#[test]
+fn shading_matches_the_cpu_twin() {
+    let Some(r) = renderer("shading_matches_the_cpu_twin") else {
+        return;
+    };
+    for name in ["sphere", "barth_sextic", "clebsch_cubic"] {
+        let s = scene(name, 40, 32);
+        let (fr, form) = form_of(&s);
+        let lights: Vec<_> = s.lights.iter().map(|l| l.resolve(&fr)).collect();
+        let mut cpu_roots = vec![RootOut::default(); (fr.width * fr.height) as usize];
+        let mut scratch = RootScratch::default();
+        let n = form.degree() + 1;
+        let (mut col, mut c) = (vec![0.0; n * n], vec![0.0; n]);
+        for (q, (u, v)) in pixels(&fr).enumerate() {
+            let Some((w0, w1)) = fr.clip_interval(u, v) else {
+                continue;
+            };
+            ray::column_coefficients(&form, u, &mut col);
+            ray::pixel_coefficients(&col, n - 1, v, &mut c);
+            ray::restrict_to_clip(&mut c, w0, w1);
+            let res = roots::smallest_root(&c, w0, w1, &s.render, &mut scratch);
+            cpu_roots[q] = RootOut {
+                w: res.root.unwrap_or(0.0) as f32,
+                iterations: res.iterations,
+                status: STATUS_SEARCHED
+                    | if res.root.is_some() { STATUS_HIT } else { 0 }
+                    | if res.converged { STATUS_CONVERGED } else { 0 },
+                _pad: 0,
+            };
+        }
+        let gpu = r.shade(&s, &fr, &form, &cpu_roots).expect("gpu pass");
+        let background = surfcast_core::shade::to_rgba8(s.background);
+        let (mut hits, mut compared) = (0, 0);
+        for (q, (u, v)) in pixels(&fr).enumerate() {
+            let root = cpu_roots[q];
+            let flags = PixelFlags(gpu.flags[q] as u8);
+            assert_eq!(flags.hit(), root.hit(), "{name} pixel {q}");
+            if !root.hit() {
+                assert_eq!(gpu.rgba[4 * q..4 * q + 4], background, "{name} pixel {q}");
+                assert!(gpu.depth[q].is_infinite());
+                continue;
+            }
+            hits += 1;
+            let w = f64::from(root.w);
+            let cpu = shade_hit(&s, &fr, &lights, u, v, w);
+            let depth_err = (f64::from(gpu.depth[q]) - cpu.depth).abs();
+            assert!(
+                depth_err <= 4.0 * EPS32 * cpu.depth,
+                "{name} pixel {q}: depth {depth_err:e}"
+            );
+            let (_, grad) = s.polynomial.eval_with_gradient(fr.map(u, v, w).to_array());
+            let scale: f64 = s
+                .polynomial
+                .terms()
+                .iter()
+                .map(|t| t.coefficient.abs() * f64::from(t.exponents.iter().sum::<u32>()))
+                .sum();
+            let norm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+            if norm < 1e-2 * scale {
+                continue; // near a singular point the normal is ill-conditioned
+            }
+            compared += 1;
+            let dot: f64 = (0..3)
+                .map(|i| f64::from(gpu.normal[q][i]) * cpu.normal.to_array()[i])
+                .sum();
+            assert!(1.0 - dot <= 1e-4, "{name} pixel {q}: n·n = {dot}");
+            assert_eq!(flags.back(), cpu.back, "{name} pixel {q}: side");
+            for ch in 0..3 {
+                let diff = gpu.rgba[4 * q + ch].abs_diff(cpu.rgba[ch]);
+                assert!(diff <= 2, "{name} pixel {q} channel {ch}: {diff} levels");
+            }
+        }
+        assert!(
+            compared > hits / 2,
+            "{name}: {compared} of {hits} hits compared"
+        );
+    }
+}
+
+/// Tiles of a few rows give exactly the frame that one tile gives (same kernels, same
+/// inputs), and the per-degree and run-time-degree pipelines agree.
+#[test]
+fn tiles_and_specialisation_do_not_change_the_frame() {
+    let Some(ctx) = testing::context_or_skip("tiles_and_specialisation_do_not_change_the_frame")
+    else {
+        return;
+    };
+    let s = scene("barth_sextic", 50, 37);
+    let whole = Renderer::new(&ctx, RendererOptions::default())
+        .expect("shaders")
+        .render(&s)
+        .expect("render");
+    let tiled_renderer = Renderer::new(
+        &ctx,
+        RendererOptions {
+            max_tile_pixels: Some(50 * 5),
+            ..Default::default()
+        },
+    )
+    .expect("shaders");
+    assert_eq!(tiled_renderer.tile_rows(50, 37, 6), 5);
+    let tiled = tiled_renderer.render(&s).expect("render");
+    assert_eq!(whole.rgba, tiled.rgba);
+    assert_eq!(whole.depth, tiled.depth);
+    assert_eq!(whole.flags, tiled.flags);
+    assert_eq!(whole.iterations, tiled.iterations);
+    assert_eq!(whole.stats, tiled.stats);
+
+    let generic = Renderer::new(
+        &ctx,
+        RendererOptions {
+            specialize_degree: false,
+            ..Default::default()
+        },
+    )
+    .expect("shaders")
+    .render(&s)
+    .expect("render");
+    let hits = whole.flags.iter().filter(|f| f.hit()).count();
+    let differ = whole
+        .flags
+        .iter()
+        .zip(&generic.flags)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differ * 200 <= hits, "{differ} of {hits} flags differ");
+    for (a, b) in whole.depth.iter().zip(&generic.depth) {
+        if a.is_finite() && b.is_finite() {
+            assert!((a - b).abs() <= 1e-4 * a, "{a} vs {b}");
+        }
+    }
+}

@@ -1,0 +1,34 @@
+// Pixel pass of the ray coefficients (DESIGN §1.4): c_k = Σ_j H_p[j][k] B_j^d(v_r), (d + 1)^2
+// multiply-adds per pixel. Twin: surfcast_core::ray::pixel_coefficients.
+
+#import shared/layout.wgsl
+
+@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(1) var<storage, read> columns: array<f32>;
+// B_j^d(v_r) at index r (d+1) + j, for every image row r.
+@group(0) @binding(2) var<storage, read> row_basis: array<f32>;
+// c_k of tile pixel q = row_in_tile W + p at index q (d+1) + k.
+@group(0) @binding(3) var<storage, read_write> coefficients: array<f32>;
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let p = id.x;
+    let tile_row = id.y;
+    if p >= view.width || tile_row >= view.tile_rows {
+        return;
+    }
+    let n = degree_of(view) + 1u;
+    let r = view.row_offset + tile_row;
+    var c: array<f32, MAX_COEFFS>;
+    for (var j = 0u; j < n; j++) {
+        let b = row_basis[r * n + j];
+        let h = p * n * n + j * n;
+        for (var k = 0u; k < n; k++) {
+            c[k] += b * columns[h + k];
+        }
+    }
+    let out = (tile_row * view.width + p) * n;
+    for (var k = 0u; k < n; k++) {
+        coefficients[out + k] = c[k];
+    }
+}

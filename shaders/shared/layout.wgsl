@@ -1,0 +1,107 @@
+// Buffer layouts shared by all kernels. Must match crates/gpu/src/layout.rs (a test checks the
+// sizes against naga's layout).
+
+// Largest degree the kernels hold in their fixed arrays (= surfcast_core::MAX_DEGREE).
+const MAX_DEGREE: u32 = 32u;
+const MAX_COEFFS: u32 = 33u;
+// Knot-insertion window: 3 (d + 1) coefficients (surfcast_core::roots::window_capacity) and
+// d + 1 more knots than coefficients.
+const WINDOW: u32 = 99u;
+const WINDOW_KNOTS: u32 = 132u;
+const F32_EPSILON: f32 = 1.1920929e-7;
+
+// Degree specialisation: 0 means "read the degree from View at run time"; a pipeline
+// created for one degree sets it, so that loop bounds are constants the compiler can unroll.
+override DEGREE: u32 = 0u;
+
+// The camera, clip sphere, image tile and root-finder dials (DESIGN §2).
+struct View {
+    eye: vec4<f32>,
+    fwd: vec4<f32>,
+    right: vec4<f32>,
+    up: vec4<f32>,
+    // Centre in xyz, radius in w.
+    clip: vec4<f32>,
+    tx: f32,
+    ty: f32,
+    z_near: f32,
+    z_far: f32,
+    width: u32,
+    height: u32,
+    // First image row of this tile and its number of rows.
+    row_offset: u32,
+    tile_rows: u32,
+    degree: u32,
+    term_count: u32,
+    max_iterations: u32,
+    light_count: u32,
+    tolerance: f32,
+    background: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// One ray's root search (written by the roots kernels, read by shading and the readback).
+struct RootOut {
+    w: f32,
+    iterations: u32,
+    status: u32,
+    _pad: u32,
+}
+
+const STATUS_SEARCHED: u32 = 1u;
+const STATUS_HIT: u32 = 2u;
+const STATUS_CONVERGED: u32 = 4u;
+
+// A monomial c x^i y^j z^k of f (for the normal at a hit).
+struct Term {
+    coefficient: f32,
+    x: u32,
+    y: u32,
+    z: u32,
+}
+
+// Linear-light base colour in rgb.
+struct Material {
+    color: vec4<f32>,
+    ambient: f32,
+    diffuse: f32,
+    specular: f32,
+    shininess: f32,
+}
+
+// Unit direction towards the light (world space) and linear radiance, both in xyz.
+struct Light {
+    direction: vec4<f32>,
+    radiance: vec4<f32>,
+}
+
+const MAX_LIGHTS: u32 = 8u;
+
+struct Shading {
+    front: Material,
+    back: Material,
+    lights: array<Light, 8>,
+}
+
+fn degree_of(view: View) -> u32 {
+    if DEGREE != 0u {
+        return DEGREE;
+    }
+    return view.degree;
+}
+
+// Frustum coordinates of image column p and row r (DESIGN §2.1).
+fn u_of_column(view: View, p: u32) -> f32 {
+    return f32(p) / f32(view.width - 1u);
+}
+
+fn v_of_row(view: View, r: u32) -> f32 {
+    return 1.0 - f32(r) / f32(view.height - 1u);
+}
+
+// D(u, v) = fwd + (2u - 1) tx right + (2v - 1) ty up (DESIGN §2.2).
+fn direction(view: View, u: f32, v: f32) -> vec3<f32> {
+    return view.fwd.xyz + ((2.0 * u - 1.0) * view.tx) * view.right.xyz
+        + ((2.0 * v - 1.0) * view.ty) * view.up.xyz;
+}

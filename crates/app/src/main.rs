@@ -8,6 +8,7 @@ mod cli;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    quiet_wayland_probe();
     match cli::run(std::env::args_os()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(cli::Failure::Usage(message)) => {
@@ -19,6 +20,22 @@ fn main() -> ExitCode {
             let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
             eprintln!("surfcast: error: {}", chain.join(": "));
             ExitCode::from(2)
+        }
+    }
+}
+
+/// Creating a Vulkan instance makes libwayland look for a compositor, and when
+/// XDG_RUNTIME_DIR is unset (headless machines, CI) it prints "error: XDG_RUNTIME_DIR is
+/// invalid or not set" twice, which would break our one-line error messages. libwayland only
+/// checks that the variable holds an absolute path; the temporary directory is one, and the
+/// probe then fails quietly.
+fn quiet_wayland_probe() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // SAFETY: called first thing in main, before any other thread exists, so nothing
+        // can read the environment concurrently.
+        #[allow(unsafe_code)]
+        unsafe {
+            std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
         }
     }
 }

@@ -357,3 +357,79 @@ fn bad_input_is_one_line_and_status_2_and_leaves_outputs_untouched() {
     // Only the file we kept is in the directory: no temporary files were left.
     assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 1);
 }
+
+/// Fraction of pixels whose channels differ by more than `levels` between two PNGs.
+fn png_difference(a: &Path, b: &Path, levels: u8) -> f64 {
+    let (a, b) = (
+        image::open(a).expect("png").to_rgba8(),
+        image::open(b).expect("png").to_rgba8(),
+    );
+    assert_eq!(a.dimensions(), b.dimensions());
+    let differ = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > levels))
+        .count();
+    differ as f64 / f64::from(a.width() * a.height())
+}
+
+/// `render` runs on the GPU unless told otherwise, says so, and draws the CPU's picture:
+/// at most 1% of pixels differ by more than 3 levels (silhouette pixels where f32 and f64
+/// disagree on a hit, and rounding of the shading; the frame comparisons in the tests
+/// package hold the depth and mask figures).
+#[test]
+fn gpu_is_the_default_backend_and_draws_the_cpu_picture() {
+    if surfcast_gpu::testing::context_or_skip("gpu_is_the_default_backend").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (gpu, cpu) = (dir.path().join("gpu.png"), dir.path().join("cpu.png"));
+    let common = [
+        "render",
+        "--gallery",
+        "barth_sextic",
+        "--size",
+        "96x96",
+        "-o",
+    ];
+    let o = surfcast(&[&common[..], &[gpu.to_str().expect("utf-8")]].concat());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.contains(" on gpu (f32) "), "{out}");
+    assert!(
+        out.contains("roots") && out.contains("shade"),
+        "pass times: {out}"
+    );
+    let o = surfcast(
+        &[
+            &common[..],
+            &[cpu.to_str().expect("utf-8"), "--backend", "cpu"],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let differ = png_difference(&gpu, &cpu, 3);
+    assert!(differ <= 0.01, "{:.2}% of pixels differ", 100.0 * differ);
+}
+
+/// Without any adapter (here: only a backend this platform lacks is allowed) the CPU
+/// renders, after one warning line that says how to get a driver.
+#[cfg(target_os = "linux")]
+#[test]
+fn without_an_adapter_the_cpu_renders_after_one_warning() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let png = dir.path().join("out.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+        .args(["render", "--gallery", "sphere", "--size", "24x24", "-o"])
+        .arg(&png)
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .expect("run surfcast");
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("warning: no GPU adapter"), "{err}");
+    assert!(err.contains("apt-get install mesa-vulkan-drivers"), "{err}");
+    assert!(String::from_utf8_lossy(&o.stdout).contains(" on cpu (f64)"));
+    assert!(png.exists());
+}

@@ -206,6 +206,61 @@ fn shade_band(
         })
 }
 
+/// Largest move of a root by [`polish_root`], in w: 3% of the depth range, far more than
+/// the f32 root finder's error (at most about 1e-2 on the gallery, on flat crossings).
+pub const POLISH_RADIUS: f64 = 3e-2;
+/// Most Newton steps of [`polish_root`].
+pub const POLISH_STEPS: u32 = 8;
+/// A Newton step this small (in w) ends [`polish_root`].
+pub const POLISH_CONVERGED: f64 = 1e-12;
+
+/// Refines an approximate root `start` of φ(w) = f(L(u, v, w)) on the ray of (u, v) by
+/// Newton's method, φ'(w) = (z_far - z_near) ∇f · D(u, v), in f64: the CPU twin of the GPU's
+/// f64 polishing pass, which removes the f32 root finder's rounding error.
+///
+/// Safeguarded: the iteration stops when a step would leave ±[`POLISH_RADIUS`] around `start`
+/// or `interval`, when φ or φ' is 0, or after [`POLISH_STEPS`] evaluations, and returns the
+/// evaluated iterate (`start` included) with the smallest |φ|; a step below
+/// [`POLISH_CONVERGED`] ends it with the new iterate.
+/// Near a root of multiplicity m Newton gains only a factor (m - 1)/m per step, which still
+/// helps: the heart's near-triple roots are where f32 is worst.
+pub fn polish_root(
+    f: &crate::Polynomial,
+    frustum: &Frustum,
+    u: f64,
+    v: f64,
+    start: f64,
+    interval: (f64, f64),
+) -> f64 {
+    let dir = frustum.direction(u, v);
+    let span = frustum.z_far - frustum.z_near;
+    let lo = (start - POLISH_RADIUS).max(interval.0);
+    let hi = (start + POLISH_RADIUS).min(interval.1);
+    let mut w = start;
+    let (mut best, mut best_residual) = (start, f64::INFINITY);
+    for _ in 0..POLISH_STEPS {
+        let (value, grad) = f.eval_with_gradient(frustum.map(u, v, w).to_array());
+        if value.abs() < best_residual {
+            (best, best_residual) = (w, value.abs());
+        }
+        let slope = span * Vec3::from_array(grad).dot(dir);
+        if value == 0.0 || slope == 0.0 {
+            break;
+        }
+        let step = value / slope;
+        let next = w - step;
+        if !(next >= lo && next <= hi) {
+            break;
+        }
+        w = next;
+        if step.abs() <= POLISH_CONVERGED {
+            // Within POLISH_CONVERGED of an evaluated iterate: taken without evaluating.
+            return w;
+        }
+    }
+    best
+}
+
 /// What shading a hit produces.
 #[derive(Clone, Copy, Debug)]
 pub struct ShadedHit {

@@ -23,7 +23,7 @@ pub struct Context {
 
 /// Features the renderer uses when the adapter has them.
 fn wanted_features() -> wgpu::Features {
-    wgpu::Features::TIMESTAMP_QUERY
+    wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SHADER_F64
 }
 
 impl Context {
@@ -58,6 +58,16 @@ impl Context {
                 .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
         };
         let info = adapter.get_info();
+        if info.backend == wgpu::Backend::Gl {
+            // Seen on llvmpipe's GL: the clip and roots kernels return wrong values there
+            // (their twin tests fail) while the same WGSL is right on Vulkan.
+            return Err(GpuError::Device(format!(
+                "adapter {} uses the GL backend, which surfcast does not support yet (its \
+                 clip and root kernels compute wrong values there); choose another with \
+                 WGPU_BACKEND=vulkan (or metal, dx12)",
+                describe(&info)
+            )));
+        }
         let supported = adapter.limits();
         let limits = wgpu::Limits {
             max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
@@ -106,6 +116,11 @@ impl Context {
     /// "name (backend, device type)", e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu)".
     pub fn adapter_description(&self) -> String {
         describe(&self.info)
+    }
+
+    /// Whether the device runs f64 shaders (then the renderer polishes roots in f64).
+    pub fn has_f64(&self) -> bool {
+        self.device.features().contains(wgpu::Features::SHADER_F64)
     }
 
     pub fn has_timestamps(&self) -> bool {

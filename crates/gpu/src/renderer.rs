@@ -44,6 +44,9 @@ pub struct RendererOptions {
     pub specialize_degree: bool,
     /// Most pixels per tile; `None` for as many as the device's buffer limits allow.
     pub max_tile_pixels: Option<u64>,
+    /// Refine each f32 root by Newton steps in f64 (the `polish` pass), on devices with
+    /// `SHADER_F64`; elsewhere the option has no effect.
+    pub polish: bool,
 }
 
 impl Default for RendererOptions {
@@ -51,6 +54,7 @@ impl Default for RendererOptions {
         RendererOptions {
             specialize_degree: true,
             max_tile_pixels: None,
+            polish: true,
         }
     }
 }
@@ -83,6 +87,8 @@ fn bytes_per_pixel(degree: usize) -> u64 {
 /// GPU buffers of one frame: per-frame inputs and per-tile work and output buffers.
 struct Buffers {
     view: wgpu::Buffer,
+    view64: wgpu::Buffer,
+    coefficients64: wgpu::Buffer,
     shading: wgpu::Buffer,
     terms: wgpu::Buffer,
     form: wgpu::Buffer,
@@ -122,6 +128,7 @@ impl Renderer {
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let modules = Kernel::ALL
             .iter()
+            .filter(|k| !k.needs_f64() || context.has_f64())
             .map(|&k| {
                 let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(k.file()),
@@ -149,6 +156,11 @@ impl Renderer {
         self.options
     }
 
+    /// Whether frames get the f64 polishing pass (asked for, and the device has f64).
+    pub fn polishes(&self) -> bool {
+        self.options.polish && self.context.has_f64()
+    }
+
     /// The root kernel a finder runs on.
     fn roots_kernel(finder: RootFinder) -> Kernel {
         match finder {
@@ -168,13 +180,28 @@ impl Renderer {
         table
             .entry((kernel, constant))
             .or_insert_with(|| {
+                let specialized;
+                let module = if constant == 0 {
+                    &self.modules[&kernel]
+                } else {
+                    specialized =
+                        self.context
+                            .device
+                            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                                label: Some(kernel.file()),
+                                source: wgpu::ShaderSource::Wgsl(
+                                    kernel.source_for_degree(constant).into(),
+                                ),
+                            });
+                    &specialized
+                };
                 let constants = [("DEGREE", f64::from(constant))];
                 self.context
                     .device
                     .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                         label: Some(kernel.file()),
                         layout: None,
-                        module: &self.modules[&kernel],
+                        module,
                         entry_point: Some("main"),
                         compilation_options: wgpu::PipelineCompilationOptions {
                             constants: &constants,
@@ -206,7 +233,9 @@ impl Renderer {
     /// Rows per tile for an image of `width` columns and ray degree `degree`.
     pub fn tile_rows(&self, width: u32, height: u32, degree: usize) -> u32 {
         let limits = self.context.device.limits();
-        let bytes = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        let bytes = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
         let mut pixels = bytes / bytes_per_pixel(degree);
         if let Some(cap) = self.options.max_tile_pixels {
             pixels = pixels.min(cap);
@@ -227,12 +256,7 @@ impl Renderer {
         let background = shade::to_rgba8(scene.background);
         let mut frame = Frame::new(frustum.width, frustum.height, background);
         let degree = form.degree();
-        let mut view = View::new(frustum, degree as u32);
-        view.term_count = layout::terms(&scene.polynomial).len() as u32;
-        view.max_iterations = scene.render.max_iterations;
-        view.tolerance = scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32;
-        view.light_count = lights.len().min(layout::MAX_LIGHTS) as u32;
-        view.background = layout::pack_rgba8(background);
+        let view = frame_view(scene, frustum, degree);
         let shading = Shading::new(scene, &lights);
         let roots_kernel = Self::roots_kernel(scene.render.finder);
 
@@ -259,35 +283,41 @@ impl Renderer {
                     tile_rows: rows,
                     ..view
                 };
-                self.run(
-                    &[
-                        Kernel::RayCoefficients,
-                        Kernel::Clip,
-                        roots_kernel,
-                        Kernel::Shade,
-                    ],
-                    &buffers,
-                    &tile_view,
-                    degree,
-                    &mut times,
-                )?;
+                let mut kernels = vec![Kernel::RayCoefficients, Kernel::Clip, roots_kernel];
+                if self.polishes() {
+                    kernels.push(Kernel::Polish);
+                }
+                kernels.push(Kernel::Shade);
+                self.run(&kernels, &buffers, &tile_view, degree, &mut times)?;
                 let t = Instant::now();
                 let pixels = rows as usize * width;
+                let p = pixels as u64;
+                let parts = [
+                    (&buffers.roots, 16 * p),
+                    (&buffers.rgba, 4 * p),
+                    (&buffers.depth, 4 * p),
+                    (&buffers.normals, 12 * p),
+                    (&buffers.flags, 4 * p),
+                ];
                 let start = row_offset as usize * width;
-                let roots: Vec<RootOut> = self.read(&buffers.roots, pixels)?;
-                let rgba: Vec<u32> = self.read(&buffers.rgba, pixels)?;
-                let depth: Vec<f32> = self.read(&buffers.depth, pixels)?;
-                let normals: Vec<f32> = self.read(&buffers.normals, 3 * pixels)?;
-                let flags: Vec<u32> = self.read(&buffers.flags, pixels)?;
-                for q in 0..pixels {
-                    let i = start + q;
-                    frame.rgba[4 * i..4 * i + 4].copy_from_slice(&rgba[q].to_le_bytes());
-                    frame.depth[i] = depth[q];
-                    frame.normal[i] = [normals[3 * q], normals[3 * q + 1], normals[3 * q + 2]];
-                    frame.flags[i] = PixelFlags(flags[q] as u8);
-                    frame.iterations[i] = roots[q].iterations;
-                }
-                frame.stats.merge(&stats(&roots));
+                let end = start + pixels;
+                let mut tile_stats = IterationStats::default();
+                self.read_with(&parts, |bytes| {
+                    let roots: &[RootOut] = bytemuck::cast_slice(bytes[0]);
+                    frame.rgba[4 * start..4 * end].copy_from_slice(bytes[1]);
+                    frame.depth[start..end].copy_from_slice(bytemuck::cast_slice(bytes[2]));
+                    let normals: &[[f32; 3]] = bytemuck::cast_slice(bytes[3]);
+                    frame.normal[start..end].copy_from_slice(normals);
+                    let flags: &[u32] = bytemuck::cast_slice(bytes[4]);
+                    for (out, f) in frame.flags[start..end].iter_mut().zip(flags) {
+                        *out = PixelFlags(*f as u8);
+                    }
+                    for (out, r) in frame.iterations[start..end].iter_mut().zip(roots) {
+                        *out = r.iterations;
+                    }
+                    tile_stats = stats(roots);
+                })?;
+                frame.stats.merge(&tile_stats);
                 readback += t.elapsed().as_secs_f64();
             }
             frame.timings.push(StageTiming {
@@ -374,8 +404,18 @@ impl Renderer {
         let form32: Vec<f32> = form.coefficients().iter().map(|&g| g as f32).collect();
         let pixels = u64::from(frustum.width) * u64::from(tile_rows);
         let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        let fr = frustum;
+        let view64: Vec<f64> = [fr.eye, fr.fwd, fr.right, fr.up]
+            .iter()
+            .flat_map(|v| v.to_array())
+            .chain([fr.tx, fr.ty, fr.z_near, fr.z_far])
+            .collect();
+        let mut coefficients64: Vec<f64> = f.terms().iter().map(|t| t.coefficient).collect();
+        coefficients64.resize(layout::terms(f).len(), 0.0);
         Buffers {
             view: self.init("view", std::slice::from_ref(view), uniform),
+            view64: self.init("view f64", &view64, STORAGE),
+            coefficients64: self.init("term coefficients f64", &coefficients64, STORAGE),
             shading: self.init("shading", std::slice::from_ref(shading), uniform),
             terms: self.init("terms", &layout::terms(f), STORAGE),
             form: self.init("frustum form", &form32, STORAGE),
@@ -414,6 +454,14 @@ impl Renderer {
             Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => {
                 vec![&b.view, &b.coefficients, &b.intervals, &b.roots]
             }
+            Kernel::Polish => vec![
+                &b.view,
+                &b.view64,
+                &b.terms,
+                &b.coefficients64,
+                &b.intervals,
+                &b.roots,
+            ],
             Kernel::Shade => vec![
                 &b.view, &b.shading, &b.terms, &b.roots, &b.rgba, &b.depth, &b.normals, &b.flags,
             ],
@@ -536,14 +584,28 @@ impl Renderer {
 
     /// Copies the first `count` elements of `buffer` back to the host.
     fn read<T: Pod>(&self, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<T>, GpuError> {
+        let bytes = (count * std::mem::size_of::<T>()) as u64;
+        let mut out = Vec::new();
+        self.read_with(&[(buffer, bytes)], |b| {
+            out = bytemuck::pod_collect_to_vec(b[0]);
+        })?;
+        Ok(out)
+    }
+
+    /// Copies the first `bytes` of each buffer into one staging buffer (one submission, one
+    /// wait) and hands the mapped bytes to `f`, without further copies.
+    fn read_with(
+        &self,
+        parts: &[(&wgpu::Buffer, u64)],
+        f: impl FnOnce(&[&[u8]]),
+    ) -> Result<(), GpuError> {
         let ctx = &self.context;
-        let size = (count * std::mem::size_of::<T>()) as u64;
-        if size == 0 {
-            return Ok(Vec::new());
-        }
+        // Copy offsets must be multiples of 4 (and of 16 keeps every cast aligned).
+        let padded = |b: u64| b.next_multiple_of(16);
+        let total: u64 = parts.iter().map(|(_, b)| padded(*b)).sum();
         let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size,
+            size: total.max(16),
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -552,7 +614,13 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("readback"),
             });
-        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        let mut offset = 0;
+        for (buffer, bytes) in parts {
+            if *bytes > 0 {
+                encoder.copy_buffer_to_buffer(buffer, 0, &staging, offset, *bytes);
+            }
+            offset += padded(*bytes);
+        }
         let index = ctx.queue.submit([encoder.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
         staging.map_async(wgpu::MapMode::Read, .., move |r| {
@@ -562,13 +630,20 @@ impl Renderer {
         rx.recv()
             .map_err(|e| GpuError::Map(e.to_string()))?
             .map_err(|e| GpuError::Map(e.to_string()))?;
-        let view = staging
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Map(e.to_string()))?;
-        let out = bytemuck::cast_slice::<u8, T>(&view).to_vec();
-        drop(view);
+        {
+            let view = staging
+                .get_mapped_range(..)
+                .map_err(|e| GpuError::Map(e.to_string()))?;
+            let mut slices = Vec::with_capacity(parts.len());
+            let mut offset = 0;
+            for (_, bytes) in parts {
+                slices.push(&view[offset as usize..(offset + bytes) as usize]);
+                offset += padded(*bytes);
+            }
+            f(&slices);
+        }
         staging.unmap();
-        Ok(out)
+        Ok(())
     }
 }
 
@@ -599,34 +674,11 @@ impl Renderer {
     }
 
     fn stage_buffers(&self, scene: &Scene, frustum: &Frustum, form: &FrustumForm) -> Buffers {
-        let mut view = View::new(frustum, form.degree() as u32);
-        view.term_count = layout::terms(&scene.polynomial).len() as u32;
-        view.max_iterations = scene.render.max_iterations;
-        view.tolerance = scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32;
+        let view = frame_view(scene, frustum, form.degree());
         let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
-        view.light_count = lights.len() as u32;
-        view.background = layout::pack_rgba8(shade::to_rgba8(scene.background));
         let shading = Shading::new(scene, &lights);
-        self.buffers(
-            frustum,
-            form,
-            &scene.polynomial,
-            &view,
-            &shading,
-            frustum.height,
-        )
-    }
-
-    fn stage_view(&self, scene: &Scene, frustum: &Frustum, degree: usize) -> View {
-        let lights = scene.lights.len().min(layout::MAX_LIGHTS) as u32;
-        View {
-            term_count: layout::terms(&scene.polynomial).len() as u32,
-            max_iterations: scene.render.max_iterations,
-            tolerance: scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
-            light_count: lights,
-            background: layout::pack_rgba8(shade::to_rgba8(scene.background)),
-            ..View::new(frustum, degree as u32)
-        }
+        let f = &scene.polynomial;
+        self.buffers(frustum, form, f, &view, &shading, frustum.height)
     }
 
     /// The column and pixel passes: every pixel's ray coefficients, (d + 1) per pixel in
@@ -642,7 +694,7 @@ impl Renderer {
         let mut out = Vec::new();
         self.scoped(|| {
             let b = self.stage_buffers(scene, frustum, form);
-            let view = self.stage_view(scene, frustum, d);
+            let view = frame_view(scene, frustum, d);
             let kernels = [Kernel::ColumnCoefficients, Kernel::RayCoefficients];
             self.run(&kernels, &b, &view, d, &mut PassTimes::default())?;
             out = self.read(&b.coefficients, pixels(frustum) * (d + 1))?;
@@ -665,7 +717,7 @@ impl Renderer {
         let mut out = (Vec::new(), Vec::new());
         self.scoped(|| {
             let b = self.stage_buffers(scene, frustum, form);
-            let view = self.stage_view(scene, frustum, d);
+            let view = frame_view(scene, frustum, d);
             self.context
                 .queue
                 .write_buffer(&b.coefficients, 0, bytemuck::cast_slice(coefficients));
@@ -695,13 +747,41 @@ impl Renderer {
             let view = View {
                 max_iterations: settings.max_iterations,
                 tolerance: settings.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
-                ..self.stage_view(scene, frustum, d)
+                ..frame_view(scene, frustum, d)
             };
             let q = &self.context.queue;
             q.write_buffer(&b.coefficients, 0, bytemuck::cast_slice(coefficients));
             q.write_buffer(&b.intervals, 0, bytemuck::cast_slice(intervals));
             let kernel = Self::roots_kernel(settings.finder);
             self.run(&[kernel], &b, &view, d, &mut PassTimes::default())?;
+            out = self.read(&b.roots, pixels(frustum))?;
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    /// The f64 polishing pass on given root records and intervals (needs `SHADER_F64`).
+    pub fn polish(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+        roots: &[RootOut],
+        intervals: &[[f32; 2]],
+    ) -> Result<Vec<RootOut>, GpuError> {
+        if !self.context.has_f64() {
+            return Err(GpuError::Device("the device has no SHADER_F64".into()));
+        }
+        let d = form.degree();
+        self.single_tile(frustum, d)?;
+        let mut out = Vec::new();
+        self.scoped(|| {
+            let b = self.stage_buffers(scene, frustum, form);
+            let view = frame_view(scene, frustum, d);
+            let q = &self.context.queue;
+            q.write_buffer(&b.roots, 0, bytemuck::cast_slice(roots));
+            q.write_buffer(&b.intervals, 0, bytemuck::cast_slice(intervals));
+            self.run(&[Kernel::Polish], &b, &view, d, &mut PassTimes::default())?;
             out = self.read(&b.roots, pixels(frustum))?;
             Ok(())
         })?;
@@ -721,7 +801,7 @@ impl Renderer {
         let mut out = ShadeOutput::default();
         self.scoped(|| {
             let b = self.stage_buffers(scene, frustum, form);
-            let view = self.stage_view(scene, frustum, d);
+            let view = frame_view(scene, frustum, d);
             self.context
                 .queue
                 .write_buffer(&b.roots, 0, bytemuck::cast_slice(roots));
@@ -736,6 +816,18 @@ impl Renderer {
             Ok(())
         })?;
         Ok(out)
+    }
+}
+
+/// The `View` uniform of a whole frame of `scene`.
+fn frame_view(scene: &Scene, frustum: &Frustum, degree: usize) -> View {
+    View {
+        term_count: layout::terms(&scene.polynomial).len() as u32,
+        max_iterations: scene.render.max_iterations,
+        tolerance: scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
+        light_count: scene.lights.len().min(layout::MAX_LIGHTS) as u32,
+        background: layout::pack_rgba8(shade::to_rgba8(scene.background)),
+        ..View::new(frustum, degree as u32)
     }
 }
 

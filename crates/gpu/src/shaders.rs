@@ -35,6 +35,7 @@ const SOURCES: &[(&str, &str)] = &[
         "roots_bezier_subdivision.wgsl",
         include_str!("../../../shaders/roots_bezier_subdivision.wgsl"),
     ),
+    ("polish.wgsl", include_str!("../../../shaders/polish.wgsl")),
     ("shade.wgsl", include_str!("../../../shaders/shade.wgsl")),
 ];
 
@@ -46,18 +47,26 @@ pub enum Kernel {
     Clip,
     RootsKnotInsertion,
     RootsBezierSubdivision,
+    /// Needs `SHADER_F64`.
+    Polish,
     Shade,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 6] = [
+    pub const ALL: [Kernel; 7] = [
         Kernel::ColumnCoefficients,
         Kernel::RayCoefficients,
         Kernel::Clip,
         Kernel::RootsKnotInsertion,
         Kernel::RootsBezierSubdivision,
+        Kernel::Polish,
         Kernel::Shade,
     ];
+
+    /// Whether the kernel uses f64 (WGSL `f64`, device feature `SHADER_F64`).
+    pub fn needs_f64(self) -> bool {
+        self == Kernel::Polish
+    }
 
     /// The kernel's file under `shaders/`.
     pub fn file(self) -> &'static str {
@@ -67,6 +76,7 @@ impl Kernel {
             Kernel::Clip => "clip.wgsl",
             Kernel::RootsKnotInsertion => "roots_knot_insertion.wgsl",
             Kernel::RootsBezierSubdivision => "roots_bezier_subdivision.wgsl",
+            Kernel::Polish => "polish.wgsl",
             Kernel::Shade => "shade.wgsl",
         }
     }
@@ -78,16 +88,45 @@ impl Kernel {
             Kernel::RayCoefficients => "ray_coefficients",
             Kernel::Clip => "clip",
             Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => "roots",
+            Kernel::Polish => "polish",
             Kernel::Shade => "shade",
         }
     }
 
-    /// The kernel's WGSL with its imports resolved.
+    /// The kernel's WGSL with its imports resolved, for any degree up to MAX_DEGREE (read
+    /// from the `View` uniform at run time).
     pub fn source(self) -> String {
         let mut imported = Vec::new();
         let mut out = String::new();
         expand(self.file(), &mut imported, &mut out);
         out
+    }
+
+    /// The kernel's WGSL for one degree d: the fixed arrays are sized for d instead of
+    /// MAX_DEGREE (d + 1 coefficients, a 3 (d + 1) window, 4 (d + 1) knots). Array sizes
+    /// cannot be override constants in WGSL, hence the text substitution; the renderer
+    /// also sets the `DEGREE` override, so loop bounds are constants too. On lavapipe the
+    /// smaller private arrays make the roots pass about 30% faster (measured on the Barth
+    /// sextic, see ARCHITECTURE.md).
+    pub fn source_for_degree(self, degree: u32) -> String {
+        let n = degree + 1;
+        let sizes = [
+            ("MAX_COEFFS", n),
+            ("WINDOW", 3 * n),
+            ("WINDOW_KNOTS", 4 * n),
+        ];
+        self.source()
+            .lines()
+            .map(|line| {
+                for (name, value) in sizes {
+                    if line.starts_with(&format!("const {name}: u32 = ")) {
+                        return format!("const {name}: u32 = {value}u;");
+                    }
+                }
+                line.to_owned()
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
     }
 }
 

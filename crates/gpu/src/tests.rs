@@ -3,18 +3,24 @@
 use crate::layout::{LightUniform, MaterialUniform, RootOut, Shading, Term, View};
 use crate::shaders::{self, Kernel};
 
-/// naga with the capabilities the renderer's device has: none beyond core WGSL (the device
-/// asks only for timestamp queries, which are not a shader capability).
+/// naga with the capabilities the renderer asks for: none beyond core WGSL, except f64 for
+/// the polishing kernel (timestamp queries are not a shader capability).
 fn validate(kernel: Kernel) -> (naga::Module, naga::valid::ModuleInfo) {
-    let source = kernel.source();
+    validate_source(kernel, kernel.source())
+}
+
+fn validate_source(kernel: Kernel, source: String) -> (naga::Module, naga::valid::ModuleInfo) {
     let module = naga::front::wgsl::parse_str(&source)
         .unwrap_or_else(|e| panic!("{}: {}", kernel.file(), e.emit_to_string(&source)));
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::empty(),
-    )
-    .validate(&module)
-    .unwrap_or_else(|e| panic!("{}: {}", kernel.file(), e.emit_to_string(&source)));
+    // The polishing kernel is created only on devices with SHADER_F64.
+    let capabilities = if kernel.needs_f64() {
+        naga::valid::Capabilities::FLOAT64
+    } else {
+        naga::valid::Capabilities::empty()
+    };
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}: {}", kernel.file(), e.emit_to_string(&source)));
     (module, info)
 }
 
@@ -36,6 +42,18 @@ fn every_kernel_parses_and_validates() {
             "{}: no DEGREE override",
             kernel.file()
         );
+    }
+}
+
+#[test]
+fn degree_specialised_kernels_validate() {
+    for kernel in Kernel::ALL {
+        for degree in [1, 2, 6, 12, crate::layout::MAX_DEGREE] {
+            let source = kernel.source_for_degree(degree);
+            assert!(source.contains(&format!("const MAX_COEFFS: u32 = {}u;", degree + 1)));
+            assert!(source.contains(&format!("const WINDOW: u32 = {}u;", 3 * (degree + 1))));
+            validate_source(kernel, source);
+        }
     }
 }
 
@@ -67,6 +85,25 @@ fn source_table_holds_every_file_under_shaders() {
     // Each kernel file is one kernel; the rest are shared.
     for kernel in Kernel::ALL {
         assert!(!kernel.file().starts_with("shared/"));
+    }
+}
+
+#[test]
+fn only_the_polishing_kernel_needs_f64() {
+    for kernel in Kernel::ALL {
+        let source = kernel.source();
+        let parsed = naga::front::wgsl::parse_str(&source).expect("parses");
+        let without_f64 = naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::empty(),
+        )
+        .validate(&parsed);
+        assert_eq!(
+            without_f64.is_err(),
+            kernel.needs_f64(),
+            "{}",
+            kernel.file()
+        );
     }
 }
 

@@ -453,3 +453,54 @@ fn tiles_and_specialisation_do_not_change_the_frame() {
         }
     }
 }
+
+/// Polishing pass vs `render::polish_root` from the same f32 roots: both run the same
+/// safeguarded Newton iteration in f64, so they agree to f64 rounding of φ/φ' near the root
+/// (1e-9 in w leaves room for the different summation order of f's terms), and where the
+/// safeguard keeps the start, both keep it.
+#[test]
+fn polishing_matches_the_cpu_twin() {
+    let Some(r) = renderer("polishing_matches_the_cpu_twin") else {
+        return;
+    };
+    if !r.context().has_f64() {
+        eprintln!("polishing_matches_the_cpu_twin: skipped, the adapter has no SHADER_F64");
+        return;
+    }
+    for name in ["heart", "barth_decic"] {
+        let s = scene(name, 40, 32);
+        let (fr, form, clipped, intervals) = roots_input(&r, &s);
+        let raw = r
+            .roots(&s, &fr, &form, &s.render, &clipped, &intervals)
+            .expect("gpu pass");
+        let polished = r
+            .polish(&s, &fr, &form, &raw, &intervals)
+            .expect("gpu pass");
+        let (mut hits, mut moved) = (0, 0);
+        for (q, (u, v)) in pixels(&fr).enumerate() {
+            assert_eq!(raw[q].status, polished[q].status);
+            if !raw[q].hit() {
+                continue;
+            }
+            hits += 1;
+            let [a, b] = intervals[q].map(f64::from);
+            let cpu = surfcast_core::render::polish_root(
+                &s.polynomial,
+                &fr,
+                u,
+                v,
+                f64::from(raw[q].w),
+                (a, b),
+            );
+            let gpu = f64::from(polished[q].w);
+            // The GPU stores w in f32: half an ulp of w ≤ 1 is 6e-8.
+            assert!(
+                (gpu - cpu).abs() <= 1e-7,
+                "{name} pixel {q}: gpu {gpu} cpu {cpu}"
+            );
+            moved += usize::from(polished[q].w != raw[q].w);
+        }
+        println!("{name}: {moved} of {hits} roots moved by polishing");
+        assert!(moved > 0, "{name}: polishing changed nothing");
+    }
+}

@@ -1,0 +1,105 @@
+//! Whole 512×512 frames on the GPU backend against the CPU backend, in the same run, and the
+//! GPU's per-pass split.
+//!
+//! `cargo bench -p surfcast-benches --bench gpu_frame` (pass criterion options after `--`).
+//!
+//! IDs: `gpu_frame/<scene>/gpu` and `.../cpu` time whole frames (view frustum form, upload,
+//! passes, readback); `.../gpu_runtime_degree` is the GPU frame with kernels that read the
+//! degree at run time instead of being compiled for it; `gpu_pass/<scene>/<pass>` is the
+//! GPU time of one pass, from timestamp queries where the adapter has them (else from the
+//! wall clock around that pass's own submission). The first frame of each pipeline is
+//! rendered before timing (lavapipe compiles on first use).
+//!
+//! Target (DESIGN, issue 3): on lavapipe on the 2-core CI machine the GPU backend 5× faster
+//! than the CPU backend for the Barth sextic. See the README for the measured ratio.
+
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use surfcast_core::scene::Scene;
+use surfcast_core::{gallery, render_cpu};
+use surfcast_gpu::{Context, Renderer, RendererOptions};
+
+const SCENES: [&str; 4] = ["sphere", "torus", "barth_sextic", "chmutov_octic"];
+const SIZE: u32 = 512;
+
+fn scene(name: &str) -> Scene {
+    let mut s = gallery::scene(name).expect("gallery scene");
+    s.width = SIZE;
+    s.height = SIZE;
+    s
+}
+
+fn gpu_frame(c: &mut Criterion) {
+    let context = match Context::new() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("gpu_frame: no GPU ({e}); nothing to measure");
+            return;
+        }
+    };
+    eprintln!("gpu_frame: adapter {}", context.adapter_description());
+    let specialised = Renderer::new(&context, RendererOptions::default()).expect("shaders");
+    let runtime_degree = Renderer::new(
+        &context,
+        RendererOptions {
+            specialize_degree: false,
+            ..Default::default()
+        },
+    )
+    .expect("shaders");
+
+    let mut frames = c.benchmark_group("gpu_frame");
+    frames
+        .sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(4));
+    for name in SCENES {
+        let s = scene(name);
+        specialised.render(&s).expect("warm-up");
+        runtime_degree.render(&s).expect("warm-up");
+        frames.bench_function(BenchmarkId::new(name, "gpu"), |b| {
+            b.iter(|| specialised.render(&s).expect("gpu frame"))
+        });
+        frames.bench_function(BenchmarkId::new(name, "gpu_runtime_degree"), |b| {
+            b.iter(|| runtime_degree.render(&s).expect("gpu frame"))
+        });
+        frames.bench_function(BenchmarkId::new(name, "cpu"), |b| {
+            b.iter(|| render_cpu(&s).expect("cpu frame"))
+        });
+    }
+    frames.finish();
+
+    let mut passes = c.benchmark_group("gpu_pass");
+    passes
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    for name in SCENES {
+        let s = scene(name);
+        let stages: Vec<&'static str> = specialised
+            .render(&s)
+            .expect("frame")
+            .timings
+            .iter()
+            .map(|t| t.stage)
+            .collect();
+        for stage in stages {
+            passes.bench_function(BenchmarkId::new(name, stage), |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        let frame = specialised.render(&s).expect("gpu frame");
+                        let t = frame.timings.iter().find(|t| t.stage == stage);
+                        total += Duration::from_secs_f64(t.map_or(0.0, |t| t.seconds));
+                    }
+                    total
+                })
+            });
+        }
+    }
+    passes.finish();
+}
+
+criterion_group!(benches, gpu_frame);
+criterion_main!(benches);

@@ -1,0 +1,114 @@
+// Root polishing in f64 (runs only on devices with SHADER_F64): the f32 root w of each hit
+// is refined by Newton's method on φ(w) = f(L(u, v, w)), with f and ∇f evaluated in f64
+// from f's monomials, φ'(w) = (z_far - z_near) ∇f · D(u, v). f32 ray coefficients carry an
+// error of order ε32 Σ|c| that moves a flat crossing by far more than the root tolerance;
+// this pass removes that error. Safeguards: the iteration stops when a step would leave
+// ±POLISH_RADIUS around the f32 root or the clip interval, when φ or φ' is 0, or after
+// POLISH_STEPS evaluations; the result is the evaluated iterate (the f32 root included) with
+// the smallest |φ|, or the new iterate after a step below POLISH_CONVERGED. Near a multiple root Newton converges only linearly, but
+// each step still gains a constant factor. The constants must match surfcast_core::render;
+// the twin is surfcast_core::render::polish_root.
+
+#import shared/layout.wgsl
+
+@group(0) @binding(0) var<uniform> view: View;
+// f64 view: eye xyz, fwd xyz, right xyz, up xyz, tx, ty, z_near, z_far.
+@group(0) @binding(1) var<storage, read> view64: array<f64, 16>;
+@group(0) @binding(2) var<storage, read> terms: array<Term>;
+// Term coefficients in f64, in the order of `terms`.
+@group(0) @binding(3) var<storage, read> coefficients64: array<f64>;
+@group(0) @binding(4) var<storage, read> intervals: array<vec2<f32>>;
+@group(0) @binding(5) var<storage, read_write> roots: array<RootOut>;
+
+const POLISH_RADIUS: f64 = 3e-2lf;
+const POLISH_STEPS: u32 = 8u;
+const POLISH_CONVERGED: f64 = 1e-12lf;
+
+fn vec_at(i: u32) -> vec3<f64> {
+    return vec3<f64>(view64[i], view64[i + 1u], view64[i + 2u]);
+}
+
+// (f(q), ∇f(q)) in f64.
+fn value_and_gradient(q: vec3<f64>, d: u32) -> vec4<f64> {
+    var px: array<f64, MAX_COEFFS>;
+    var py: array<f64, MAX_COEFFS>;
+    var pz: array<f64, MAX_COEFFS>;
+    px[0] = 1.0lf;
+    py[0] = 1.0lf;
+    pz[0] = 1.0lf;
+    for (var i = 1u; i <= d; i++) {
+        px[i] = px[i - 1u] * q.x;
+        py[i] = py[i - 1u] * q.y;
+        pz[i] = pz[i - 1u] * q.z;
+    }
+    var out = vec4<f64>(0.0lf);
+    for (var t = 0u; t < view.term_count; t++) {
+        let term = terms[t];
+        let c = coefficients64[t];
+        out.w += c * px[term.x] * py[term.y] * pz[term.z];
+        if term.x > 0u {
+            out.x += c * f64(term.x) * px[term.x - 1u] * py[term.y] * pz[term.z];
+        }
+        if term.y > 0u {
+            out.y += c * f64(term.y) * px[term.x] * py[term.y - 1u] * pz[term.z];
+        }
+        if term.z > 0u {
+            out.z += c * f64(term.z) * px[term.x] * py[term.y] * pz[term.z - 1u];
+        }
+    }
+    return out;
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let p = id.x;
+    let tile_row = id.y;
+    if p >= view.width || tile_row >= view.tile_rows {
+        return;
+    }
+    let pixel = tile_row * view.width + p;
+    var root = roots[pixel];
+    if (root.status & STATUS_HIT) == 0u {
+        return;
+    }
+    let interval = intervals[pixel];
+    let u = f64(p) / f64(view.width - 1u);
+    let v = 1.0lf - f64(view.row_offset + tile_row) / f64(view.height - 1u);
+    let dir = vec_at(3u) + ((2.0lf * u - 1.0lf) * view64[12]) * vec_at(6u)
+        + ((2.0lf * v - 1.0lf) * view64[13]) * vec_at(9u);
+    let z_near = view64[14];
+    let span = view64[15] - z_near;
+    let start = f64(root.w);
+    let lo = max(start - POLISH_RADIUS, f64(interval.x));
+    let hi = min(start + POLISH_RADIUS, f64(interval.y));
+    let d = degree_of(view);
+    let eye = vec_at(0u);
+    var w = start;
+    var best = start;
+    var best_residual = -1.0lf;
+    for (var s = 0u; s < POLISH_STEPS; s++) {
+        let fg = value_and_gradient(eye + (z_near + w * span) * dir, d);
+        let residual = abs(fg.w);
+        if best_residual < 0.0lf || residual < best_residual {
+            best = w;
+            best_residual = residual;
+        }
+        let slope = span * dot(fg.xyz, dir);
+        if residual == 0.0lf || slope == 0.0lf {
+            break;
+        }
+        let step = fg.w / slope;
+        let next = w - step;
+        if !(next >= lo && next <= hi) {
+            break;
+        }
+        w = next;
+        if abs(step) <= POLISH_CONVERGED {
+            // Within POLISH_CONVERGED of an evaluated iterate: take it without evaluating.
+            best = w;
+            break;
+        }
+    }
+    root.w = f32(best);
+    roots[pixel] = root;
+}

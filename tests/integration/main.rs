@@ -3,3 +3,4 @@
 
 mod gpu_vs_cpu;
 mod reference;
+mod singular;

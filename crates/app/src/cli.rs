@@ -111,6 +111,17 @@ struct Overrides {
     tolerance: Option<f64>,
     #[arg(long)]
     max_iterations: Option<u32>,
+    /// Flag singular points (and highlight them); `--no-singularities` turns it off.
+    #[arg(long, overrides_with = "no_singularities")]
+    singularities: bool,
+    #[arg(long, hide = true)]
+    no_singularities: bool,
+    /// ε of the singularity test, relative to the size of the view frustum form.
+    #[arg(long, value_name = "EPS")]
+    singular_epsilon: Option<f64>,
+    /// sRGB highlight of singular pixels.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    singular_color: Option<[f64; 3]>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -304,6 +315,15 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     if o.max_iterations.is_some() {
         d.render.max_iterations = o.max_iterations;
     }
+    if o.singularities || o.no_singularities {
+        d.effects.singularities = Some(o.singularities);
+    }
+    if o.singular_epsilon.is_some() {
+        d.effects.singular_epsilon = o.singular_epsilon;
+    }
+    if o.singular_color.is_some() {
+        d.effects.singular_color = o.singular_color;
+    }
     Ok(Scene::new(d, &origin)?)
 }
 
@@ -421,7 +441,13 @@ fn render_gpu(scene: &Scene) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
     };
     let renderer =
         surfcast_gpu::Renderer::new(&context, Default::default()).context("GPU backend")?;
-    let frame = renderer.render(scene).context("GPU render")?;
+    let frame = match renderer.render(scene) {
+        Err(surfcast_gpu::GpuError::Unsupported(what)) => {
+            eprintln!("surfcast: warning: {what} is not yet on the GPU; rendering on the CPU");
+            return Ok((render_cpu(scene)?, RanOn::Cpu));
+        }
+        other => other.context("GPU render")?,
+    };
     Ok((
         frame,
         RanOn::Gpu {

@@ -9,6 +9,7 @@
 
 pub mod bernstein;
 pub mod camera;
+pub mod effects;
 pub mod frame;
 pub mod gallery;
 pub mod parse;

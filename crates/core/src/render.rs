@@ -6,7 +6,9 @@
 //!    per pixel;
 //! 3. `roots`: the clip-sphere interval [w0, w1], restriction of the ray polynomial to it, and
 //!    the smallest root there;
-//! 4. `shade`: hit point, ∇f, two-sided Blinn-Phong, AOVs.
+//! 4. `shade`: hit point, ∇f, two-sided Blinn-Phong, AOVs;
+//! 5. `singularities`, only when the scene enables it: the singular-point test of
+//!    [`effects`](crate::effects) on every searched ray, flagged pixels highlighted.
 //!
 //! Rows are processed in bands so that the per-pixel coefficient buffer stays small whatever
 //! the image size.
@@ -16,6 +18,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::camera::{Frustum, ViewError};
+use crate::effects;
 use crate::frame::{Frame, IterationStats, PixelFlags, StageTiming};
 use crate::ray;
 use crate::roots::{self, RootScratch};
@@ -35,6 +38,8 @@ struct RaySearch {
     iterations: u32,
     searched: bool,
     converged: bool,
+    /// Set by the singularities stage.
+    singular: bool,
 }
 
 /// Renders `scene` on the CPU in f64. Fails only if the scene's view is invalid (possible
@@ -63,7 +68,8 @@ pub fn render_with_form(scene: &Scene, frustum: &Frustum, form: &FrustumForm) ->
     let mut frame = Frame::new(frustum.width, frustum.height, background);
     let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
 
-    let mut seconds = [0.0f64; 3];
+    let mut seconds = [0.0f64; 4];
+    let singular_scale = scene.effects.singularities.then(|| form.max_abs());
     // Column pass: (d+1)^2 values per image column, once per frame.
     let t = Instant::now();
     let mut columns = vec![0.0; width * n * n];
@@ -106,6 +112,36 @@ pub fn render_with_form(scene: &Scene, frustum: &Frustum, form: &FrustumForm) ->
             });
         seconds[1] += t.elapsed().as_secs_f64();
 
+        if let Some(scale) = singular_scale {
+            let t = Instant::now();
+            let epsilon = effects::frame_epsilon(&scene.effects, frustum);
+            searches
+                .par_chunks_mut(width)
+                .zip(coeffs.par_chunks(width * n))
+                .enumerate()
+                .for_each(|(dr, (out, row))| {
+                    let v = frustum.v_of_row((band_start + dr) as u32);
+                    for (p, (search, c)) in out.iter_mut().zip(row.chunks(n)).enumerate() {
+                        let u = frustum.u_of_column(p as u32);
+                        let Some(interval) = frustum.clip_interval(u, v) else {
+                            continue;
+                        };
+                        search.singular = effects::ray_is_singular(
+                            &scene.polynomial,
+                            frustum,
+                            scale,
+                            epsilon,
+                            u,
+                            v,
+                            c,
+                            interval,
+                            search.w,
+                        );
+                    }
+                });
+            seconds[3] += t.elapsed().as_secs_f64();
+        }
+
         let t = Instant::now();
         let start = band_start * width;
         let end = start + rows * width;
@@ -121,9 +157,10 @@ pub fn render_with_form(scene: &Scene, frustum: &Frustum, form: &FrustumForm) ->
         frame.stats.merge(&band_stats);
         seconds[2] += t.elapsed().as_secs_f64();
     }
-    frame.timings = ["ray_coefficients", "roots", "shade"]
+    frame.timings = ["ray_coefficients", "roots", "shade", "singularities"]
         .into_iter()
         .zip(seconds)
+        .filter(|(stage, _)| *stage != "singularities" || scene.effects.singularities)
         .map(|(stage, seconds)| StageTiming { stage, seconds })
         .collect();
     frame
@@ -148,6 +185,7 @@ fn search_ray(
         iterations: r.iterations,
         searched: true,
         converged: r.converged,
+        singular: false,
     }
 }
 
@@ -162,6 +200,7 @@ fn shade_band(
     range: std::ops::Range<usize>,
 ) -> IterationStats {
     let width = frustum.width as usize;
+    let singular_rgba = shade::to_rgba8(scene.effects.singular_color);
     let rgba = &mut frame.rgba[4 * range.start..4 * range.end];
     let depth = &mut frame.depth[range.clone()];
     let normal = &mut frame.normal[range.clone()];
@@ -187,15 +226,20 @@ fn shade_band(
                         stats.max_iterations = stats.max_iterations.max(s.iterations);
                         stats.not_converged += u64::from(!s.converged);
                     }
+                    if s.singular {
+                        flags[p].0 |= PixelFlags::SINGULAR;
+                        rgba[4 * p..4 * p + 4].copy_from_slice(&singular_rgba);
+                    }
                     let Some(w) = s.w else { continue };
                     stats.hits += 1;
                     let u = frustum.u_of_column(p as u32);
                     let hit = shade_hit(scene, frustum, lights, u, v, w);
                     depth[p] = hit.depth as f32;
                     normal[p] = hit.normal.to_array().map(|x| x as f32);
-                    flags[p] =
-                        PixelFlags(PixelFlags::HIT | if hit.back { PixelFlags::BACK } else { 0 });
-                    rgba[4 * p..4 * p + 4].copy_from_slice(&hit.rgba);
+                    flags[p].0 |= PixelFlags::HIT | if hit.back { PixelFlags::BACK } else { 0 };
+                    if !s.singular {
+                        rgba[4 * p..4 * p + 4].copy_from_slice(&hit.rgba);
+                    }
                 }
                 stats
             },

@@ -26,6 +26,10 @@
 //! color = [0.36, 0.56, 0.86]
 //! [[light]]                     # none given: a key and a fill light
 //! direction = [-0.5, 0.7, 1]    # towards the light; camera space unless space = "world"
+//! [effects]                     # post-processing, each off unless enabled
+//! singularities = true          # flag singular points (DESIGN §1.7)
+//! singular_epsilon = 0.75       # per pixel, relative to max|g_ijk| (scale invariant)
+//! singular_color = [0.9, 0.1, 0.45]
 //! ```
 //!
 //! Unknown keys are errors that name the key and the file.
@@ -36,6 +40,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::camera::{Camera, ClipSphere, Frustum, ViewError};
+use crate::effects::{Effects, EffectsSection};
 use crate::parse::{ParseError, parse_equation};
 use crate::poly::Polynomial;
 use crate::roots::{RootFinder, RootSettings};
@@ -68,6 +73,8 @@ pub struct SceneDescription {
     pub material: MaterialSection,
     #[serde(default)]
     pub light: Vec<Light>,
+    #[serde(default)]
+    pub effects: EffectsSection,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -193,6 +200,8 @@ pub struct Scene {
     pub front: Material,
     pub back: Material,
     pub lights: Vec<Light>,
+    /// Post-processing effects: each runs only when enabled here.
+    pub effects: Effects,
 }
 
 impl SceneDescription {
@@ -374,8 +383,17 @@ impl Scene {
                 )));
             }
         }
+        let effects = d.effects.apply(Effects::default());
+        check_color("effects.singular_color", effects.singular_color).map_err(invalid)?;
+        if !(effects.singular_epsilon > 0.0 && effects.singular_epsilon.is_finite()) {
+            return Err(invalid(format!(
+                "effects.singular_epsilon = {}: it must be a positive number",
+                effects.singular_epsilon
+            )));
+        }
         let scene = Scene {
             origin: origin.to_string(),
+            effects,
             polynomial,
             camera,
             clip,

@@ -252,6 +252,9 @@ impl Renderer {
         frustum: &Frustum,
         form: &FrustumForm,
     ) -> Result<Frame, GpuError> {
+        if scene.effects.singularities {
+            return Err(GpuError::Unsupported("singularity detection"));
+        }
         let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
         let background = shade::to_rgba8(scene.background);
         let mut frame = Frame::new(frustum.width, frustum.height, background);

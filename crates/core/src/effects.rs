@@ -6,7 +6,9 @@
 //! L_u = 2 tx z(w) right, g_v = ∇f · 2 ty z(w) up, g_w = ∇f · (z_far - z_near) D(u, v). A pixel
 //! is flagged when
 //!
-//!     (|g(u, v, w0)| + ‖∇g(u, v, w0)‖) / max|g_ijk| < ε,   ε = ε_px / (max(W, H) - 1)
+//! ```text
+//! (|g(u, v, w0)| + ‖∇g(u, v, w0)‖) / max|g_ijk| < ε,   ε = ε_px / (max(W, H) - 1)
+//! ```
 //!
 //! at w0 = the hit, or, for a ray that misses, the place along the ray where |g| is
 //! smallest. Dividing by the size of the view frustum form makes the test scale invariant:

@@ -176,6 +176,13 @@ pub fn ray_is_singular(
     let w = match hit {
         Some(w) => w,
         None => {
+            // Convex hull: with coefficients of one sign, |p| ≥ min|c_k| on the whole ray, so
+            // most misses are settled without the search.
+            let one_sign = c.iter().all(|&x| x > 0.0) || c.iter().all(|&x| x < 0.0);
+            let floor = c.iter().fold(f64::INFINITY, |m, x| m.min(x.abs()));
+            if one_sign && floor >= epsilon * epsilon * scale {
+                return false;
+            }
             let t = min_abs_along_ray(c);
             let w = a + t * (b - a);
             if bernstein::eval(c, t).abs() >= epsilon * epsilon * scale {

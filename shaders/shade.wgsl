@@ -3,6 +3,7 @@
 // flags). Misses get the background. Twin: surfcast_core::render::shade_hit.
 
 #import shared/layout.wgsl
+#import shared/monomials.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<uniform> shading: Shading;
@@ -17,36 +18,6 @@
 
 const FLAG_HIT: u32 = 1u;
 const FLAG_BACK: u32 = 2u;
-
-// ∇f at q from f's monomials, with the powers of each coordinate tabulated once.
-fn gradient(q: vec3<f32>, d: u32) -> vec3<f32> {
-    var px: array<f32, MAX_COEFFS>;
-    var py: array<f32, MAX_COEFFS>;
-    var pz: array<f32, MAX_COEFFS>;
-    px[0] = 1.0;
-    py[0] = 1.0;
-    pz[0] = 1.0;
-    for (var i = 1u; i <= d; i++) {
-        px[i] = px[i - 1u] * q.x;
-        py[i] = py[i - 1u] * q.y;
-        pz[i] = pz[i - 1u] * q.z;
-    }
-    var g = vec3<f32>(0.0);
-    for (var t = 0u; t < view.term_count; t++) {
-        let term = terms[t];
-        let c = term.coefficient;
-        if term.x > 0u {
-            g.x += c * f32(term.x) * px[term.x - 1u] * py[term.y] * pz[term.z];
-        }
-        if term.y > 0u {
-            g.y += c * f32(term.y) * px[term.x] * py[term.y - 1u] * pz[term.z];
-        }
-        if term.z > 0u {
-            g.z += c * f32(term.z) * px[term.x] * py[term.y] * pz[term.z - 1u];
-        }
-    }
-    return g;
-}
 
 fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
     let x = clamp(c, vec3<f32>(0.0), vec3<f32>(1.0));
@@ -108,7 +79,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let to_eye = normalize(-dir);
     let z = view.z_near + root.w * (view.z_far - view.z_near);
     let q = view.eye.xyz + z * dir;
-    let g = gradient(q, degree_of(view));
+    let g = value_and_gradient(q, degree_of(view)).xyz;
     // Scaled by its largest component first, so that ‖∇f‖ cannot overflow f32.
     let size = max(abs(g.x), max(abs(g.y), abs(g.z)));
     var n = to_eye;

@@ -37,8 +37,14 @@ struct View {
     light_count: u32,
     tolerance: f32,
     background: u32,
+    // Singularity test: ε · max|g_ijk| and ε (surfcast_core::effects), 0 when disabled.
+    singular_threshold: f32,
+    singular_epsilon: f32,
+    // Packed RGBA8 highlight of singular pixels.
+    singular_rgba: u32,
     _pad0: u32,
     _pad1: u32,
+    _pad2: u32,
 }
 
 // One ray's root search (written by the roots kernels, read by shading and the readback).

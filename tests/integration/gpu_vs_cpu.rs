@@ -101,3 +101,67 @@ fn gpu_frames_match_the_cpu_reference_on_the_gallery() {
         "only {accepted} scenes meet the acceptance bounds"
     );
 }
+
+/// Singular flags on the GPU (f32) against the CPU (f64) at 256×256, and their scale
+/// invariance on the GPU. f32 can flip pixels on the edge of the test, so the bound is on
+/// geometry: every GPU-flagged pixel is within 1 px of a CPU-flagged one and the other way
+/// round, and the counts agree to 20%.
+#[test]
+fn singular_flags_match_the_cpu() {
+    let Some(ctx) = testing::context_or_skip("singular_flags_match_the_cpu") else {
+        return;
+    };
+    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let flagged = |f: &Frame| -> Vec<(i64, i64)> {
+        (0..f.pixel_count())
+            .filter(|&i| f.flags[i].has(surfcast_core::PixelFlags::SINGULAR))
+            .map(|i| ((i % f.width as usize) as i64, (i / f.width as usize) as i64))
+            .collect()
+    };
+    let near = |a: &[(i64, i64)], b: &[(i64, i64)]| {
+        a.iter()
+            .filter(|p| {
+                !b.iter()
+                    .any(|q| (p.0 - q.0).abs() <= 1 && (p.1 - q.1).abs() <= 1)
+            })
+            .count()
+    };
+    for name in [
+        "cayley_cubic",
+        "whitney_umbrella",
+        "dingdong",
+        "kummer_quartic",
+    ] {
+        let scene = crate::singular::scene_with_singularities(name, 256, 1.0);
+        let cpu = flagged(&render_cpu(&scene).expect("cpu"));
+        let gpu_frame = renderer.render(&scene).expect("gpu");
+        assert!(gpu_frame.timings.iter().any(|t| t.stage == "singularities"));
+        let gpu = flagged(&gpu_frame);
+        let (lone_gpu, lone_cpu) = (near(&gpu, &cpu), near(&cpu, &gpu));
+        println!(
+            "{name}: {} flagged on the GPU, {} on the CPU; {lone_gpu} GPU and {lone_cpu} CPU \
+             pixels farther than 1 px from the other's",
+            gpu.len(),
+            cpu.len()
+        );
+        assert!(lone_gpu == 0 && lone_cpu == 0, "{name}");
+        let (g, c) = (gpu.len() as f64, cpu.len() as f64);
+        assert!((g - c).abs() <= 0.2 * c.max(1.0), "{name}: {g} vs {c}");
+        for scale in [1e-6, 1e6] {
+            let scaled = crate::singular::scene_with_singularities(name, 256, scale);
+            let other = flagged(&renderer.render(&scaled).expect("gpu"));
+            let (a, b) = (near(&other, &gpu), near(&gpu, &other));
+            assert!(
+                a == 0 && b == 0,
+                "{name} × {scale:e}: {a} / {b} pixels apart"
+            );
+        }
+    }
+    let plain = renderer
+        .render(&gallery::scene("cayley_cubic").expect("scene"))
+        .expect("gpu");
+    assert!(
+        plain.timings.iter().all(|t| t.stage != "singularities"),
+        "pass ran unasked"
+    );
+}

@@ -434,12 +434,11 @@ fn without_an_adapter_the_cpu_renders_after_one_warning() {
     assert!(png.exists());
 }
 
-/// `--singularities` flags singular pixels; the GPU backend does not have the pass yet and
-/// says so in one warning line before rendering on the CPU.
+/// `--singularities` runs the singular pass (on whichever backend renders) and reports it.
 #[test]
-fn singularities_flag_renders_with_one_warning_on_the_gpu_backend() {
+fn singularities_flag_runs_the_pass() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let png = dir.path().join("c.png");
+    let exr = dir.path().join("c.exr");
     let o = surfcast(&[
         "render",
         "--gallery",
@@ -447,17 +446,17 @@ fn singularities_flag_renders_with_one_warning_on_the_gpu_backend() {
         "--size",
         "64x64",
         "--singularities",
-        "-o",
-        png.to_str().expect("utf-8"),
+        "--exr",
+        exr.to_str().expect("utf-8"),
     ]);
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
+    assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("singularities"), "{out}");
-    if !out.contains(" on cpu (f64)") {
-        panic!("expected the CPU fallback: {out}");
-    }
-    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("warning")).collect();
-    assert_eq!(warnings.len(), 1, "{err}");
-    assert!(png.exists());
+    assert!(exr.exists());
+    let o = surfcast(&["render", "--gallery", "cayley_cubic", "--size", "64x64"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        !out.contains("singularities"),
+        "ran without being asked: {out}"
+    );
 }

@@ -45,8 +45,14 @@ pub struct View {
     pub tolerance: f32,
     /// Packed RGBA8 of the background, red in the lowest byte.
     pub background: u32,
+    /// Singularity test: ε · max|g_ijk| and ε (surfcast_core::effects); 0 when disabled.
+    pub singular_threshold: f32,
+    pub singular_epsilon: f32,
+    /// Packed RGBA8 highlight of singular pixels.
+    pub singular_rgba: u32,
     pub _pad0: u32,
     pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 fn vec4(v: surfcast_core::Vec3, w: f64) -> [f32; 4] {
@@ -76,8 +82,12 @@ impl View {
             light_count: 0,
             tolerance: 0.0,
             background: 0,
+            singular_threshold: 0.0,
+            singular_epsilon: 0.0,
+            singular_rgba: 0,
             _pad0: 0,
             _pad1: 0,
+            _pad2: 0,
         }
     }
 }

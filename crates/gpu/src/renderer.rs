@@ -17,13 +17,13 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use bytemuck::Pod;
-use surfcast_core::bernstein;
 use surfcast_core::frame::{Frame, IterationStats, PixelFlags, StageTiming};
 use surfcast_core::roots::{RootFinder, RootSettings};
 use surfcast_core::scene::Scene;
 use surfcast_core::shade::{self, ResolvedLight};
 use surfcast_core::vff::FrustumForm;
 use surfcast_core::{Frustum, MAX_DEGREE};
+use surfcast_core::{bernstein, effects};
 use wgpu::util::DeviceExt;
 
 use crate::GpuError;
@@ -252,14 +252,16 @@ impl Renderer {
         frustum: &Frustum,
         form: &FrustumForm,
     ) -> Result<Frame, GpuError> {
-        if scene.effects.singularities {
-            return Err(GpuError::Unsupported("singularity detection"));
-        }
         let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
         let background = shade::to_rgba8(scene.background);
         let mut frame = Frame::new(frustum.width, frustum.height, background);
         let degree = form.degree();
-        let view = frame_view(scene, frustum, degree);
+        let mut view = frame_view(scene, frustum, degree);
+        if scene.effects.singularities {
+            let epsilon = effects::frame_epsilon(&scene.effects, frustum);
+            view.singular_epsilon = epsilon as f32;
+            view.singular_threshold = (epsilon * form.max_abs()) as f32;
+        }
         let shading = Shading::new(scene, &lights);
         let roots_kernel = Self::roots_kernel(scene.render.finder);
 
@@ -291,6 +293,9 @@ impl Renderer {
                     kernels.push(Kernel::Polish);
                 }
                 kernels.push(Kernel::Shade);
+                if scene.effects.singularities {
+                    kernels.push(Kernel::Singular);
+                }
                 self.run(&kernels, &buffers, &tile_view, degree, &mut times)?;
                 let t = Instant::now();
                 let pixels = rows as usize * width;
@@ -464,6 +469,15 @@ impl Renderer {
                 &b.coefficients64,
                 &b.intervals,
                 &b.roots,
+            ],
+            Kernel::Singular => vec![
+                &b.view,
+                &b.terms,
+                &b.coefficients,
+                &b.intervals,
+                &b.roots,
+                &b.rgba,
+                &b.flags,
             ],
             Kernel::Shade => vec![
                 &b.view, &b.shading, &b.terms, &b.roots, &b.rgba, &b.depth, &b.normals, &b.flags,
@@ -830,6 +844,7 @@ fn frame_view(scene: &Scene, frustum: &Frustum, degree: usize) -> View {
         tolerance: scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
         light_count: scene.lights.len().min(layout::MAX_LIGHTS) as u32,
         background: layout::pack_rgba8(shade::to_rgba8(scene.background)),
+        singular_rgba: layout::pack_rgba8(shade::to_rgba8(scene.effects.singular_color)),
         ..View::new(frustum, degree as u32)
     }
 }

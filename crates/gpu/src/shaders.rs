@@ -19,6 +19,10 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/shared/roots.wgsl"),
     ),
     (
+        "shared/monomials.wgsl",
+        include_str!("../../../shaders/shared/monomials.wgsl"),
+    ),
+    (
         "column_coefficients.wgsl",
         include_str!("../../../shaders/column_coefficients.wgsl"),
     ),
@@ -37,6 +41,10 @@ const SOURCES: &[(&str, &str)] = &[
     ),
     ("polish.wgsl", include_str!("../../../shaders/polish.wgsl")),
     ("shade.wgsl", include_str!("../../../shaders/shade.wgsl")),
+    (
+        "singular.wgsl",
+        include_str!("../../../shaders/singular.wgsl"),
+    ),
 ];
 
 /// One compute kernel: a file under `shaders/` with entry point `main`.
@@ -50,10 +58,12 @@ pub enum Kernel {
     /// Needs `SHADER_F64`.
     Polish,
     Shade,
+    /// Only when the scene enables singularities.
+    Singular,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 7] = [
+    pub const ALL: [Kernel; 8] = [
         Kernel::ColumnCoefficients,
         Kernel::RayCoefficients,
         Kernel::Clip,
@@ -61,6 +71,7 @@ impl Kernel {
         Kernel::RootsBezierSubdivision,
         Kernel::Polish,
         Kernel::Shade,
+        Kernel::Singular,
     ];
 
     /// Whether the kernel uses f64 (WGSL `f64`, device feature `SHADER_F64`).
@@ -78,6 +89,7 @@ impl Kernel {
             Kernel::RootsBezierSubdivision => "roots_bezier_subdivision.wgsl",
             Kernel::Polish => "polish.wgsl",
             Kernel::Shade => "shade.wgsl",
+            Kernel::Singular => "singular.wgsl",
         }
     }
 
@@ -90,6 +102,7 @@ impl Kernel {
             Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => "roots",
             Kernel::Polish => "polish",
             Kernel::Shade => "shade",
+            Kernel::Singular => "singularities",
         }
     }
 

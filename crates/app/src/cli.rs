@@ -122,6 +122,11 @@ struct Overrides {
     /// sRGB highlight of singular pixels.
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     singular_color: Option<[f64; 3]>,
+    /// Antialias silhouettes and creases; `--no-antialias` turns it off.
+    #[arg(long, overrides_with = "no_antialias")]
+    antialias: bool,
+    #[arg(long, hide = true)]
+    no_antialias: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -318,6 +323,9 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     if o.singularities || o.no_singularities {
         d.effects.singularities = Some(o.singularities);
     }
+    if o.antialias || o.no_antialias {
+        d.effects.antialias = Some(o.antialias);
+    }
     if o.singular_epsilon.is_some() {
         d.effects.singular_epsilon = o.singular_epsilon;
     }
@@ -441,7 +449,13 @@ fn render_gpu(scene: &Scene) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
     };
     let renderer =
         surfcast_gpu::Renderer::new(&context, Default::default()).context("GPU backend")?;
-    let frame = renderer.render(scene).context("GPU render")?;
+    let frame = match renderer.render(scene) {
+        Err(surfcast_gpu::GpuError::Unsupported(what)) => {
+            eprintln!("surfcast: warning: {what} is not yet on the GPU; rendering on the CPU");
+            return Ok((render_cpu(scene)?, RanOn::Cpu));
+        }
+        other => other.context("GPU render")?,
+    };
     Ok((
         frame,
         RanOn::Gpu {

@@ -1,5 +1,6 @@
-//! Post-processing effects (DESIGN §1.7), run only when a scene enables them. So far: singular
-//! points, on the CPU (the GPU pass and silhouette antialiasing are still to come).
+//! Post-processing effects (DESIGN §1.7), run only when a scene enables them: singular points
+//! and silhouette antialiasing, the CPU twins of the GPU passes `shaders/singular.wgsl` and
+//! `shaders/edges.wgsl` + `shaders/antialias.wgsl`.
 //!
 //! **Singular points.** Write g(u, v, w) = f(L(u, v, w)) and ∇g = (g_u, g_v, g_w) for its
 //! gradient in frustum coordinates, obtained from ∇f through L's Jacobian: g_u = ∇f · L_u with
@@ -43,6 +44,9 @@ pub struct Effects {
     pub singular_epsilon: f64,
     /// sRGB highlight of flagged pixels.
     pub singular_color: [f64; 3],
+    pub antialias: bool,
+    /// Neighbouring hits whose unit normals have n1·n2 below this are an edge (a crease).
+    pub crease_cos: f64,
 }
 
 impl Default for Effects {
@@ -51,6 +55,8 @@ impl Default for Effects {
             singularities: false,
             singular_epsilon: DEFAULT_SINGULAR_EPSILON,
             singular_color: [0.9, 0.1, 0.45],
+            antialias: false,
+            crease_cos: 0.5,
         }
     }
 }
@@ -71,6 +77,8 @@ pub struct EffectsSection {
     pub singularities: Option<bool>,
     pub singular_epsilon: Option<f64>,
     pub singular_color: Option<[f64; 3]>,
+    pub antialias: Option<bool>,
+    pub crease_cos: Option<f64>,
 }
 
 impl EffectsSection {
@@ -79,6 +87,8 @@ impl EffectsSection {
             singularities: self.singularities.unwrap_or(base.singularities),
             singular_epsilon: self.singular_epsilon.unwrap_or(base.singular_epsilon),
             singular_color: self.singular_color.unwrap_or(base.singular_color),
+            antialias: self.antialias.unwrap_or(base.antialias),
+            crease_cos: self.crease_cos.unwrap_or(base.crease_cos),
         }
     }
 }
@@ -192,6 +202,236 @@ pub fn ray_is_singular(
         }
     };
     is_singular(f, frustum, scale, epsilon, u, v, w)
+}
+
+/// Neighbour bits of an edge pixel: left, right, up, down.
+pub const EDGE_LEFT: u8 = 1;
+pub const EDGE_RIGHT: u8 = 2;
+pub const EDGE_UP: u8 = 4;
+pub const EDGE_DOWN: u8 = 8;
+
+/// (bit, column step, row step) of the four neighbours.
+pub const NEIGHBOURS: [(u8, i64, i64); 4] = [
+    (EDGE_LEFT, -1, 0),
+    (EDGE_RIGHT, 1, 0),
+    (EDGE_UP, 0, -1),
+    (EDGE_DOWN, 0, 1),
+];
+
+/// Whether pixels i and j straddle an edge: one hits and one misses, or both hit with
+/// different sides (front/back) or with unit normals n_i·n_j < `crease_cos`.
+pub fn is_edge(frame: &crate::Frame, i: usize, j: usize, crease_cos: f64) -> bool {
+    let (a, b) = (frame.flags[i], frame.flags[j]);
+    if a.hit() != b.hit() {
+        return true;
+    }
+    if !a.hit() {
+        return false;
+    }
+    let dot: f64 = (0..3)
+        .map(|k| f64::from(frame.normal[i][k]) * f64::from(frame.normal[j][k]))
+        .sum();
+    a.back() != b.back() || dot < crease_cos
+}
+
+/// The edge-detection pass's twin: every pixel with at least one edge neighbour, with the
+/// mask of those neighbours, in row-major order (the GPU's list is in any order).
+pub fn detect_edges(frame: &crate::Frame, crease_cos: f64) -> Vec<(usize, u8)> {
+    let (w, h) = (i64::from(frame.width), i64::from(frame.height));
+    let mut out = Vec::new();
+    for r in 0..h {
+        for c in 0..w {
+            let i = (r * w + c) as usize;
+            let mut mask = 0;
+            for (bit, dc, dr) in NEIGHBOURS {
+                let (nc, nr) = (c + dc, r + dr);
+                if nc >= 0
+                    && nc < w
+                    && nr >= 0
+                    && nr < h
+                    && is_edge(frame, i, (nr * w + nc) as usize, crease_cos)
+                {
+                    mask |= bit;
+                }
+            }
+            if mask != 0 {
+                out.push((i, mask));
+            }
+        }
+    }
+    out
+}
+
+/// Newton steps of the silhouette search.
+pub const SILHOUETTE_STEPS: u32 = 12;
+
+/// Where the silhouette crosses the segment from pixel F (a hit at frustum depth w_f, the
+/// nearer one of an edge pair) to its neighbour O, as σ ∈ [0, 1] along the segment.
+///
+/// On the segment (u, v)(σ) = F + σ (O − F), the silhouette is a zero of h(σ, w) = (g, g_w):
+/// the ray through it touches the surface. Newton on h starts at (0, w_f), with g_σ = z ∇f·ΔD,
+/// g_w = span ∇f·D, g_ww = span² DᵀHD, g_wσ = span (z DᵀHΔD + ∇f·ΔD) (ΔD = D(O) − D(F), H
+/// the Hessian of f). Iterates are projected back onto [0, 1]² (the first step often
+/// overshoots). Without convergence in [`SILHOUETTE_STEPS`] steps, or with a singular
+/// Jacobian: if O is a hit too (at depth `wo`), the place where the two sheets' tangent
+/// planes meet along the segment; else σ = 1/2, no blend. (DESIGN §1.7 falls back to g = 0 alone along the segment, but
+/// at the hit's depth that zero is the hit itself, σ = 0, which blended half the background
+/// into interior pixels; measured, it made the edge error worse.)
+pub fn silhouette_position(
+    f: &Polynomial,
+    frustum: &Frustum,
+    (uf, vf, wf): (f64, f64, f64),
+    (uo, vo): (f64, f64),
+    wo: Option<f64>,
+) -> f64 {
+    let delta = frustum.direction(uo, vo) - frustum.direction(uf, vf);
+    let span = frustum.z_far - frustum.z_near;
+    let (mut s, mut w) = (0.0, wf);
+    for _ in 0..SILHOUETTE_STEPS {
+        let (u, v) = (uf + s * (uo - uf), vf + s * (vo - vf));
+        let d = frustum.direction(u, v);
+        let z = frustum.depth(w);
+        let q = frustum.map(u, v, w).to_array();
+        let (g, grad) = f.eval_with_gradient(q);
+        let grad = Vec3::from_array(grad);
+        let h = f.hessian(q);
+        let hv = |a: Vec3, b: Vec3| {
+            let (a, b) = (a.to_array(), b.to_array());
+            (0..3)
+                .map(|i| (0..3).map(|j| a[i] * h[i][j] * b[j]).sum::<f64>())
+                .sum::<f64>()
+        };
+        let g_s = z * grad.dot(delta);
+        let g_w = span * grad.dot(d);
+        let g_ww = span * span * hv(d, d);
+        let g_ws = span * (z * hv(d, delta) + grad.dot(delta));
+        let det = g_s * g_ww - g_w * g_ws;
+        if det == 0.0 || !det.is_finite() {
+            break;
+        }
+        let ds = (g * g_ww - g_w * g_w) / det;
+        let dw = (g_s * g_w - g_ws * g) / det;
+        // Projected Newton: iterates are kept in the domain; the first steps often overshoot.
+        s = (s - ds).clamp(0.0, 1.0);
+        w = (w - dw).clamp(0.0, 1.0);
+        if ds.abs() < 1e-7 && dw.abs() < 1e-7 {
+            return s;
+        }
+    }
+    // No silhouette between the pixels. If both hit, the edge is where the two sheets cross:
+    // each sheet's depth along the segment to first order, w_F + σ a and w_O + (σ − 1) b with
+    // slopes dw/dσ = −g_σ / g_w at either pixel, meet at σ = (w_O − b − w_F) / (a − b).
+    if let Some(wo) = wo {
+        let slope = |u: f64, v: f64, w: f64| {
+            let (_, grad) = f.eval_with_gradient(frustum.map(u, v, w).to_array());
+            let grad = Vec3::from_array(grad);
+            let g_w = span * grad.dot(frustum.direction(u, v));
+            -frustum.depth(w) * grad.dot(delta) / g_w
+        };
+        let (a, b) = (slope(uf, vf, wf), slope(uo, vo, wo));
+        let sigma = (wo - b - wf) / (a - b);
+        if sigma.is_finite() && (0.0..=1.0).contains(&sigma) {
+            return sigma;
+        }
+    }
+    // Otherwise split the pair evenly, which blends nothing.
+    0.5
+}
+
+/// The share of pixel P's footprint that belongs to its neighbour Q's side, given the
+/// silhouette at σ along the segment from the nearer pixel F to the other: P spans
+/// σ ∈ [−1/2, 1/2] around F's centre and [1/2, 3/2] around the other's.
+pub fn neighbour_share(sigma: f64, p_is_front: bool) -> f64 {
+    if p_is_front {
+        (0.5 - sigma).clamp(0.0, 1.0)
+    } else {
+        (sigma - 0.5).clamp(0.0, 1.0)
+    }
+}
+
+/// Frustum coordinates of a pixel index.
+fn uv_of(frustum: &Frustum, i: usize) -> (f64, f64) {
+    let w = frustum.width as usize;
+    (
+        frustum.u_of_column((i % w) as u32),
+        frustum.v_of_row((i / w) as u32),
+    )
+}
+
+/// The antialiasing pass's twin: blends each edge pixel with its edge neighbours by the
+/// shares β_q their sides own of its footprint ([`neighbour_share`]). Along each axis the
+/// shares add (capped at 1), β_x and β_y combine as β = β_x + β_y − β_x β_y, and
+/// c = (1 − β) c_p + Σ β_q (β / Σβ_q) c_q, in 8-bit sRGB like the image. Returns the number
+/// of edge pixels worked on.
+pub fn antialias(
+    f: &Polynomial,
+    frustum: &Frustum,
+    frame: &mut crate::Frame,
+    crease_cos: f64,
+) -> usize {
+    let edges = detect_edges(frame, crease_cos);
+    let width = frame.width as i64;
+    let span = frustum.z_far - frustum.z_near;
+    let w_of = |frame: &crate::Frame, i: usize| (f64::from(frame.depth[i]) - frustum.z_near) / span;
+    let blended: Vec<(usize, [u8; 4])> = edges
+        .iter()
+        .map(|&(i, mask)| {
+            let mut shares = Vec::new();
+            for (bit, dc, dr) in NEIGHBOURS {
+                if mask & bit == 0 {
+                    continue;
+                }
+                let j = (i as i64 + dr * width + dc) as usize;
+                // The nearer hit of the pair leads.
+                let p_is_front = frame.flags[i].hit()
+                    && (!frame.flags[j].hit() || frame.depth[i] <= frame.depth[j]);
+                let (front, other) = if p_is_front { (i, j) } else { (j, i) };
+                let (uf, vf) = uv_of(frustum, front);
+                let wo = frame.flags[other].hit().then(|| w_of(frame, other));
+                let sigma = silhouette_position(
+                    f,
+                    frustum,
+                    (uf, vf, w_of(frame, front)),
+                    uv_of(frustum, other),
+                    wo,
+                );
+                shares.push((j, neighbour_share(sigma, p_is_front), bit));
+            }
+            // Shares along x and along y combine like independent coverages, so a corner
+            // crossed by edges in both directions is not counted twice; the combined share
+            // is split among the neighbours in proportion to their own shares.
+            let axis = |bits: u8| {
+                let sum: f64 = shares.iter().filter(|s| s.2 & bits != 0).map(|s| s.1).sum();
+                sum.min(1.0)
+            };
+            let (bx, by) = (axis(EDGE_LEFT | EDGE_RIGHT), axis(EDGE_UP | EDGE_DOWN));
+            let other = bx + by - bx * by;
+            let sum: f64 = shares.iter().map(|s| s.1).sum();
+            let scale = if sum > 0.0 { other / sum } else { 0.0 };
+            let mut c = [0.0f64; 3];
+            for ch in 0..3 {
+                let mine = (1.0 - other) * f64::from(frame.rgba[4 * i + ch]);
+                let theirs: f64 = shares
+                    .iter()
+                    .map(|&(j, b, _)| b * scale * f64::from(frame.rgba[4 * j + ch]))
+                    .sum();
+                c[ch] = mine + theirs;
+            }
+            (
+                i,
+                [
+                    c[0].round() as u8,
+                    c[1].round() as u8,
+                    c[2].round() as u8,
+                    255,
+                ],
+            )
+        })
+        .collect();
+    for (i, c) in &blended {
+        frame.rgba[4 * i..4 * i + 4].copy_from_slice(c);
+    }
+    edges.len()
 }
 
 #[cfg(test)]

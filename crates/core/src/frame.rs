@@ -81,6 +81,8 @@ pub struct Frame {
     pub flags: Vec<PixelFlags>,
     pub timings: Vec<StageTiming>,
     pub stats: IterationStats,
+    /// Pixels the antialiasing pass worked on (0 when it did not run).
+    pub edge_pixels: u64,
 }
 
 /// Why a frame could not be written. The target file is then untouched.
@@ -109,6 +111,7 @@ impl Frame {
             flags: vec![PixelFlags::default(); n],
             timings: Vec::new(),
             stats: IterationStats::default(),
+            edge_pixels: 0,
         }
     }
 

@@ -132,6 +132,38 @@ impl Polynomial {
         }
         (value, grad)
     }
+
+    /// The Hessian ∂²f/∂x_a∂x_b at p (for silhouette antialiasing).
+    pub fn hessian(&self, p: [f64; 3]) -> [[f64; 3]; 3] {
+        let pw = Powers::new(p, self.degree);
+        let mut h = [[0.0; 3]; 3];
+        // x_a^e differentiated `times` times: e (e-1).. x_a^(e - times).
+        let part = |axis: usize, e: u32, times: u32| -> f64 {
+            if e < times {
+                return 0.0;
+            }
+            let falling: f64 = (0..times).map(|t| f64::from(e - t)).product();
+            falling * pw.get(axis, e - times)
+        };
+        for t in &self.terms {
+            for a in 0..3 {
+                for b in a..3 {
+                    let mut m = t.coefficient;
+                    for axis in 0..3 {
+                        let times = u32::from(axis == a) + u32::from(axis == b);
+                        m *= part(axis, t.exponents[axis], times);
+                    }
+                    h[a][b] += m;
+                }
+            }
+        }
+        for a in 0..3 {
+            for b in 0..a {
+                h[a][b] = h[b][a];
+            }
+        }
+        h
+    }
 }
 
 /// Powers x^0..x^d, y^0..y^d, z^0..z^d of one point.

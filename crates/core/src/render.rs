@@ -50,6 +50,19 @@ pub fn render_cpu(scene: &Scene) -> Result<Frame, ViewError> {
     let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
     let vff_seconds = t0.elapsed().as_secs_f64();
     let mut frame = render_with_form(scene, &frustum, &form);
+    if scene.effects.antialias {
+        let t = Instant::now();
+        frame.edge_pixels = effects::antialias(
+            &scene.polynomial,
+            &frustum,
+            &mut frame,
+            scene.effects.crease_cos,
+        ) as u64;
+        frame.timings.push(StageTiming {
+            stage: "antialias",
+            seconds: t.elapsed().as_secs_f64(),
+        });
+    }
     frame.timings.insert(
         0,
         StageTiming {

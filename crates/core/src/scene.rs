@@ -30,6 +30,8 @@
 //! singularities = true          # flag singular points (DESIGN §1.7)
 //! singular_epsilon = 0.75       # per pixel, relative to max|g_ijk| (scale invariant)
 //! singular_color = [0.9, 0.1, 0.45]
+//! antialias = true              # antialias silhouettes and creases
+//! crease_cos = 0.5              # neighbouring normals with n1·n2 below this are an edge
 //! ```
 //!
 //! Unknown keys are errors that name the key and the file.
@@ -389,6 +391,12 @@ impl Scene {
             return Err(invalid(format!(
                 "effects.singular_epsilon = {}: it must be a positive number",
                 effects.singular_epsilon
+            )));
+        }
+        if !(-1.0..=1.0).contains(&effects.crease_cos) {
+            return Err(invalid(format!(
+                "effects.crease_cos = {}: it must lie in [-1, 1]",
+                effects.crease_cos
             )));
         }
         let scene = Scene {

@@ -252,6 +252,9 @@ impl Renderer {
         frustum: &Frustum,
         form: &FrustumForm,
     ) -> Result<Frame, GpuError> {
+        if scene.effects.antialias {
+            return Err(GpuError::Unsupported("antialiasing"));
+        }
         let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
         let background = shade::to_rgba8(scene.background);
         let mut frame = Frame::new(frustum.width, frustum.height, background);

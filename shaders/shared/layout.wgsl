@@ -42,7 +42,8 @@ struct View {
     singular_epsilon: f32,
     // Packed RGBA8 highlight of singular pixels.
     singular_rgba: u32,
-    _pad0: u32,
+    // Antialiasing: neighbouring normals with n1·n2 below this are an edge.
+    crease_cos: f32,
     _pad1: u32,
     _pad2: u32,
 }

@@ -165,3 +165,52 @@ fn singular_flags_match_the_cpu() {
         "pass ran unasked"
     );
 }
+
+/// GPU antialiasing against the 16×16-supersampled reference, as for the CPU twin: at least
+/// half the mean edge error gone on the sphere, torus and Barth sextic at 128×128; the
+/// indirect passes work on exactly the edge pixels of the GPU's own plain frame and leave
+/// every other pixel as it was; with the effect off, no edge pass is dispatched.
+#[test]
+fn gpu_antialiasing_halves_the_edge_error() {
+    use crate::antialias::{edge_error, edge_reference, scene_with_antialias};
+    let Some(ctx) = testing::context_or_skip("gpu_antialiasing_halves_the_edge_error") else {
+        return;
+    };
+    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    for name in ["sphere", "torus", "barth_sextic"] {
+        let plain_scene = scene_with_antialias(name, 128, false);
+        let plain = renderer.render(&plain_scene).expect("gpu");
+        assert!(
+            plain
+                .timings
+                .iter()
+                .all(|t| t.stage != "edges" && t.stage != "antialias")
+        );
+        let reference = edge_reference(&plain_scene, &plain);
+        let aa = renderer
+            .render(&scene_with_antialias(name, 128, true))
+            .expect("gpu");
+        assert!(aa.timings.iter().any(|t| t.stage == "antialias"));
+        let (before, after) = (edge_error(&plain, &reference), edge_error(&aa, &reference));
+        println!(
+            "{name} (GPU): {} edge pixels; mean |error| {before:.2} levels plain, {after:.2} \
+             antialiased ({:.0}% less)",
+            aa.edge_pixels,
+            100.0 * (1.0 - after / before)
+        );
+        assert_eq!(
+            aa.edge_pixels as usize,
+            reference.len(),
+            "{name}: counted work"
+        );
+        assert!(after <= 0.5 * before, "{name}: {after:.2} vs {before:.2}");
+        let edges: std::collections::HashSet<usize> = reference.iter().map(|r| r.0).collect();
+        for i in (0..plain.pixel_count()).filter(|i| !edges.contains(i)) {
+            assert_eq!(
+                plain.rgba[4 * i..4 * i + 4],
+                aa.rgba[4 * i..4 * i + 4],
+                "{name}: {i}"
+            );
+        }
+    }
+}

@@ -449,13 +449,7 @@ fn render_gpu(scene: &Scene) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
     };
     let renderer =
         surfcast_gpu::Renderer::new(&context, Default::default()).context("GPU backend")?;
-    let frame = match renderer.render(scene) {
-        Err(surfcast_gpu::GpuError::Unsupported(what)) => {
-            eprintln!("surfcast: warning: {what} is not yet on the GPU; rendering on the CPU");
-            return Ok((render_cpu(scene)?, RanOn::Cpu));
-        }
-        other => other.context("GPU render")?,
-    };
+    let frame = renderer.render(scene).context("GPU render")?;
     Ok((
         frame,
         RanOn::Gpu {

@@ -264,6 +264,9 @@ pub fn detect_edges(frame: &crate::Frame, crease_cos: f64) -> Vec<(usize, u8)> {
 
 /// Newton steps of the silhouette search.
 pub const SILHOUETTE_STEPS: u32 = 12;
+/// Steps below this in σ (pixels) and in w end the search as converged; 1e-5 is well above
+/// f32 resolution, so the GPU twin converges too.
+pub const SILHOUETTE_CONVERGED: f64 = 1e-5;
 
 /// Where the silhouette crosses the segment from pixel F (a hit at frustum depth w_f, the
 /// nearer one of an edge pair) to its neighbour O, as σ ∈ [0, 1] along the segment.
@@ -314,7 +317,7 @@ pub fn silhouette_position(
         // Projected Newton: iterates are kept in the domain; the first steps often overshoot.
         s = (s - ds).clamp(0.0, 1.0);
         w = (w - dw).clamp(0.0, 1.0);
-        if ds.abs() < 1e-7 && dw.abs() < 1e-7 {
+        if ds.abs() < SILHOUETTE_CONVERGED && dw.abs() < SILHOUETTE_CONVERGED {
             return s;
         }
     }

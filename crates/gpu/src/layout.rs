@@ -50,7 +50,8 @@ pub struct View {
     pub singular_epsilon: f32,
     /// Packed RGBA8 highlight of singular pixels.
     pub singular_rgba: u32,
-    pub _pad0: u32,
+    /// Antialiasing: neighbouring normals with n1·n2 below this are an edge.
+    pub crease_cos: f32,
     pub _pad1: u32,
     pub _pad2: u32,
 }
@@ -85,7 +86,7 @@ impl View {
             singular_threshold: 0.0,
             singular_epsilon: 0.0,
             singular_rgba: 0,
-            _pad0: 0,
+            crease_cos: 0.0,
             _pad1: 0,
             _pad2: 0,
         }

@@ -42,8 +42,6 @@ pub enum GpuError {
     Map(String),
     #[error("image too large: {0}")]
     ImageTooLarge(String),
-    #[error("not yet on the GPU: {0}")]
-    Unsupported(&'static str),
     #[error(transparent)]
     View(#[from] surfcast_core::ViewError),
 }

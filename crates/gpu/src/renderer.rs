@@ -102,6 +102,10 @@ struct Buffers {
     depth: wgpu::Buffer,
     normals: wgpu::Buffer,
     flags: wgpu::Buffer,
+    edge_count: wgpu::Buffer,
+    edge_list: wgpu::Buffer,
+    blended: wgpu::Buffer,
+    edge_args: wgpu::Buffer,
 }
 
 /// Per-pass seconds, summed over tiles.
@@ -252,9 +256,6 @@ impl Renderer {
         frustum: &Frustum,
         form: &FrustumForm,
     ) -> Result<Frame, GpuError> {
-        if scene.effects.antialias {
-            return Err(GpuError::Unsupported("antialiasing"));
-        }
         let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
         let background = shade::to_rgba8(scene.background);
         let mut frame = Frame::new(frustum.width, frustum.height, background);
@@ -265,6 +266,7 @@ impl Renderer {
             view.singular_epsilon = epsilon as f32;
             view.singular_threshold = (epsilon * form.max_abs()) as f32;
         }
+        view.crease_cos = scene.effects.crease_cos as f32;
         let shading = Shading::new(scene, &lights);
         let roots_kernel = Self::roots_kernel(scene.render.finder);
 
@@ -276,6 +278,7 @@ impl Renderer {
             let mut times = PassTimes::default();
             let upload = t.elapsed().as_secs_f64();
             let mut readback = 0.0;
+            let mut edges = 0;
             self.run(
                 &[Kernel::ColumnCoefficients],
                 &buffers,
@@ -299,6 +302,14 @@ impl Renderer {
                 if scene.effects.singularities {
                     kernels.push(Kernel::Singular);
                 }
+                if scene.effects.antialias {
+                    kernels.extend([
+                        Kernel::EdgeDetect,
+                        Kernel::EdgeArgs,
+                        Kernel::Antialias,
+                        Kernel::AntialiasResolve,
+                    ]);
+                }
                 self.run(&kernels, &buffers, &tile_view, degree, &mut times)?;
                 let t = Instant::now();
                 let pixels = rows as usize * width;
@@ -309,6 +320,7 @@ impl Renderer {
                     (&buffers.depth, 4 * p),
                     (&buffers.normals, 12 * p),
                     (&buffers.flags, 4 * p),
+                    (&buffers.edge_count, 4),
                 ];
                 let start = row_offset as usize * width;
                 let end = start + pixels;
@@ -327,6 +339,10 @@ impl Renderer {
                         *out = r.iterations;
                     }
                     tile_stats = stats(roots);
+                    if scene.effects.antialias {
+                        let count: &[u32] = bytemuck::cast_slice(bytes[5]);
+                        edges += u64::from(count[0]);
+                    }
                 })?;
                 frame.stats.merge(&tile_stats);
                 readback += t.elapsed().as_secs_f64();
@@ -342,6 +358,7 @@ impl Renderer {
                 stage: "readback",
                 seconds: readback,
             });
+            frame.edge_pixels = edges;
             Ok(())
         })?;
         Ok(frame)
@@ -448,6 +465,15 @@ impl Renderer {
             depth: self.storage("depth", 4 * pixels),
             normals: self.storage("normals", 12 * pixels),
             flags: self.storage("flags", 4 * pixels),
+            edge_count: self.storage("edge count", 4),
+            edge_list: self.storage("edge list", 4 * pixels),
+            blended: self.storage("blended edge colours", 4 * pixels),
+            edge_args: self.context.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("edge dispatch"),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+                mapped_at_creation: false,
+            }),
         }
     }
 
@@ -482,6 +508,19 @@ impl Renderer {
                 &b.rgba,
                 &b.flags,
             ],
+            Kernel::EdgeDetect => vec![&b.view, &b.flags, &b.normals, &b.edge_count, &b.edge_list],
+            Kernel::EdgeArgs => vec![&b.edge_count, &b.edge_args],
+            Kernel::Antialias => vec![
+                &b.view,
+                &b.terms,
+                &b.depth,
+                &b.flags,
+                &b.rgba,
+                &b.edge_count,
+                &b.edge_list,
+                &b.blended,
+            ],
+            Kernel::AntialiasResolve => vec![&b.edge_count, &b.edge_list, &b.blended, &b.rgba],
             Kernel::Shade => vec![
                 &b.view, &b.shading, &b.terms, &b.roots, &b.rgba, &b.depth, &b.normals, &b.flags,
             ],
@@ -508,6 +547,7 @@ impl Renderer {
         let n = degree as u32 + 1;
         match kernel {
             Kernel::ColumnCoefficients => ((n * n).div_ceil(64), view.width),
+            Kernel::EdgeArgs => (1, 1),
             _ => (view.width.div_ceil(8), view.tile_rows.div_ceil(8)),
         }
     }
@@ -525,6 +565,9 @@ impl Renderer {
         let ctx = &self.context;
         ctx.queue
             .write_buffer(&buffers.view, 0, bytemuck::bytes_of(view));
+        if kernels.contains(&Kernel::EdgeDetect) {
+            ctx.queue.write_buffer(&buffers.edge_count, 0, &[0; 4]);
+        }
         let encode = |encoder: &mut wgpu::CommandEncoder,
                       kernel: Kernel,
                       timestamps: Option<(&wgpu::QuerySet, u32)>| {
@@ -542,8 +585,16 @@ impl Renderer {
             });
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &group, &[]);
-            let (x, y) = Self::workgroups(kernel, view, degree);
-            pass.dispatch_workgroups(x, y, 1);
+            match kernel {
+                // Sized by the edge count on the GPU: the work grows with the edges only.
+                Kernel::Antialias | Kernel::AntialiasResolve => {
+                    pass.dispatch_workgroups_indirect(&buffers.edge_args, 0)
+                }
+                _ => {
+                    let (x, y) = Self::workgroups(kernel, view, degree);
+                    pass.dispatch_workgroups(x, y, 1);
+                }
+            }
         };
         if ctx.has_timestamps() {
             let count = 2 * kernels.len() as u32;

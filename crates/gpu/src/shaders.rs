@@ -45,6 +45,19 @@ const SOURCES: &[(&str, &str)] = &[
         "singular.wgsl",
         include_str!("../../../shaders/singular.wgsl"),
     ),
+    ("edges.wgsl", include_str!("../../../shaders/edges.wgsl")),
+    (
+        "edge_args.wgsl",
+        include_str!("../../../shaders/edge_args.wgsl"),
+    ),
+    (
+        "antialias.wgsl",
+        include_str!("../../../shaders/antialias.wgsl"),
+    ),
+    (
+        "antialias_resolve.wgsl",
+        include_str!("../../../shaders/antialias_resolve.wgsl"),
+    ),
 ];
 
 /// One compute kernel: a file under `shaders/` with entry point `main`.
@@ -60,10 +73,16 @@ pub enum Kernel {
     Shade,
     /// Only when the scene enables singularities.
     Singular,
+    /// The antialiasing passes, only when the scene enables antialiasing: edge detection and
+    /// compaction, the indirect dispatch sizes, the blend, and its write-back.
+    EdgeDetect,
+    EdgeArgs,
+    Antialias,
+    AntialiasResolve,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 8] = [
+    pub const ALL: [Kernel; 12] = [
         Kernel::ColumnCoefficients,
         Kernel::RayCoefficients,
         Kernel::Clip,
@@ -72,6 +91,10 @@ impl Kernel {
         Kernel::Polish,
         Kernel::Shade,
         Kernel::Singular,
+        Kernel::EdgeDetect,
+        Kernel::EdgeArgs,
+        Kernel::Antialias,
+        Kernel::AntialiasResolve,
     ];
 
     /// Whether the kernel uses f64 (WGSL `f64`, device feature `SHADER_F64`).
@@ -90,6 +113,10 @@ impl Kernel {
             Kernel::Polish => "polish.wgsl",
             Kernel::Shade => "shade.wgsl",
             Kernel::Singular => "singular.wgsl",
+            Kernel::EdgeDetect => "edges.wgsl",
+            Kernel::EdgeArgs => "edge_args.wgsl",
+            Kernel::Antialias => "antialias.wgsl",
+            Kernel::AntialiasResolve => "antialias_resolve.wgsl",
         }
     }
 
@@ -103,6 +130,8 @@ impl Kernel {
             Kernel::Polish => "polish",
             Kernel::Shade => "shade",
             Kernel::Singular => "singularities",
+            Kernel::EdgeDetect | Kernel::EdgeArgs => "edges",
+            Kernel::Antialias | Kernel::AntialiasResolve => "antialias",
         }
     }
 

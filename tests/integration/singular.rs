@@ -139,13 +139,25 @@ fn check_nodes(name: &str, frame: &Frame, scene: &Scene, near: f64, far: f64) ->
     (nodes.len(), marks.len())
 }
 
+/// The Cayley cubic from a side where none of its 4 nodes is hidden (from the gallery's own
+/// view one is behind a sheet): each has a flagged pixel within 2 px, and no flagged pixel
+/// is farther than 3 px from a node.
 #[test]
 fn cayley_cubic_nodes_are_flagged_and_nothing_else() {
-    let scene = scene_with_singularities("cayley_cubic", 256, 1.0);
+    let mut scene = scene_with_singularities("cayley_cubic", 256, 1.0);
+    let mut d = scene.description.clone();
+    d.camera.eye = Some([5.0, 1.0, 0.5]);
+    scene = Scene::new(d, "cayley_cubic").expect("valid");
     let frame = render_cpu(&scene).expect("render");
     let (nodes, marks) = check_nodes("cayley_cubic", &frame, &scene, 2.0, 3.0);
     println!("cayley_cubic: {nodes} visible nodes, {marks} flagged pixels");
-    assert!(nodes >= 3, "{nodes} visible nodes");
+    assert_eq!(nodes, 4, "{nodes} visible nodes");
+    // The gallery view hides one node; the three visible ones are flagged there too.
+    let scene = scene_with_singularities("cayley_cubic", 256, 1.0);
+    let frame = render_cpu(&scene).expect("render");
+    let (nodes, marks) = check_nodes("cayley_cubic", &frame, &scene, 2.0, 3.0);
+    println!("cayley_cubic (gallery view): {nodes} visible nodes, {marks} flagged pixels");
+    assert_eq!(nodes, 3);
 }
 
 /// Ding-dong: as for the Cayley cubic. Kummer quartic: every visible node has a flagged pixel

@@ -113,15 +113,5 @@ fn search(ray: RayInput, d: u32) -> RootOut {
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= view.width || id.y >= view.tile_rows {
-        return;
-    }
-    let pixel = id.y * view.width + id.x;
-    let d = degree_of(view);
-    let interval = intervals[pixel];
-    if !(interval.x < interval.y) || d == 0u {
-        roots[pixel] = RootOut(0.0, 0u, select(0u, STATUS_SEARCHED | STATUS_CONVERGED, interval.x < interval.y), 0u);
-        return;
-    }
-    roots[pixel] = search(load_ray(pixel, d + 1u), d);
+    solve_pixel(id);
 }

@@ -1,19 +1,32 @@
 // f and ∇f in f32 from f's monomials; the including kernel binds `terms` (array<Term>) and
 // `view` (View). Twin: surfcast_core::poly::Polynomial::eval_with_gradient.
 
+// x^0..x^d, y^0..y^d, z^0..z^d of one point.
+struct Powers {
+    x: array<f32, MAX_COEFFS>,
+    y: array<f32, MAX_COEFFS>,
+    z: array<f32, MAX_COEFFS>,
+}
+
+fn powers(q: vec3<f32>, d: u32) -> Powers {
+    var p: Powers;
+    p.x[0] = 1.0;
+    p.y[0] = 1.0;
+    p.z[0] = 1.0;
+    for (var i = 1u; i <= d; i++) {
+        p.x[i] = p.x[i - 1u] * q.x;
+        p.y[i] = p.y[i - 1u] * q.y;
+        p.z[i] = p.z[i - 1u] * q.z;
+    }
+    return p;
+}
+
 // (∇f(q), f(q)) in xyz and w, with the powers of each coordinate tabulated once.
 fn value_and_gradient(q: vec3<f32>, d: u32) -> vec4<f32> {
-    var px: array<f32, MAX_COEFFS>;
-    var py: array<f32, MAX_COEFFS>;
-    var pz: array<f32, MAX_COEFFS>;
-    px[0] = 1.0;
-    py[0] = 1.0;
-    pz[0] = 1.0;
-    for (var i = 1u; i <= d; i++) {
-        px[i] = px[i - 1u] * q.x;
-        py[i] = py[i - 1u] * q.y;
-        pz[i] = pz[i - 1u] * q.z;
-    }
+    let pw = powers(q, d);
+    let px = pw.x;
+    let py = pw.y;
+    let pz = pw.z;
     var out = vec4<f32>(0.0);
     for (var t = 0u; t < view.term_count; t++) {
         let term = terms[t];
@@ -53,17 +66,10 @@ fn power_derivative(p: array<f32, MAX_COEFFS>, e: u32, times: u32) -> f32 {
 // f, ∇f and the Hessian of f at q (for silhouette antialiasing). Twin:
 // surfcast_core::poly::Polynomial::{eval_with_gradient, hessian}.
 fn value_gradient_hessian(q: vec3<f32>, d: u32) -> Derivatives {
-    var px: array<f32, MAX_COEFFS>;
-    var py: array<f32, MAX_COEFFS>;
-    var pz: array<f32, MAX_COEFFS>;
-    px[0] = 1.0;
-    py[0] = 1.0;
-    pz[0] = 1.0;
-    for (var i = 1u; i <= d; i++) {
-        px[i] = px[i - 1u] * q.x;
-        py[i] = py[i - 1u] * q.y;
-        pz[i] = pz[i - 1u] * q.z;
-    }
+    let pw = powers(q, d);
+    let px = pw.x;
+    let py = pw.y;
+    let pz = pw.z;
     var out: Derivatives;
     out.value = 0.0;
     out.gradient = vec3<f32>(0.0);

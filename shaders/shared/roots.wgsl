@@ -47,3 +47,20 @@ fn load_ray(pixel: u32, n: u32) -> RayInput {
     }
     return ray;
 }
+
+// The root record of the pixel of invocation `id`: rays outside the clip sphere are not
+// searched; the rest go to `search(ray, d)`, which the including kernel defines.
+fn solve_pixel(id: vec3<u32>) {
+    if id.x >= view.width || id.y >= view.tile_rows {
+        return;
+    }
+    let pixel = id.y * view.width + id.x;
+    let d = degree_of(view);
+    let interval = intervals[pixel];
+    if !(interval.x < interval.y) || d == 0u {
+        let status = select(0u, STATUS_SEARCHED | STATUS_CONVERGED, interval.x < interval.y);
+        roots[pixel] = RootOut(0.0, 0u, status, 0u);
+        return;
+    }
+    roots[pixel] = search(load_ray(pixel, d + 1u), d);
+}

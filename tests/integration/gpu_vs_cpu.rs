@@ -214,3 +214,30 @@ fn gpu_antialiasing_halves_the_edge_error() {
         }
     }
 }
+
+/// The frame records exactly the passes of the plan (plus the CPU frustum form, the upload
+/// and the readback), for a plain scene and with both effects.
+#[test]
+fn frames_record_the_planned_passes() {
+    let Some(ctx) = testing::context_or_skip("frames_record_the_planned_passes") else {
+        return;
+    };
+    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    for (singularities, antialias) in [(false, false), (true, true)] {
+        let mut scene = gallery::scene("kummer_quartic").expect("scene");
+        scene.width = 32;
+        scene.height = 32;
+        scene.effects.singularities = singularities;
+        scene.effects.antialias = antialias;
+        let mut planned: Vec<&str> = vec!["frustum_form", "upload"];
+        for p in renderer.plan(&scene) {
+            if !planned.contains(&p.kernel.pass()) {
+                planned.push(p.kernel.pass());
+            }
+        }
+        planned.push("readback");
+        let frame = renderer.render(&scene).expect("gpu");
+        let ran: Vec<&str> = frame.timings.iter().map(|t| t.stage).collect();
+        assert_eq!(ran, planned);
+    }
+}

@@ -65,6 +65,9 @@ struct RenderArgs {
     exr: Option<PathBuf>,
     #[arg(long, value_enum, default_value = "gpu")]
     backend: Backend,
+    /// Print the passes the frame runs (what each reads and writes, and why) before rendering.
+    #[arg(long)]
+    explain: bool,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -348,8 +351,13 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
 
     let t_render = Instant::now();
     let (frame, ran_on) = match args.backend {
-        Backend::Gpu => render_gpu(&scene)?,
-        Backend::Cpu => (render_cpu(&scene)?, RanOn::Cpu),
+        Backend::Gpu => render_gpu(&scene, args.explain, out)?,
+        Backend::Cpu => {
+            if args.explain {
+                explain_cpu(&scene, out)?;
+            }
+            (render_cpu(&scene)?, RanOn::Cpu)
+        }
     };
     let render_ms = t_render.elapsed().as_secs_f64() * 1e3;
 
@@ -435,7 +443,25 @@ enum RanOn {
 
 /// Renders on the GPU; without any adapter, warns once and renders on the CPU instead. Any
 /// other GPU failure (device creation, out of memory, device loss) is an error.
-fn render_gpu(scene: &Scene) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
+/// The CPU renderer's stages for `--explain`.
+fn explain_cpu(scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
+    writeln!(out, "passes (cpu):")?;
+    let mut stages = vec!["frustum_form", "ray_coefficients", "roots", "shade"];
+    if scene.effects.singularities {
+        stages.push("singularities");
+    }
+    if scene.effects.antialias {
+        stages.push("antialias");
+    }
+    writeln!(out, "  {}", stages.join(" -> "))?;
+    Ok(())
+}
+
+fn render_gpu(
+    scene: &Scene,
+    explain: bool,
+    out: &mut impl Write,
+) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
     let context = match surfcast_gpu::Context::new() {
         Ok(c) => c,
         Err(surfcast_gpu::GpuError::NoAdapter(why)) => {
@@ -443,12 +469,24 @@ fn render_gpu(scene: &Scene) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
                 "surfcast: warning: no GPU adapter ({why}); rendering on the CPU. For a GPU \
                  driver install one, e.g. `apt-get install mesa-vulkan-drivers` (lavapipe)"
             );
+            if explain {
+                explain_cpu(scene, out)?;
+            }
             return Ok((render_cpu(scene)?, RanOn::Cpu));
         }
         Err(e) => return Err(e).context("GPU backend"),
     };
     let renderer =
         surfcast_gpu::Renderer::new(&context, Default::default()).context("GPU backend")?;
+    if explain {
+        writeln!(
+            out,
+            "passes (gpu, in order; frustum form on the CPU first):"
+        )?;
+        for line in surfcast_gpu::graph::explain(&renderer.plan(scene)) {
+            writeln!(out, "  {line}")?;
+        }
+    }
     let frame = renderer.render(scene).context("GPU render")?;
     Ok((
         frame,

@@ -460,3 +460,41 @@ fn singularities_flag_runs_the_pass() {
         "ran without being asked: {out}"
     );
 }
+
+/// `--explain` lists the passes: the default ones for a plain scene, plus exactly the
+/// effects' passes when they are enabled (on whichever backend renders).
+#[test]
+fn explain_lists_the_passes_of_the_scene() {
+    let plain = surfcast(&[
+        "render",
+        "--gallery",
+        "kummer_quartic",
+        "--size",
+        "32x32",
+        "--explain",
+    ]);
+    assert!(plain.status.success(), "{}", stderr(&plain));
+    let plain = String::from_utf8_lossy(&plain.stdout).into_owned();
+    assert!(plain.contains("passes ("), "{plain}");
+    for absent in ["singular", "edges", "antialias"] {
+        assert!(
+            !plain.contains(absent),
+            "{absent} listed for a plain scene: {plain}"
+        );
+    }
+    let o = surfcast(&[
+        "render",
+        "--gallery",
+        "kummer_quartic",
+        "--size",
+        "32x32",
+        "--explain",
+        "--singularities",
+        "--antialias",
+    ]);
+    let with = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        with.contains("singular") && with.contains("antialias"),
+        "{with}"
+    );
+}

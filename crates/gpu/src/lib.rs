@@ -17,6 +17,7 @@
 //! ```
 
 mod context;
+pub mod graph;
 pub mod layout;
 mod renderer;
 pub mod shaders;

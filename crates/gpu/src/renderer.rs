@@ -28,6 +28,7 @@ use wgpu::util::DeviceExt;
 
 use crate::GpuError;
 use crate::context::Context;
+use crate::graph::{self, Pass, Resource};
 use crate::layout::{self, RootOut, Shading, View};
 use crate::shaders::Kernel;
 
@@ -108,6 +109,33 @@ struct Buffers {
     edge_args: wgpu::Buffer,
 }
 
+impl Buffers {
+    fn get(&self, resource: Resource) -> &wgpu::Buffer {
+        match resource {
+            Resource::View => &self.view,
+            Resource::Shading => &self.shading,
+            Resource::FrustumForm => &self.form,
+            Resource::ColumnBasis => &self.column_basis,
+            Resource::RowBasis => &self.row_basis,
+            Resource::Columns => &self.columns,
+            Resource::RayCoefficients => &self.coefficients,
+            Resource::ClipIntervals => &self.intervals,
+            Resource::Roots => &self.roots,
+            Resource::Terms => &self.terms,
+            Resource::View64 => &self.view64,
+            Resource::Terms64 => &self.coefficients64,
+            Resource::Image => &self.rgba,
+            Resource::Depth => &self.depth,
+            Resource::Normals => &self.normals,
+            Resource::Flags => &self.flags,
+            Resource::EdgeCount => &self.edge_count,
+            Resource::EdgeList => &self.edge_list,
+            Resource::EdgeDispatch => &self.edge_args,
+            Resource::BlendedEdges => &self.blended,
+        }
+    }
+}
+
 /// Per-pass seconds, summed over tiles.
 #[derive(Default)]
 struct PassTimes(Vec<(&'static str, f64)>);
@@ -158,6 +186,11 @@ impl Renderer {
 
     pub fn options(&self) -> RendererOptions {
         self.options
+    }
+
+    /// The passes a frame of `scene` runs on this device, in order (see [`graph::plan`]).
+    pub fn plan(&self, scene: &Scene) -> Vec<Pass> {
+        graph::plan(scene, self.polishes())
     }
 
     /// Whether frames get the f64 polishing pass (asked for, and the device has f64).
@@ -268,7 +301,6 @@ impl Renderer {
         }
         view.crease_cos = scene.effects.crease_cos as f32;
         let shading = Shading::new(scene, &lights);
-        let roots_kernel = Self::roots_kernel(scene.render.finder);
 
         self.scoped(|| {
             let t = Instant::now();
@@ -279,13 +311,20 @@ impl Renderer {
             let upload = t.elapsed().as_secs_f64();
             let mut readback = 0.0;
             let mut edges = 0;
-            self.run(
-                &[Kernel::ColumnCoefficients],
-                &buffers,
-                &view,
-                degree,
-                &mut times,
-            )?;
+            let passes = self.plan(scene);
+            let (per_frame, per_tile): (Vec<Kernel>, Vec<Kernel>) = (
+                passes
+                    .iter()
+                    .filter(|p| p.per_frame)
+                    .map(|p| p.kernel)
+                    .collect(),
+                passes
+                    .iter()
+                    .filter(|p| !p.per_frame)
+                    .map(|p| p.kernel)
+                    .collect(),
+            );
+            self.run(&per_frame, &buffers, &view, degree, &mut times)?;
             let width = frustum.width as usize;
             for row_offset in (0..frustum.height).step_by(tile_rows as usize) {
                 let rows = tile_rows.min(frustum.height - row_offset);
@@ -294,23 +333,7 @@ impl Renderer {
                     tile_rows: rows,
                     ..view
                 };
-                let mut kernels = vec![Kernel::RayCoefficients, Kernel::Clip, roots_kernel];
-                if self.polishes() {
-                    kernels.push(Kernel::Polish);
-                }
-                kernels.push(Kernel::Shade);
-                if scene.effects.singularities {
-                    kernels.push(Kernel::Singular);
-                }
-                if scene.effects.antialias {
-                    kernels.extend([
-                        Kernel::EdgeDetect,
-                        Kernel::EdgeArgs,
-                        Kernel::Antialias,
-                        Kernel::AntialiasResolve,
-                    ]);
-                }
-                self.run(&kernels, &buffers, &tile_view, degree, &mut times)?;
+                self.run(&per_tile, &buffers, &tile_view, degree, &mut times)?;
                 let t = Instant::now();
                 let pixels = rows as usize * width;
                 let p = pixels as u64;
@@ -484,47 +507,10 @@ impl Renderer {
         pipeline: &wgpu::ComputePipeline,
         b: &Buffers,
     ) -> wgpu::BindGroup {
-        let list: Vec<&wgpu::Buffer> = match kernel {
-            Kernel::ColumnCoefficients => vec![&b.view, &b.form, &b.column_basis, &b.columns],
-            Kernel::RayCoefficients => vec![&b.view, &b.columns, &b.row_basis, &b.coefficients],
-            Kernel::Clip => vec![&b.view, &b.coefficients, &b.intervals],
-            Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => {
-                vec![&b.view, &b.coefficients, &b.intervals, &b.roots]
-            }
-            Kernel::Polish => vec![
-                &b.view,
-                &b.view64,
-                &b.terms,
-                &b.coefficients64,
-                &b.intervals,
-                &b.roots,
-            ],
-            Kernel::Singular => vec![
-                &b.view,
-                &b.terms,
-                &b.coefficients,
-                &b.intervals,
-                &b.roots,
-                &b.rgba,
-                &b.flags,
-            ],
-            Kernel::EdgeDetect => vec![&b.view, &b.flags, &b.normals, &b.edge_count, &b.edge_list],
-            Kernel::EdgeArgs => vec![&b.edge_count, &b.edge_args],
-            Kernel::Antialias => vec![
-                &b.view,
-                &b.terms,
-                &b.depth,
-                &b.flags,
-                &b.rgba,
-                &b.edge_count,
-                &b.edge_list,
-                &b.blended,
-            ],
-            Kernel::AntialiasResolve => vec![&b.edge_count, &b.edge_list, &b.blended, &b.rgba],
-            Kernel::Shade => vec![
-                &b.view, &b.shading, &b.terms, &b.roots, &b.rgba, &b.depth, &b.normals, &b.flags,
-            ],
-        };
+        let list: Vec<&wgpu::Buffer> = graph::bindings(kernel)
+            .iter()
+            .map(|(resource, _)| b.get(*resource))
+            .collect();
         let entries: Vec<wgpu::BindGroupEntry> = list
             .iter()
             .enumerate()

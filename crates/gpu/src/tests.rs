@@ -159,3 +159,92 @@ fn wgsl_constants_match_rust() {
     assert_eq!(value("STATUS_SEARCHED"), crate::layout::STATUS_SEARCHED);
     assert_eq!(value("STATUS_CONVERGED"), crate::layout::STATUS_CONVERGED);
 }
+
+#[test]
+fn binding_table_matches_naga_reflection() {
+    use crate::graph::{Access, bindings};
+    for kernel in Kernel::ALL {
+        let (module, _) = validate(kernel);
+        let mut globals: Vec<(u32, naga::AddressSpace)> = module
+            .global_variables
+            .iter()
+            .filter_map(|(_, g)| g.binding.as_ref().map(|b| (b.binding, g.space)))
+            .collect();
+        globals.sort_by_key(|g| g.0);
+        let table = bindings(kernel);
+        assert_eq!(
+            globals.len(),
+            table.len(),
+            "{}: binding count",
+            kernel.file()
+        );
+        for (i, ((binding, space), (resource, access))) in globals.iter().zip(table).enumerate() {
+            assert_eq!(
+                *binding as usize,
+                i,
+                "{}: bindings must be 0..n",
+                kernel.file()
+            );
+            let expected = match access {
+                Access::Uniform => naga::AddressSpace::Uniform,
+                Access::Read => naga::AddressSpace::Storage {
+                    access: naga::StorageAccess::LOAD,
+                },
+                Access::ReadWrite => naga::AddressSpace::Storage {
+                    access: naga::StorageAccess::LOAD | naga::StorageAccess::STORE,
+                },
+            };
+            assert_eq!(
+                *space,
+                expected,
+                "{}: binding {i} ({resource})",
+                kernel.file()
+            );
+        }
+    }
+}
+
+#[test]
+fn plan_adds_exactly_the_passes_of_enabled_effects() {
+    use crate::graph::plan;
+    let kernels = |s: &surfcast_core::Scene| -> Vec<Kernel> {
+        plan(s, true).iter().map(|p| p.kernel).collect()
+    };
+    let mut scene = surfcast_core::gallery::scene("kummer_quartic").expect("gallery");
+    let base = kernels(&scene);
+    assert_eq!(
+        base,
+        [
+            Kernel::ColumnCoefficients,
+            Kernel::RayCoefficients,
+            Kernel::Clip,
+            Kernel::RootsKnotInsertion,
+            Kernel::Polish,
+            Kernel::Shade
+        ]
+    );
+    assert!(
+        !plan(&scene, false)
+            .iter()
+            .any(|p| p.kernel == Kernel::Polish)
+    );
+    scene.effects.singularities = true;
+    assert_eq!(kernels(&scene), [&base[..], &[Kernel::Singular]].concat());
+    scene.effects.singularities = false;
+    scene.effects.antialias = true;
+    let aa = [
+        Kernel::EdgeDetect,
+        Kernel::EdgeArgs,
+        Kernel::Antialias,
+        Kernel::AntialiasResolve,
+    ];
+    assert_eq!(kernels(&scene), [&base[..], &aa[..]].concat());
+    scene.render.finder = surfcast_core::RootFinder::BezierSubdivision;
+    assert!(kernels(&scene).contains(&Kernel::RootsBezierSubdivision));
+    for line in crate::graph::explain(&plan(&scene, true)) {
+        assert!(
+            line.contains(" reads ") && line.contains(" -> writes "),
+            "{line}"
+        );
+    }
+}

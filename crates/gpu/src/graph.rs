@@ -1,0 +1,290 @@
+//! The frame graph: which passes a scene needs, in order, and what each reads and writes.
+//!
+//! [`plan`] builds the pass list from the scene — the core passes, then only the effects the
+//! scene enables — and the renderer dispatches exactly that list. [`bindings`] is the one
+//! table of each kernel's bindings: the renderer builds its bind groups from it, `surfcast
+//! render --explain` prints it, and a test checks it against naga's reflection of the WGSL
+//! (binding order, uniform / read-only / read-write).
+
+use std::fmt;
+
+use surfcast_core::roots::RootFinder;
+use surfcast_core::scene::Scene;
+
+use crate::shaders::Kernel;
+
+/// A buffer that passes share.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Resource {
+    /// The `View` uniform (camera, tile, dials).
+    View,
+    /// The `Shading` uniform (materials, lights).
+    Shading,
+    /// The view frustum form G (f32).
+    FrustumForm,
+    ColumnBasis,
+    RowBasis,
+    /// H_p for every column.
+    Columns,
+    /// Ray polynomials, then (after clip) restricted to the clip interval.
+    RayCoefficients,
+    ClipIntervals,
+    /// Root records: w, iterations, status.
+    Roots,
+    /// f's monomials (f32).
+    Terms,
+    /// The view and f's coefficients in f64 (polish).
+    View64,
+    Terms64,
+    Image,
+    Depth,
+    Normals,
+    Flags,
+    EdgeCount,
+    EdgeList,
+    EdgeDispatch,
+    BlendedEdges,
+}
+
+impl fmt::Display for Resource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let name = match self {
+            Resource::View => "view",
+            Resource::Shading => "shading",
+            Resource::FrustumForm => "frustum_form",
+            Resource::ColumnBasis => "column_basis",
+            Resource::RowBasis => "row_basis",
+            Resource::Columns => "columns",
+            Resource::RayCoefficients => "ray_coefficients",
+            Resource::ClipIntervals => "clip_intervals",
+            Resource::Roots => "roots",
+            Resource::Terms => "terms",
+            Resource::View64 => "view_f64",
+            Resource::Terms64 => "terms_f64",
+            Resource::Image => "image",
+            Resource::Depth => "depth",
+            Resource::Normals => "normals",
+            Resource::Flags => "flags",
+            Resource::EdgeCount => "edge_count",
+            Resource::EdgeList => "edge_list",
+            Resource::EdgeDispatch => "edge_dispatch",
+            Resource::BlendedEdges => "blended_edges",
+        };
+        f.write_str(name)
+    }
+}
+
+/// How a pass uses a binding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    Uniform,
+    Read,
+    ReadWrite,
+}
+
+use Access::{Read, ReadWrite, Uniform};
+use Resource as R;
+
+/// The bindings of `kernel`'s group 0, in binding order; must match the WGSL (a test checks
+/// it against naga's reflection).
+pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
+    match kernel {
+        Kernel::ColumnCoefficients => &[
+            (R::View, Uniform),
+            (R::FrustumForm, Read),
+            (R::ColumnBasis, Read),
+            (R::Columns, ReadWrite),
+        ],
+        Kernel::RayCoefficients => &[
+            (R::View, Uniform),
+            (R::Columns, Read),
+            (R::RowBasis, Read),
+            (R::RayCoefficients, ReadWrite),
+        ],
+        Kernel::Clip => &[
+            (R::View, Uniform),
+            (R::RayCoefficients, ReadWrite),
+            (R::ClipIntervals, ReadWrite),
+        ],
+        Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => &[
+            (R::View, Uniform),
+            (R::RayCoefficients, Read),
+            (R::ClipIntervals, Read),
+            (R::Roots, ReadWrite),
+        ],
+        Kernel::Polish => &[
+            (R::View, Uniform),
+            (R::View64, Read),
+            (R::Terms, Read),
+            (R::Terms64, Read),
+            (R::ClipIntervals, Read),
+            (R::Roots, ReadWrite),
+        ],
+        Kernel::Shade => &[
+            (R::View, Uniform),
+            (R::Shading, Uniform),
+            (R::Terms, Read),
+            (R::Roots, Read),
+            (R::Image, ReadWrite),
+            (R::Depth, ReadWrite),
+            (R::Normals, ReadWrite),
+            (R::Flags, ReadWrite),
+        ],
+        Kernel::Singular => &[
+            (R::View, Uniform),
+            (R::Terms, Read),
+            (R::RayCoefficients, Read),
+            (R::ClipIntervals, Read),
+            (R::Roots, Read),
+            (R::Image, ReadWrite),
+            (R::Flags, ReadWrite),
+        ],
+        Kernel::EdgeDetect => &[
+            (R::View, Uniform),
+            (R::Flags, Read),
+            (R::Normals, Read),
+            (R::EdgeCount, ReadWrite),
+            (R::EdgeList, ReadWrite),
+        ],
+        Kernel::EdgeArgs => &[(R::EdgeCount, Read), (R::EdgeDispatch, ReadWrite)],
+        Kernel::Antialias => &[
+            (R::View, Uniform),
+            (R::Terms, Read),
+            (R::Depth, Read),
+            (R::Flags, Read),
+            (R::Image, Read),
+            (R::EdgeCount, Read),
+            (R::EdgeList, Read),
+            (R::BlendedEdges, ReadWrite),
+        ],
+        Kernel::AntialiasResolve => &[
+            (R::EdgeCount, Read),
+            (R::EdgeList, Read),
+            (R::BlendedEdges, Read),
+            (R::Image, ReadWrite),
+        ],
+    }
+}
+
+/// One pass of a frame and why it runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pass {
+    pub kernel: Kernel,
+    /// Once per frame (else once per tile).
+    pub per_frame: bool,
+    /// Dispatched indirectly, sized on the GPU.
+    pub indirect: bool,
+    pub reason: &'static str,
+}
+
+impl Pass {
+    fn new(kernel: Kernel, reason: &'static str) -> Pass {
+        Pass {
+            kernel,
+            per_frame: false,
+            indirect: matches!(kernel, Kernel::Antialias | Kernel::AntialiasResolve),
+            reason,
+        }
+    }
+
+    /// What the pass reads: its uniform and read-only bindings, and what it updates.
+    pub fn reads(&self) -> impl Iterator<Item = Resource> + '_ {
+        bindings(self.kernel)
+            .iter()
+            .filter(|(r, a)| *a != ReadWrite || updates(self.kernel, *r))
+            .map(|(r, _)| *r)
+    }
+
+    /// What the pass writes.
+    pub fn writes(&self) -> impl Iterator<Item = Resource> + '_ {
+        bindings(self.kernel)
+            .iter()
+            .filter(|(_, a)| *a == ReadWrite)
+            .map(|(r, _)| *r)
+    }
+}
+
+/// Read-write bindings that a kernel also reads (updates in place) rather than only writes.
+fn updates(kernel: Kernel, r: Resource) -> bool {
+    matches!(
+        (kernel, r),
+        (Kernel::Clip, R::RayCoefficients)
+            | (Kernel::Polish, R::Roots)
+            | (Kernel::Singular, R::Image | R::Flags)
+            | (Kernel::EdgeDetect, R::EdgeCount)
+            | (Kernel::AntialiasResolve, R::Image)
+    )
+}
+
+/// The passes of a frame of `scene`, in order: the core passes, the f64 polish where the
+/// device has f64 (`polish`), then exactly the effects the scene enables.
+pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
+    let mut passes = vec![
+        Pass {
+            per_frame: true,
+            ..Pass::new(
+                Kernel::ColumnCoefficients,
+                "ray coefficients: per-column pass",
+            )
+        },
+        Pass::new(Kernel::RayCoefficients, "ray coefficients: per-pixel pass"),
+        Pass::new(Kernel::Clip, "clip sphere: interval and restriction"),
+        match scene.render.finder {
+            RootFinder::KnotInsertion => Pass::new(
+                Kernel::RootsKnotInsertion,
+                "render.root_finder = knot_insertion",
+            ),
+            RootFinder::BezierSubdivision => Pass::new(
+                Kernel::RootsBezierSubdivision,
+                "render.root_finder = bezier_subdivision",
+            ),
+        },
+    ];
+    if polish {
+        passes.push(Pass::new(
+            Kernel::Polish,
+            "the device has SHADER_F64: f64 root polish",
+        ));
+    }
+    passes.push(Pass::new(Kernel::Shade, "shading"));
+    if scene.effects.singularities {
+        passes.push(Pass::new(Kernel::Singular, "effects.singularities = true"));
+    }
+    if scene.effects.antialias {
+        for kernel in [
+            Kernel::EdgeDetect,
+            Kernel::EdgeArgs,
+            Kernel::Antialias,
+            Kernel::AntialiasResolve,
+        ] {
+            passes.push(Pass::new(kernel, "effects.antialias = true"));
+        }
+    }
+    passes
+}
+
+/// One line per pass: name, file, reads → writes, and the reason.
+pub fn explain(passes: &[Pass]) -> Vec<String> {
+    let list = |it: &mut dyn Iterator<Item = Resource>| {
+        it.map(|r| r.to_string()).collect::<Vec<_>>().join(", ")
+    };
+    passes
+        .iter()
+        .map(|p| {
+            format!(
+                "{:<20} {:<31} reads {} -> writes {}{}{}; {}",
+                p.kernel.pass(),
+                p.kernel.file(),
+                list(&mut p.reads()),
+                list(&mut p.writes()),
+                if p.per_frame { " (once per frame)" } else { "" },
+                if p.indirect {
+                    " (indirect dispatch)"
+                } else {
+                    ""
+                },
+                p.reason
+            )
+        })
+        .collect()
+}

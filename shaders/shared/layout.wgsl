@@ -44,8 +44,9 @@ struct View {
     singular_rgba: u32,
     // Antialiasing: neighbouring normals with n1·n2 below this are an edge.
     crease_cos: f32,
-    _pad1: u32,
-    _pad2: u32,
+    // Depth cueing: share of the fog colour at the far plane, and the packed sRGB fog colour.
+    fog_density: f32,
+    fog_rgba: u32,
 }
 
 // One ray's root search (written by the roots kernels, read by shading and the readback).

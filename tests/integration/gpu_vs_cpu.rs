@@ -241,3 +241,54 @@ fn frames_record_the_planned_passes() {
         assert_eq!(ran, planned);
     }
 }
+
+/// Depth cueing on the GPU against its CPU twin: the same fog weight in both, so hit pixels
+/// differ only by the f32 shading and the rounding of the mix (≤ 3 levels on 99% of hits;
+/// edge pixels where f32 and f64 disagree on the hit are excluded); misses untouched; and the
+/// fogged colour lies between the plain colour and the fog colour.
+#[test]
+fn fog_matches_the_cpu_twin() {
+    let Some(ctx) = testing::context_or_skip("fog_matches_the_cpu_twin") else {
+        return;
+    };
+    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let mut scene = gallery::scene("tangle_cube").expect("scene");
+    scene.width = 96;
+    scene.height = 96;
+    let plain_gpu = renderer.render(&scene).expect("gpu");
+    scene.effects.fog = true;
+    scene.effects.fog_color = Some([0.2, 0.3, 0.9]);
+    let gpu = renderer.render(&scene).expect("gpu");
+    let cpu = render_cpu(&scene).expect("cpu");
+    assert!(gpu.timings.iter().any(|t| t.stage == "fog"));
+    assert!(plain_gpu.timings.iter().all(|t| t.stage != "fog"));
+    let fog = [51u8, 77, 230];
+    let (mut hits, mut close, mut moved) = (0, 0, 0);
+    for i in 0..gpu.pixel_count() {
+        let (g, c) = (&gpu.rgba[4 * i..4 * i + 3], &cpu.rgba[4 * i..4 * i + 3]);
+        if !gpu.flags[i].hit() {
+            assert_eq!(g, &plain_gpu.rgba[4 * i..4 * i + 3], "miss {i} changed");
+            continue;
+        }
+        if !cpu.flags[i].hit() {
+            continue;
+        }
+        hits += 1;
+        close += usize::from(g.iter().zip(c).all(|(a, b)| a.abs_diff(*b) <= 3));
+        for k in 0..3 {
+            let (p, f, v) = (
+                i32::from(plain_gpu.rgba[4 * i + k]),
+                i32::from(fog[k]),
+                i32::from(g[k]),
+            );
+            assert!(
+                v + 1 >= p.min(f) && v <= p.max(f) + 1,
+                "pixel {i} channel {k}: {v} not between"
+            );
+        }
+        moved += usize::from(g != &plain_gpu.rgba[4 * i..4 * i + 3]);
+    }
+    println!("fog: {close} of {hits} hit pixels within 3 levels of the CPU, {moved} changed");
+    assert!(close * 100 >= hits * 99, "{close} of {hits}");
+    assert!(moved * 2 >= hits, "fog changed only {moved} of {hits}");
+}

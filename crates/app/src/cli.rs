@@ -125,6 +125,12 @@ struct Overrides {
     /// sRGB highlight of singular pixels.
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     singular_color: Option<[f64; 3]>,
+    /// Depth cueing: hits fade towards the fog colour (the background unless the scene sets
+    /// `effects.fog_color`) with depth; `--no-fog` turns it off.
+    #[arg(long, overrides_with = "no_fog")]
+    fog: bool,
+    #[arg(long, hide = true)]
+    no_fog: bool,
     /// Antialias silhouettes and creases; `--no-antialias` turns it off.
     #[arg(long, overrides_with = "no_antialias")]
     antialias: bool,
@@ -326,6 +332,9 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     if o.singularities || o.no_singularities {
         d.effects.singularities = Some(o.singularities);
     }
+    if o.fog || o.no_fog {
+        d.effects.fog = Some(o.fog);
+    }
     if o.antialias || o.no_antialias {
         d.effects.antialias = Some(o.antialias);
     }
@@ -449,6 +458,9 @@ fn explain_cpu(scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
     let mut stages = vec!["frustum_form", "ray_coefficients", "roots", "shade"];
     if scene.effects.singularities {
         stages.push("singularities");
+    }
+    if scene.effects.fog {
+        stages.push("fog");
     }
     if scene.effects.antialias {
         stages.push("antialias");

@@ -1,6 +1,7 @@
-//! Post-processing effects (DESIGN §1.7), run only when a scene enables them: singular points
-//! and silhouette antialiasing, the CPU twins of the GPU passes `shaders/singular.wgsl` and
-//! `shaders/edges.wgsl` + `shaders/antialias.wgsl`.
+//! Post-processing effects (DESIGN §1.7), run only when a scene enables them: singular points,
+//! depth cueing (fog) and silhouette antialiasing, the CPU twins of the GPU passes
+//! `shaders/singular.wgsl`, `shaders/fog.wgsl` and `shaders/edges.wgsl` +
+//! `shaders/antialias.wgsl`.
 //!
 //! **Singular points.** Write g(u, v, w) = f(L(u, v, w)) and ∇g = (g_u, g_v, g_w) for its
 //! gradient in frustum coordinates, obtained from ∇f through L's Jacobian: g_u = ∇f · L_u with
@@ -47,6 +48,12 @@ pub struct Effects {
     pub antialias: bool,
     /// Neighbouring hits whose unit normals have n1·n2 below this are an edge (a crease).
     pub crease_cos: f64,
+    /// Depth cueing: hits fade towards `fog_color` with depth.
+    pub fog: bool,
+    /// sRGB; `None` fades towards the background.
+    pub fog_color: Option<[f64; 3]>,
+    /// Fraction of the fog colour at the far plane (see [`fog_weight`]).
+    pub fog_density: f64,
 }
 
 impl Default for Effects {
@@ -57,6 +64,9 @@ impl Default for Effects {
             singular_color: [0.9, 0.1, 0.45],
             antialias: false,
             crease_cos: 0.5,
+            fog: false,
+            fog_color: None,
+            fog_density: 0.7,
         }
     }
 }
@@ -79,6 +89,9 @@ pub struct EffectsSection {
     pub singular_color: Option<[f64; 3]>,
     pub antialias: Option<bool>,
     pub crease_cos: Option<f64>,
+    pub fog: Option<bool>,
+    pub fog_color: Option<[f64; 3]>,
+    pub fog_density: Option<f64>,
 }
 
 impl EffectsSection {
@@ -89,6 +102,9 @@ impl EffectsSection {
             singular_color: self.singular_color.unwrap_or(base.singular_color),
             antialias: self.antialias.unwrap_or(base.antialias),
             crease_cos: self.crease_cos.unwrap_or(base.crease_cos),
+            fog: self.fog.unwrap_or(base.fog),
+            fog_color: self.fog_color.or(base.fog_color),
+            fog_density: self.fog_density.unwrap_or(base.fog_density),
         }
     }
 }
@@ -437,9 +453,57 @@ pub fn antialias(
     edges.len()
 }
 
+/// Depth cueing's weight of the fog colour at forward depth z: density · (z − z_near) /
+/// (z_far − z_near), clamped to [0, 1] — linear in depth across the clip sphere, so the
+/// nearest point of the sphere keeps its colour and the farthest gets `density` of the fog.
+pub fn fog_weight(frustum: &Frustum, density: f64, z: f64) -> f64 {
+    (density * (z - frustum.z_near) / (frustum.z_far - frustum.z_near)).clamp(0.0, 1.0)
+}
+
+/// The fog pass's twin: every hit pixel's colour mixed with the fog colour in linear light,
+/// c = (1 − t) c + t c_fog with t = [`fog_weight`].
+pub fn apply_fog(
+    frustum: &Frustum,
+    effects: &Effects,
+    background: [f64; 3],
+    frame: &mut crate::Frame,
+) {
+    use crate::shade::{linear_to_srgb, srgb_to_linear, to_rgba8};
+    let fog = srgb_to_linear(effects.fog_color.unwrap_or(background));
+    for i in 0..frame.pixel_count() {
+        if !frame.flags[i].hit() {
+            continue;
+        }
+        let t = fog_weight(frustum, effects.fog_density, f64::from(frame.depth[i]));
+        let rgb = [0, 1, 2].map(|k| f64::from(frame.rgba[4 * i + k]) / 255.0);
+        let lin = srgb_to_linear(rgb);
+        let mixed = [0, 1, 2].map(|k| (1.0 - t) * lin[k] + t * fog[k]);
+        frame.rgba[4 * i..4 * i + 4].copy_from_slice(&to_rgba8(linear_to_srgb(mixed)));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fog_weight_is_linear_in_depth_across_the_clip_sphere() {
+        let camera = crate::Camera {
+            eye: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::new(0.0, 1.0, 0.0),
+            fov_y_deg: 40.0,
+        };
+        let clip = crate::ClipSphere {
+            center: Vec3::ZERO,
+            radius: 1.0,
+        };
+        let fr = Frustum::new(&camera, &clip, 8, 8).expect("view");
+        assert_eq!(fog_weight(&fr, 0.7, fr.z_near), 0.0);
+        assert!((fog_weight(&fr, 0.7, fr.z_far) - 0.7).abs() < 1e-15);
+        assert!((fog_weight(&fr, 0.7, 0.5 * (fr.z_near + fr.z_far)) - 0.35).abs() < 1e-15);
+        assert_eq!(fog_weight(&fr, 1.0, 100.0), 1.0);
+    }
 
     #[test]
     fn min_abs_finds_a_double_root_and_an_interior_dip() {

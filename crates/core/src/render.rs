@@ -50,6 +50,14 @@ pub fn render_cpu(scene: &Scene) -> Result<Frame, ViewError> {
     let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
     let vff_seconds = t0.elapsed().as_secs_f64();
     let mut frame = render_with_form(scene, &frustum, &form);
+    if scene.effects.fog {
+        let t = Instant::now();
+        effects::apply_fog(&frustum, &scene.effects, scene.background, &mut frame);
+        frame.timings.push(StageTiming {
+            stage: "fog",
+            seconds: t.elapsed().as_secs_f64(),
+        });
+    }
     if scene.effects.antialias {
         let t = Instant::now();
         frame.edge_pixels = effects::antialias(

@@ -32,6 +32,9 @@
 //! singular_color = [0.9, 0.1, 0.45]
 //! antialias = true              # antialias silhouettes and creases
 //! crease_cos = 0.5              # neighbouring normals with n1·n2 below this are an edge
+//! fog = true                    # depth cueing: hits fade towards fog_color with depth
+//! fog_color = [1, 1, 1]         # default: the background
+//! fog_density = 0.7             # share of the fog colour at the far plane
 //! ```
 //!
 //! Unknown keys are errors that name the key and the file.
@@ -391,6 +394,15 @@ impl Scene {
             return Err(invalid(format!(
                 "effects.singular_epsilon = {}: it must be a positive number",
                 effects.singular_epsilon
+            )));
+        }
+        if let Some(c) = effects.fog_color {
+            check_color("effects.fog_color", c).map_err(invalid)?;
+        }
+        if !(0.0..=1.0).contains(&effects.fog_density) {
+            return Err(invalid(format!(
+                "effects.fog_density = {}: it must lie in [0, 1]",
+                effects.fog_density
             )));
         }
         if !(-1.0..=1.0).contains(&effects.crease_cos) {

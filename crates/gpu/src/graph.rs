@@ -139,6 +139,12 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::Image, ReadWrite),
             (R::Flags, ReadWrite),
         ],
+        Kernel::Fog => &[
+            (R::View, Uniform),
+            (R::Depth, Read),
+            (R::Flags, Read),
+            (R::Image, ReadWrite),
+        ],
         Kernel::EdgeDetect => &[
             (R::View, Uniform),
             (R::Flags, Read),
@@ -211,13 +217,15 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
         (Kernel::Clip, R::RayCoefficients)
             | (Kernel::Polish, R::Roots)
             | (Kernel::Singular, R::Image | R::Flags)
+            | (Kernel::Fog, R::Image)
             | (Kernel::EdgeDetect, R::EdgeCount)
             | (Kernel::AntialiasResolve, R::Image)
     )
 }
 
 /// The passes of a frame of `scene`, in order: the core passes, the f64 polish where the
-/// device has f64 (`polish`), then exactly the effects the scene enables.
+/// device has f64 (`polish`), then exactly the effects the scene enables (singularities,
+/// fog, antialiasing: antialiasing last, so that it blends the final colours).
 pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
     let mut passes = vec![
         Pass {
@@ -249,6 +257,9 @@ pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
     passes.push(Pass::new(Kernel::Shade, "shading"));
     if scene.effects.singularities {
         passes.push(Pass::new(Kernel::Singular, "effects.singularities = true"));
+    }
+    if scene.effects.fog {
+        passes.push(Pass::new(Kernel::Fog, "effects.fog = true"));
     }
     if scene.effects.antialias {
         for kernel in [

@@ -52,8 +52,9 @@ pub struct View {
     pub singular_rgba: u32,
     /// Antialiasing: neighbouring normals with n1·n2 below this are an edge.
     pub crease_cos: f32,
-    pub _pad1: u32,
-    pub _pad2: u32,
+    /// Depth cueing: share of the fog colour at the far plane, packed sRGB fog colour.
+    pub fog_density: f32,
+    pub fog_rgba: u32,
 }
 
 fn vec4(v: surfcast_core::Vec3, w: f64) -> [f32; 4] {
@@ -87,8 +88,8 @@ impl View {
             singular_epsilon: 0.0,
             singular_rgba: 0,
             crease_cos: 0.0,
-            _pad1: 0,
-            _pad2: 0,
+            fog_density: 0.0,
+            fog_rgba: 0,
         }
     }
 }

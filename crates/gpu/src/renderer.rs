@@ -300,6 +300,11 @@ impl Renderer {
             view.singular_threshold = (epsilon * form.max_abs()) as f32;
         }
         view.crease_cos = scene.effects.crease_cos as f32;
+        if scene.effects.fog {
+            view.fog_density = scene.effects.fog_density as f32;
+            let fog = scene.effects.fog_color.unwrap_or(scene.background);
+            view.fog_rgba = layout::pack_rgba8(shade::to_rgba8(fog));
+        }
         let shading = Shading::new(scene, &lights);
 
         self.scoped(|| {

@@ -45,6 +45,7 @@ const SOURCES: &[(&str, &str)] = &[
         "singular.wgsl",
         include_str!("../../../shaders/singular.wgsl"),
     ),
+    ("fog.wgsl", include_str!("../../../shaders/fog.wgsl")),
     ("edges.wgsl", include_str!("../../../shaders/edges.wgsl")),
     (
         "edge_args.wgsl",
@@ -73,6 +74,8 @@ pub enum Kernel {
     Shade,
     /// Only when the scene enables singularities.
     Singular,
+    /// Depth cueing, only when the scene enables fog.
+    Fog,
     /// The antialiasing passes, only when the scene enables antialiasing: edge detection and
     /// compaction, the indirect dispatch sizes, the blend, and its write-back.
     EdgeDetect,
@@ -82,7 +85,7 @@ pub enum Kernel {
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 12] = [
+    pub const ALL: [Kernel; 13] = [
         Kernel::ColumnCoefficients,
         Kernel::RayCoefficients,
         Kernel::Clip,
@@ -91,6 +94,7 @@ impl Kernel {
         Kernel::Polish,
         Kernel::Shade,
         Kernel::Singular,
+        Kernel::Fog,
         Kernel::EdgeDetect,
         Kernel::EdgeArgs,
         Kernel::Antialias,
@@ -113,6 +117,7 @@ impl Kernel {
             Kernel::Polish => "polish.wgsl",
             Kernel::Shade => "shade.wgsl",
             Kernel::Singular => "singular.wgsl",
+            Kernel::Fog => "fog.wgsl",
             Kernel::EdgeDetect => "edges.wgsl",
             Kernel::EdgeArgs => "edge_args.wgsl",
             Kernel::Antialias => "antialias.wgsl",
@@ -130,6 +135,7 @@ impl Kernel {
             Kernel::Polish => "polish",
             Kernel::Shade => "shade",
             Kernel::Singular => "singularities",
+            Kernel::Fog => "fog",
             Kernel::EdgeDetect | Kernel::EdgeArgs => "edges",
             Kernel::Antialias | Kernel::AntialiasResolve => "antialias",
         }

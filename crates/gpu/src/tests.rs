@@ -239,6 +239,13 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
         Kernel::AntialiasResolve,
     ];
     assert_eq!(kernels(&scene), [&base[..], &aa[..]].concat());
+    scene.effects.antialias = false;
+    scene.effects.fog = true;
+    assert_eq!(kernels(&scene), [&base[..], &[Kernel::Fog]].concat());
+    scene.effects.singularities = true;
+    scene.effects.antialias = true;
+    let all = [&base[..], &[Kernel::Singular, Kernel::Fog], &aa[..]].concat();
+    assert_eq!(kernels(&scene), all, "antialiasing last");
     scene.render.finder = surfcast_core::RootFinder::BezierSubdivision;
     assert!(kernels(&scene).contains(&Kernel::RootsBezierSubdivision));
     for line in crate::graph::explain(&plan(&scene, true)) {

@@ -37,9 +37,6 @@ fn main() -> anyhow::Result<()> {
         println!("specialize_degree = {specialize_degree}");
         for name in &names {
             let mut scene = gallery::scene(name)?;
-            if std::env::var_os("BEZIER").is_some() {
-                scene.render.finder = surfcast_core::RootFinder::BezierSubdivision;
-            }
             scene.width = size;
             scene.height = size;
             renderer.render(&scene)?; // warm-up: pipeline compilation

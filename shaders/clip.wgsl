@@ -43,13 +43,14 @@ fn clip_interval(u: f32, v: f32) -> vec2<f32> {
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let p = id.x;
-    let tile_row = id.y;
-    if p >= view.width || tile_row >= view.tile_rows {
+    if !in_tile(view, id) {
         return;
     }
+    let p = id.x;
+    let tile_row = id.y;
     let pixel = tile_row * view.width + p;
-    let interval = clip_interval(u_of_column(view, p), v_of_row(view, view.row_offset + tile_row));
+    let uv = tile_uv(view, id);
+    let interval = clip_interval(uv.x, uv.y);
     intervals[pixel] = interval;
     let a = interval.x;
     let b = interval.y;

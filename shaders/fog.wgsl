@@ -26,7 +26,7 @@ fn unpack(c: u32) -> vec3<f32> {
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if id.x >= view.width || id.y >= view.tile_rows {
+    if !in_tile(view, id) {
         return;
     }
     let pixel = id.y * view.width + id.x;

@@ -61,11 +61,11 @@ fn value_and_gradient(q: vec3<f64>, d: u32) -> vec4<f64> {
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let p = id.x;
-    let tile_row = id.y;
-    if p >= view.width || tile_row >= view.tile_rows {
+    if !in_tile(view, id) {
         return;
     }
+    let p = id.x;
+    let tile_row = id.y;
     let pixel = tile_row * view.width + p;
     var root = roots[pixel];
     if (root.status & STATUS_HIT) == 0u {

@@ -12,11 +12,11 @@
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let p = id.x;
-    let tile_row = id.y;
-    if p >= view.width || tile_row >= view.tile_rows {
+    if !in_tile(view, id) {
         return;
     }
+    let p = id.x;
+    let tile_row = id.y;
     let n = degree_of(view) + 1u;
     let r = view.row_offset + tile_row;
     var c: array<f32, MAX_COEFFS>;

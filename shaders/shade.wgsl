@@ -57,11 +57,11 @@ fn pack_rgba8(c: vec3<f32>) -> u32 {
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let p = id.x;
-    let tile_row = id.y;
-    if p >= view.width || tile_row >= view.tile_rows {
+    if !in_tile(view, id) {
         return;
     }
+    let p = id.x;
+    let tile_row = id.y;
     let pixel = tile_row * view.width + p;
     let root = roots[pixel];
     if (root.status & STATUS_HIT) == 0u {
@@ -73,8 +73,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         flags[pixel] = 0u;
         return;
     }
-    let u = u_of_column(view, p);
-    let v = v_of_row(view, view.row_offset + tile_row);
+    let uv = tile_uv(view, id);
+    let u = uv.x;
+    let v = uv.y;
     let dir = direction(view, u, v);
     let to_eye = normalize(-dir);
     let z = view.z_near + root.w * (view.z_far - view.z_near);

@@ -67,11 +67,11 @@ fn min_abs_along_ray(c: array<f32, MAX_COEFFS>, n: u32) -> f32 {
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let p = id.x;
-    let tile_row = id.y;
-    if p >= view.width || tile_row >= view.tile_rows {
+    if !in_tile(view, id) {
         return;
     }
+    let p = id.x;
+    let tile_row = id.y;
     let pixel = tile_row * view.width + p;
     let interval = intervals[pixel];
     if !(interval.x < interval.y) {
@@ -103,8 +103,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         w = interval.x + t * (interval.y - interval.x);
     }
-    let u = u_of_column(view, p);
-    let v = v_of_row(view, view.row_offset + tile_row);
+    let uv = tile_uv(view, id);
+    let u = uv.x;
+    let v = uv.y;
     let dir = direction(view, u, v);
     let z = view.z_near + w * (view.z_far - view.z_near);
     let fg = value_and_gradient(view.eye.xyz + z * dir, n - 1u);

@@ -99,6 +99,11 @@ fn degree_of(view: View) -> u32 {
     return view.degree;
 }
 
+// Whether invocation `id` (x = column, y = row within the tile) is a pixel of the tile.
+fn in_tile(view: View, id: vec3<u32>) -> bool {
+    return id.x < view.width && id.y < view.tile_rows;
+}
+
 // Frustum coordinates of image column p and row r (DESIGN §2.1).
 fn u_of_column(view: View, p: u32) -> f32 {
     return f32(p) / f32(view.width - 1u);
@@ -106,6 +111,11 @@ fn u_of_column(view: View, p: u32) -> f32 {
 
 fn v_of_row(view: View, r: u32) -> f32 {
     return 1.0 - f32(r) / f32(view.height - 1u);
+}
+
+// (u, v) of the tile pixel of invocation `id`.
+fn tile_uv(view: View, id: vec3<u32>) -> vec2<f32> {
+    return vec2<f32>(u_of_column(view, id.x), v_of_row(view, view.row_offset + id.y));
 }
 
 // D(u, v) = fwd + (2u - 1) tx right + (2v - 1) ty up (DESIGN §2.2).

@@ -51,7 +51,7 @@ fn load_ray(pixel: u32, n: u32) -> RayInput {
 // The root record of the pixel of invocation `id`: rays outside the clip sphere are not
 // searched; the rest go to `search(ray, d)`, which the including kernel defines.
 fn solve_pixel(id: vec3<u32>) {
-    if id.x >= view.width || id.y >= view.tile_rows {
+    if !in_tile(view, id) {
         return;
     }
     let pixel = id.y * view.width + id.x;

@@ -8,7 +8,6 @@
 
 use std::fmt;
 
-use surfcast_core::roots::RootFinder;
 use surfcast_core::scene::Scene;
 
 use crate::shaders::Kernel;
@@ -237,16 +236,10 @@ pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
         },
         Pass::new(Kernel::RayCoefficients, "ray coefficients: per-pixel pass"),
         Pass::new(Kernel::Clip, "clip sphere: interval and restriction"),
-        match scene.render.finder {
-            RootFinder::KnotInsertion => Pass::new(
-                Kernel::RootsKnotInsertion,
-                "render.root_finder = knot_insertion",
-            ),
-            RootFinder::BezierSubdivision => Pass::new(
-                Kernel::RootsBezierSubdivision,
-                "render.root_finder = bezier_subdivision",
-            ),
-        },
+        Pass::new(
+            Kernel::roots(scene.render.finder),
+            scene.render.finder.name(),
+        ),
     ];
     if polish {
         passes.push(Pass::new(

@@ -18,7 +18,7 @@ use std::time::Instant;
 
 use bytemuck::Pod;
 use surfcast_core::frame::{Frame, IterationStats, PixelFlags, StageTiming};
-use surfcast_core::roots::{RootFinder, RootSettings};
+use surfcast_core::roots::RootSettings;
 use surfcast_core::scene::Scene;
 use surfcast_core::shade::{self, ResolvedLight};
 use surfcast_core::vff::FrustumForm;
@@ -196,14 +196,6 @@ impl Renderer {
     /// Whether frames get the f64 polishing pass (asked for, and the device has f64).
     pub fn polishes(&self) -> bool {
         self.options.polish && self.context.has_f64()
-    }
-
-    /// The root kernel a finder runs on.
-    fn roots_kernel(finder: RootFinder) -> Kernel {
-        match finder {
-            RootFinder::KnotInsertion => Kernel::RootsKnotInsertion,
-            RootFinder::BezierSubdivision => Kernel::RootsBezierSubdivision,
-        }
     }
 
     /// The pipeline of `kernel` for `degree` (or the run-time-degree one), created once.
@@ -466,14 +458,15 @@ impl Renderer {
             .flat_map(|v| v.to_array())
             .chain([fr.tx, fr.ty, fr.z_near, fr.z_far])
             .collect();
+        let terms = layout::terms(f);
         let mut coefficients64: Vec<f64> = f.terms().iter().map(|t| t.coefficient).collect();
-        coefficients64.resize(layout::terms(f).len(), 0.0);
+        coefficients64.resize(terms.len(), 0.0);
         Buffers {
             view: self.init("view", std::slice::from_ref(view), uniform),
             view64: self.init("view f64", &view64, STORAGE),
             coefficients64: self.init("term coefficients f64", &coefficients64, STORAGE),
             shading: self.init("shading", std::slice::from_ref(shading), uniform),
-            terms: self.init("terms", &layout::terms(f), STORAGE),
+            terms: self.init("terms", &terms, STORAGE),
             form: self.init("frustum form", &form32, STORAGE),
             column_basis: self.init(
                 "column basis",
@@ -735,12 +728,39 @@ impl Renderer {
         Ok(())
     }
 
-    fn stage_buffers(&self, scene: &Scene, frustum: &Frustum, form: &FrustumForm) -> Buffers {
-        let view = frame_view(scene, frustum, form.degree());
-        let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
-        let shading = Shading::new(scene, &lights);
-        let f = &scene.polynomial;
-        self.buffers(frustum, form, f, &view, &shading, frustum.height)
+    /// Runs `kernels` alone on one tile of the whole image: the frame's buffers, `uploads`
+    /// written over them, then `read` on the results.
+    fn single_pass<T>(
+        &self,
+        (scene, frustum, form): (&Scene, &Frustum, &FrustumForm),
+        view: View,
+        uploads: &[(Resource, &[u8])],
+        kernels: &[Kernel],
+        read: impl FnOnce(&Buffers) -> Result<T, GpuError>,
+    ) -> Result<T, GpuError> {
+        let d = form.degree();
+        self.single_tile(frustum, d)?;
+        let mut out = None;
+        self.scoped(|| {
+            let lights: Vec<ResolvedLight> =
+                scene.lights.iter().map(|l| l.resolve(frustum)).collect();
+            let shading = Shading::new(scene, &lights);
+            let b = self.buffers(
+                frustum,
+                form,
+                &scene.polynomial,
+                &view,
+                &shading,
+                frustum.height,
+            );
+            for (resource, bytes) in uploads {
+                self.context.queue.write_buffer(b.get(*resource), 0, bytes);
+            }
+            self.run(kernels, &b, &view, d, &mut PassTimes::default())?;
+            out = Some(read(&b)?);
+            Ok(())
+        })?;
+        out.ok_or_else(|| GpuError::Map("single pass produced nothing".into()))
     }
 
     /// The column and pixel passes: every pixel's ray coefficients, (d + 1) per pixel in
@@ -752,17 +772,14 @@ impl Renderer {
         form: &FrustumForm,
     ) -> Result<Vec<f32>, GpuError> {
         let d = form.degree();
-        self.single_tile(frustum, d)?;
-        let mut out = Vec::new();
-        self.scoped(|| {
-            let b = self.stage_buffers(scene, frustum, form);
-            let view = frame_view(scene, frustum, d);
-            let kernels = [Kernel::ColumnCoefficients, Kernel::RayCoefficients];
-            self.run(&kernels, &b, &view, d, &mut PassTimes::default())?;
-            out = self.read(&b.coefficients, pixels(frustum) * (d + 1))?;
-            Ok(())
-        })?;
-        Ok(out)
+        let kernels = [Kernel::ColumnCoefficients, Kernel::RayCoefficients];
+        self.single_pass(
+            (scene, frustum, form),
+            frame_view(scene, frustum, d),
+            &[],
+            &kernels,
+            |b| self.read(&b.coefficients, pixels(frustum) * (d + 1)),
+        )
     }
 
     /// The clip pass on given ray coefficients: the restricted coefficients and the
@@ -775,20 +792,21 @@ impl Renderer {
         coefficients: &[f32],
     ) -> Result<(Vec<f32>, Vec<[f32; 2]>), GpuError> {
         let d = form.degree();
-        self.single_tile(frustum, d)?;
-        let mut out = (Vec::new(), Vec::new());
-        self.scoped(|| {
-            let b = self.stage_buffers(scene, frustum, form);
-            let view = frame_view(scene, frustum, d);
-            self.context
-                .queue
-                .write_buffer(&b.coefficients, 0, bytemuck::cast_slice(coefficients));
-            self.run(&[Kernel::Clip], &b, &view, d, &mut PassTimes::default())?;
-            out.0 = self.read(&b.coefficients, pixels(frustum) * (d + 1))?;
-            out.1 = self.read(&b.intervals, pixels(frustum))?;
-            Ok(())
-        })?;
-        Ok(out)
+        self.single_pass(
+            (scene, frustum, form),
+            frame_view(scene, frustum, d),
+            &[(
+                Resource::RayCoefficients,
+                bytemuck::cast_slice(coefficients),
+            )],
+            &[Kernel::Clip],
+            |b| {
+                Ok((
+                    self.read(&b.coefficients, pixels(frustum) * (d + 1))?,
+                    self.read(&b.intervals, pixels(frustum))?,
+                ))
+            },
+        )
     }
 
     /// The roots pass of `settings.finder` on given restricted coefficients and intervals.
@@ -801,25 +819,24 @@ impl Renderer {
         coefficients: &[f32],
         intervals: &[[f32; 2]],
     ) -> Result<Vec<RootOut>, GpuError> {
-        let d = form.degree();
-        self.single_tile(frustum, d)?;
-        let mut out = Vec::new();
-        self.scoped(|| {
-            let b = self.stage_buffers(scene, frustum, form);
-            let view = View {
-                max_iterations: settings.max_iterations,
-                tolerance: settings.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
-                ..frame_view(scene, frustum, d)
-            };
-            let q = &self.context.queue;
-            q.write_buffer(&b.coefficients, 0, bytemuck::cast_slice(coefficients));
-            q.write_buffer(&b.intervals, 0, bytemuck::cast_slice(intervals));
-            let kernel = Self::roots_kernel(settings.finder);
-            self.run(&[kernel], &b, &view, d, &mut PassTimes::default())?;
-            out = self.read(&b.roots, pixels(frustum))?;
-            Ok(())
-        })?;
-        Ok(out)
+        let view = View {
+            max_iterations: settings.max_iterations,
+            tolerance: settings.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
+            ..frame_view(scene, frustum, form.degree())
+        };
+        self.single_pass(
+            (scene, frustum, form),
+            view,
+            &[
+                (
+                    Resource::RayCoefficients,
+                    bytemuck::cast_slice(coefficients),
+                ),
+                (Resource::ClipIntervals, bytemuck::cast_slice(intervals)),
+            ],
+            &[Kernel::roots(settings.finder)],
+            |b| self.read(&b.roots, pixels(frustum)),
+        )
     }
 
     /// The f64 polishing pass on given root records and intervals (needs `SHADER_F64`).
@@ -834,20 +851,16 @@ impl Renderer {
         if !self.context.has_f64() {
             return Err(GpuError::Device("the device has no SHADER_F64".into()));
         }
-        let d = form.degree();
-        self.single_tile(frustum, d)?;
-        let mut out = Vec::new();
-        self.scoped(|| {
-            let b = self.stage_buffers(scene, frustum, form);
-            let view = frame_view(scene, frustum, d);
-            let q = &self.context.queue;
-            q.write_buffer(&b.roots, 0, bytemuck::cast_slice(roots));
-            q.write_buffer(&b.intervals, 0, bytemuck::cast_slice(intervals));
-            self.run(&[Kernel::Polish], &b, &view, d, &mut PassTimes::default())?;
-            out = self.read(&b.roots, pixels(frustum))?;
-            Ok(())
-        })?;
-        Ok(out)
+        self.single_pass(
+            (scene, frustum, form),
+            frame_view(scene, frustum, form.degree()),
+            &[
+                (Resource::Roots, bytemuck::cast_slice(roots)),
+                (Resource::ClipIntervals, bytemuck::cast_slice(intervals)),
+            ],
+            &[Kernel::Polish],
+            |b| self.read(&b.roots, pixels(frustum)),
+        )
     }
 
     /// The shading pass on given root records.
@@ -858,33 +871,31 @@ impl Renderer {
         form: &FrustumForm,
         roots: &[RootOut],
     ) -> Result<ShadeOutput, GpuError> {
-        let d = form.degree();
-        self.single_tile(frustum, d)?;
-        let mut out = ShadeOutput::default();
-        self.scoped(|| {
-            let b = self.stage_buffers(scene, frustum, form);
-            let view = frame_view(scene, frustum, d);
-            self.context
-                .queue
-                .write_buffer(&b.roots, 0, bytemuck::cast_slice(roots));
-            self.run(&[Kernel::Shade], &b, &view, d, &mut PassTimes::default())?;
-            let n = pixels(frustum);
-            let rgba: Vec<u32> = self.read(&b.rgba, n)?;
-            out.rgba = rgba.iter().flat_map(|c| c.to_le_bytes()).collect();
-            out.depth = self.read(&b.depth, n)?;
-            let normals: Vec<f32> = self.read(&b.normals, 3 * n)?;
-            out.normal = normals.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
-            out.flags = self.read(&b.flags, n)?;
-            Ok(())
-        })?;
-        Ok(out)
+        let n = pixels(frustum);
+        self.single_pass(
+            (scene, frustum, form),
+            frame_view(scene, frustum, form.degree()),
+            &[(Resource::Roots, bytemuck::cast_slice(roots))],
+            &[Kernel::Shade],
+            |b| {
+                let rgba: Vec<u32> = self.read(&b.rgba, n)?;
+                let normals: Vec<[f32; 3]> = self.read(&b.normals, n)?;
+                Ok(ShadeOutput {
+                    rgba: rgba.iter().flat_map(|c| c.to_le_bytes()).collect(),
+                    depth: self.read(&b.depth, n)?,
+                    normal: normals,
+                    flags: self.read(&b.flags, n)?,
+                })
+            },
+        )
     }
 }
 
 /// The `View` uniform of a whole frame of `scene`.
 fn frame_view(scene: &Scene, frustum: &Frustum, degree: usize) -> View {
     View {
-        term_count: layout::terms(&scene.polynomial).len() as u32,
+        // layout::terms adds one zero term to the zero polynomial.
+        term_count: scene.polynomial.terms().len().max(1) as u32,
         max_iterations: scene.render.max_iterations,
         tolerance: scene.render.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
         light_count: scene.lights.len().min(layout::MAX_LIGHTS) as u32,

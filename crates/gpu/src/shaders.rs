@@ -101,6 +101,14 @@ impl Kernel {
         Kernel::AntialiasResolve,
     ];
 
+    /// The roots kernel of a finder.
+    pub fn roots(finder: surfcast_core::RootFinder) -> Kernel {
+        match finder {
+            surfcast_core::RootFinder::KnotInsertion => Kernel::RootsKnotInsertion,
+            surfcast_core::RootFinder::BezierSubdivision => Kernel::RootsBezierSubdivision,
+        }
+    }
+
     /// Whether the kernel uses f64 (WGSL `f64`, device feature `SHADER_F64`).
     pub fn needs_f64(self) -> bool {
         self == Kernel::Polish

@@ -1,86 +1,10 @@
-// Smallest root of each ray polynomial on its clip interval by Bézier subdivision at the
-// control polygon's first zero (the classical method), in f32. Twin:
+// Roots pass: the smallest root of each ray polynomial on its clip interval by Bézier
+// subdivision (shared/bezier_subdivision.wgsl), in f32. Twin:
 // surfcast_core::roots::bezier_subdivision.
 
 #import shared/layout.wgsl
-#import shared/bernstein.wgsl
 #import shared/roots.wgsl
-
-fn sign_variations(c: ptr<function, array<f32, MAX_COEFFS>>, n: u32) -> u32 {
-    var count = 0u;
-    var last = 0.0;
-    for (var i = 0u; i < n; i++) {
-        let x = (*c)[i];
-        if x != 0.0 {
-            if last != 0.0 && (x > 0.0) != (last > 0.0) {
-                count++;
-            }
-            last = x;
-        }
-    }
-    return count;
-}
-
-fn search(ray: RayInput, d: u32) -> RootOut {
-    let n = d + 1u;
-    if ray.c[0] == 0.0 {
-        return found(ray.a, 0u, true);
-    }
-    var piece = ray.c;
-    var lo = ray.a;
-    var hi = ray.b;
-    var previous = 0.0;
-    var has_previous = false;
-    var iterations = 0u;
-    loop {
-        let width = hi - lo;
-        var k = n;
-        for (var i = 0u; i < n; i++) {
-            if piece[i] == 0.0 || (i > 0u && opposite(piece[i - 1u], piece[i])) {
-                k = i;
-                break;
-            }
-        }
-        if k == n {
-            return missed(iterations);
-        }
-        var x: f32;
-        if piece[k] == 0.0 {
-            x = lo + width * f32(k) / f32(d);
-        } else {
-            let t0 = lo + width * f32(k - 1u) / f32(d);
-            let t1 = lo + width * f32(k) / f32(d);
-            x = clamp(t1 - piece[k] * (t1 - t0) / (piece[k] - piece[k - 1u]), t0, t1);
-        }
-        if (has_previous && abs(x - previous) < view.tolerance) || width < view.tolerance {
-            return found(x, iterations, true);
-        }
-        if k == 0u {
-            return found(lo, iterations, true);
-        }
-        if k == d && piece[d] == 0.0 {
-            return found(hi, iterations, true);
-        }
-        if iterations >= view.max_iterations {
-            return found(x, iterations, false);
-        }
-        previous = x;
-        has_previous = true;
-        let s = clamp((x - lo) / width, F32_EPSILON, 1.0 - F32_EPSILON);
-        var right = piece;
-        keep_right(&right, n, s);
-        keep_left(&piece, n, s);
-        let split = lo + s * width;
-        iterations++;
-        if sign_variations(&piece, n) > 0u || piece[d] == 0.0 {
-            hi = split;
-        } else {
-            piece = right;
-            lo = split;
-        }
-    }
-    return missed(iterations);
-}
+#import shared/bezier_subdivision.wgsl
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -47,6 +47,16 @@ struct View {
     // Depth cueing: share of the fog colour at the far plane, and the packed sRGB fog colour.
     fog_density: f32,
     fog_rgba: u32,
+    // Clip box corners in xyz (clip_kind = 1).
+    clip_min: vec4<f32>,
+    clip_max: vec4<f32>,
+    // 0 sphere, 1 box, 2 none (shared/clip_region.wgsl).
+    clip_kind: u32,
+    // Transparency: most layers per pixel.
+    layers: u32,
+    // Shadow rays start this far (world units) off their surface.
+    shadow_bias: f32,
+    _pad: u32,
 }
 
 // One ray's root search (written by the roots kernels, read by shading and the readback).
@@ -69,7 +79,7 @@ struct Term {
     z: u32,
 }
 
-// Linear-light base colour in rgb.
+// Linear-light base colour in rgb, alpha (transparency) in w.
 struct Material {
     color: vec4<f32>,
     ambient: f32,
@@ -78,7 +88,8 @@ struct Material {
     shininess: f32,
 }
 
-// Unit direction towards the light (world space) and linear radiance, both in xyz.
+// direction: unit direction towards a directional light (w = 0) or a point light's position
+// (w = 1), world space; radiance: linear radiance in xyz, w = 1 when the light casts shadows.
 struct Light {
     direction: vec4<f32>,
     radiance: vec4<f32>,

@@ -40,7 +40,7 @@ pub fn supersampled(scene: &Scene, i: usize) -> [f64; 3] {
                 let mut coeffs = ray::ray_coefficients_direct(&form, u, v);
                 ray::restrict_to_clip(&mut coeffs, w0, w1);
                 if let Some(w) = smallest_root(&coeffs, w0, w1, &scene.render, &mut scratch).root {
-                    rgba = shade_hit(scene, &fr, &lights, u, v, w).rgba;
+                    rgba = shade_hit(scene, &fr, &lights, u, v, w, 0).rgba;
                 }
             }
             for k in 0..3 {

@@ -3,5 +3,6 @@
 
 mod antialias;
 mod gpu_vs_cpu;
+mod lighting;
 mod reference;
 mod singular;

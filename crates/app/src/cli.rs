@@ -315,10 +315,10 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
         d.clip.radius = o.clip_radius;
     }
     if let Some(c) = o.front_color {
-        d.material.front.get_or_insert_default().color = Some(c);
+        d.materials.front.get_or_insert_default().color = Some(c);
     }
     if let Some(c) = o.back_color {
-        d.material.back.get_or_insert_default().color = Some(c);
+        d.materials.back.get_or_insert_default().color = Some(c);
     }
     if let Some(f) = o.root_finder {
         d.render.root_finder = Some(f.into());

@@ -29,6 +29,34 @@ pub struct ClipSphere {
     pub radius: f64,
 }
 
+/// The region the surface is drawn in: the root search on each ray is restricted to the
+/// w-interval where the ray is inside it (DESIGN §2.4).
+///
+/// The frustum's near and far planes always come from a bounding sphere ([`ClipSphere`]):
+/// the clip sphere itself, the box's circumscribed sphere, or, without clipping, the bounds
+/// the scene gives (`[clip] center` and `radius`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum ClipShape {
+    /// Inside the bounding sphere (SURFER's clip sphere).
+    #[default]
+    Sphere,
+    /// Inside the axis-aligned box [min, max].
+    Box { min: Vec3, max: Vec3 },
+    /// The whole frustum between the near and far planes.
+    None,
+}
+
+impl ClipShape {
+    /// Shader code of the shape (`View.clip_kind`).
+    pub fn code(&self) -> u32 {
+        match self {
+            ClipShape::Sphere => 0,
+            ClipShape::Box { .. } => 1,
+            ClipShape::None => 2,
+        }
+    }
+}
+
 /// Why a camera, clip sphere and image size do not make a view.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ViewError {
@@ -62,7 +90,9 @@ pub struct Frustum {
     pub height: u32,
     pub z_near: f64,
     pub z_far: f64,
+    /// The bounding sphere that gives z_near and z_far (and clips, for [`ClipShape::Sphere`]).
     pub clip: ClipSphere,
+    pub shape: ClipShape,
 }
 
 impl Frustum {
@@ -118,6 +148,7 @@ impl Frustum {
             z_near,
             z_far,
             clip: *clip,
+            shape: ClipShape::Sphere,
         })
     }
 
@@ -146,36 +177,65 @@ impl Frustum {
         self.eye + self.direction(u, v) * self.depth(w)
     }
 
-    /// The w-interval [w0, w1] ⊂ [0, 1] where the ray of (u, v) is inside the clip sphere, or
-    /// `None` when the ray misses it (or only touches it).
-    ///
-    /// Solves |e + z D - c|^2 = R^2, a quadratic in z, with the cancellation-free form of the
-    /// roots.
+    /// The w-interval [w0, w1] ⊂ [0, 1] where the ray of (u, v) is inside the clip region, or
+    /// `None` when the ray misses it (or only touches it). Without clipping it is [0, 1].
     pub fn clip_interval(&self, u: f64, v: f64) -> Option<(f64, f64)> {
-        let d = self.direction(u, v);
-        let oc = self.eye - self.clip.center;
-        let a = d.dot(d);
-        let half_b = d.dot(oc);
-        let c = oc.dot(oc) - self.clip.radius * self.clip.radius;
-        let disc = half_b * half_b - a * c;
-        if disc <= 0.0 {
-            return None;
-        }
-        let sq = disc.sqrt();
-        // q has the sign of -half_b, so neither root formula subtracts nearly equal numbers.
-        let q = -(half_b + half_b.signum() * sq);
-        let (mut z0, mut z1) = if q == 0.0 {
-            (-sq / a, sq / a)
-        } else {
-            (q / a, c / q)
-        };
-        if z0 > z1 {
-            std::mem::swap(&mut z0, &mut z1);
-        }
+        let (z0, z1) = self.clip_span(self.eye, self.direction(u, v))?;
         let span = self.z_far - self.z_near;
         let w0 = ((z0 - self.z_near) / span).max(0.0);
         let w1 = ((z1 - self.z_near) / span).min(1.0);
         (w0 < w1).then_some((w0, w1))
+    }
+
+    /// The parameters (t0, t1), t0 < t1, between which the line o + t d is inside the clip
+    /// region; `None` when it misses; (−∞, ∞) without clipping.
+    ///
+    /// Sphere: |o + t d − c|² = R², a quadratic in t, solved with the cancellation-free form
+    /// of its roots. Box: the slab method, the intersection of the three axes' intervals
+    /// (a line parallel to a slab is inside it or misses the box).
+    pub fn clip_span(&self, o: Vec3, d: Vec3) -> Option<(f64, f64)> {
+        match self.shape {
+            ClipShape::Sphere => {
+                let oc = o - self.clip.center;
+                let a = d.dot(d);
+                let half_b = d.dot(oc);
+                let c = oc.dot(oc) - self.clip.radius * self.clip.radius;
+                let disc = half_b * half_b - a * c;
+                if disc <= 0.0 || a == 0.0 {
+                    return None;
+                }
+                let sq = disc.sqrt();
+                // q has the sign of -half_b, so neither formula subtracts nearly equal numbers.
+                let q = -(half_b + half_b.signum() * sq);
+                let (z0, z1) = if q == 0.0 {
+                    (-sq / a, sq / a)
+                } else {
+                    (q / a, c / q)
+                };
+                Some((z0.min(z1), z0.max(z1)))
+            }
+            ClipShape::Box { min, max } => {
+                let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+                for ((o, d), (lo, hi)) in o
+                    .to_array()
+                    .into_iter()
+                    .zip(d.to_array())
+                    .zip(min.to_array().into_iter().zip(max.to_array()))
+                {
+                    if d == 0.0 {
+                        if o < lo || o > hi {
+                            return None;
+                        }
+                        continue;
+                    }
+                    let (a, b) = ((lo - o) / d, (hi - o) / d);
+                    t0 = t0.max(a.min(b));
+                    t1 = t1.min(a.max(b));
+                }
+                (t0 < t1).then_some((t0, t1))
+            }
+            ClipShape::None => Some((f64::NEG_INFINITY, f64::INFINITY)),
+        }
     }
 }
 
@@ -195,6 +255,31 @@ mod tests {
             radius: 1.5,
         };
         Frustum::new(&camera, &clip, w, h).expect("valid view")
+    }
+
+    #[test]
+    fn box_and_no_clipping() {
+        let mut f = frustum(9, 9);
+        f.shape = ClipShape::Box {
+            min: Vec3::new(-0.5, -0.5, -1.0),
+            max: Vec3::new(0.5, 0.5, 1.0),
+        };
+        // The central ray runs along -z through the box: depths 4 to 6.
+        let (w0, w1) = f.clip_interval(0.5, 0.5).expect("hits the box");
+        assert!((f.depth(w0) - 4.0).abs() < 1e-12 && (f.depth(w1) - 6.0).abs() < 1e-12);
+        // A corner ray misses the box but would hit the bounding sphere.
+        assert!(f.clip_interval(0.0, 0.0).is_none());
+        assert!(f.clip_interval(0.5, 0.9).is_none());
+        for (u, v) in [(0.45, 0.5), (0.6, 0.42)] {
+            let (w0, w1) = f.clip_interval(u, v).expect("hits");
+            for w in [w0, w1] {
+                let p = f.map(u, v, w);
+                let outside = (p.x.abs() - 0.5).max(p.y.abs() - 0.5).max(p.z.abs() - 1.0);
+                assert!(outside.abs() < 1e-12, "{p:?} on the box surface");
+            }
+        }
+        f.shape = ClipShape::None;
+        assert_eq!(f.clip_interval(0.0, 0.0), Some((0.0, 1.0)));
     }
 
     #[test]

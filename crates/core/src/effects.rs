@@ -54,6 +54,11 @@ pub struct Effects {
     pub fog_color: Option<[f64; 3]>,
     /// Fraction of the fog colour at the far plane (see [`fog_weight`]).
     pub fog_density: f64,
+    /// Every surface layer along a ray inside the clip region, blended with its side's alpha
+    /// (see [`crate::layers`]).
+    pub transparency: bool,
+    /// Most layers blended per pixel.
+    pub layers: u32,
 }
 
 impl Default for Effects {
@@ -67,9 +72,16 @@ impl Default for Effects {
             fog: false,
             fog_color: None,
             fog_density: 0.7,
+            transparency: false,
+            layers: DEFAULT_LAYERS,
         }
     }
 }
+
+/// Default cap on transparency layers: enough for the self-intersections of the gallery's
+/// surfaces seen through (a ray meets a surface of degree d at most d times; d ≤ 8 for all but
+/// three), few enough to bound the cost per pixel.
+pub const DEFAULT_LAYERS: u32 = 8;
 
 /// Default ε_px: with it each visible node of the Cayley cubic lights up one to three pixels
 /// (tests in the tests package).
@@ -92,6 +104,8 @@ pub struct EffectsSection {
     pub fog: Option<bool>,
     pub fog_color: Option<[f64; 3]>,
     pub fog_density: Option<f64>,
+    pub transparency: Option<bool>,
+    pub layers: Option<u32>,
 }
 
 impl EffectsSection {
@@ -105,6 +119,8 @@ impl EffectsSection {
             fog: self.fog.unwrap_or(base.fog),
             fog_color: self.fog_color.or(base.fog_color),
             fog_density: self.fog_density.unwrap_or(base.fog_density),
+            transparency: self.transparency.unwrap_or(base.transparency),
+            layers: self.layers.unwrap_or(base.layers),
         }
     }
 }

@@ -15,6 +15,8 @@ impl PixelFlags {
     pub const BACK: u8 = 2;
     pub const SINGULAR: u8 = 4;
     pub const EDGE: u8 = 8;
+    /// At least one shadow-casting light is blocked at the hit.
+    pub const SHADOWED: u8 = 16;
 
     pub fn hit(self) -> bool {
         self.0 & Self::HIT != 0

@@ -21,6 +21,7 @@ use crate::camera::{Frustum, ViewError};
 use crate::effects;
 use crate::frame::{Frame, IterationStats, PixelFlags, StageTiming};
 use crate::ray;
+use crate::{layers, shadows};
 use crate::roots::{self, RootScratch};
 use crate::scene::Scene;
 use crate::shade::{self, ResolvedLight};
@@ -40,6 +41,10 @@ struct RaySearch {
     converged: bool,
     /// Set by the singularities stage.
     singular: bool,
+    /// Set by the shadows stage: bit i when light i is blocked at the hit.
+    shadowed: u32,
+    /// Set by the transparency stage: the composited colour.
+    layered: Option<[u8; 4]>,
 }
 
 /// Renders `scene` on the CPU in f64. Fails only if the scene's view is invalid (possible
@@ -87,9 +92,19 @@ pub fn render_with_form(scene: &Scene, frustum: &Frustum, form: &FrustumForm) ->
     let n = form.degree() + 1;
     let background = shade::to_rgba8(scene.background);
     let mut frame = Frame::new(frustum.width, frustum.height, background);
+    if scene.background_top.is_some() {
+        for (r, row) in frame.rgba.chunks_mut(4 * width).enumerate() {
+            let c = scene.background_rgba8(r as u32);
+            for px in row.chunks_mut(4) {
+                px.copy_from_slice(&c);
+            }
+        }
+    }
     let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
+    let shadows = shadows::any_shadows(&lights);
 
-    let mut seconds = [0.0f64; 4];
+    // ray_coefficients, roots, shade, singularities, shadows, transparency.
+    let mut seconds = [0.0f64; 6];
     let singular_scale = scene.effects.singularities.then(|| form.max_abs());
     // Column pass: (d+1)^2 values per image column, once per frame.
     let t = Instant::now();
@@ -132,6 +147,69 @@ pub fn render_with_form(scene: &Scene, frustum: &Frustum, form: &FrustumForm) ->
                 }
             });
         seconds[1] += t.elapsed().as_secs_f64();
+
+        if shadows {
+            let t = Instant::now();
+            searches
+                .par_chunks_mut(width)
+                .enumerate()
+                .for_each_init(RootScratch::default, |scratch, (dr, out)| {
+                    let v = frustum.v_of_row((band_start + dr) as u32);
+                    for (p, search) in out.iter_mut().enumerate() {
+                        let Some(w) = search.w else { continue };
+                        let u = frustum.u_of_column(p as u32);
+                        let (q, normal, _, _) =
+                            hit_geometry(&scene.polynomial, frustum, u, v, w);
+                        search.shadowed = shadows::shadow_mask(
+                            &scene.polynomial,
+                            frustum,
+                            &lights,
+                            &scene.render,
+                            q,
+                            normal,
+                            scratch,
+                        );
+                    }
+                });
+            seconds[4] += t.elapsed().as_secs_f64();
+        }
+
+        if scene.effects.transparency {
+            let t = Instant::now();
+            searches
+                .par_chunks_mut(width)
+                .zip(coeffs.par_chunks(width * n))
+                .enumerate()
+                .for_each_init(RootScratch::default, |scratch, (dr, (out, row))| {
+                    let r = (band_start + dr) as u32;
+                    let v = frustum.v_of_row(r);
+                    // As the GPU reads it: the row's colour in 8 bits.
+                    let [red, green, blue, _] = scene.background_rgba8(r);
+                    let row_background = [red, green, blue].map(|x| f64::from(x) / 255.0);
+                    for (p, (search, c)) in out.iter_mut().zip(row.chunks(n)).enumerate() {
+                        let u = frustum.u_of_column(p as u32);
+                        let Some(interval) = frustum.clip_interval(u, v) else {
+                            continue;
+                        };
+                        if search.w.is_none() {
+                            continue;
+                        }
+                        search.layered = Some(layers::composite(
+                            scene,
+                            frustum,
+                            &lights,
+                            (u, v),
+                            c,
+                            interval,
+                            search.w,
+                            search.shadowed,
+                            row_background,
+                            scratch,
+                        ));
+                    }
+                });
+            seconds[5] += t.elapsed().as_secs_f64();
+        }
 
         if let Some(scale) = singular_scale {
             let t = Instant::now();
@@ -178,12 +256,19 @@ pub fn render_with_form(scene: &Scene, frustum: &Frustum, form: &FrustumForm) ->
         frame.stats.merge(&band_stats);
         seconds[2] += t.elapsed().as_secs_f64();
     }
-    frame.timings = ["ray_coefficients", "roots", "shade", "singularities"]
-        .into_iter()
-        .zip(seconds)
-        .filter(|(stage, _)| *stage != "singularities" || scene.effects.singularities)
-        .map(|(stage, seconds)| StageTiming { stage, seconds })
-        .collect();
+    // In the GPU's pass order; effects only when enabled.
+    frame.timings = [
+        ("ray_coefficients", seconds[0], true),
+        ("roots", seconds[1], true),
+        ("shadows", seconds[4], shadows),
+        ("shade", seconds[2], true),
+        ("transparency", seconds[5], scene.effects.transparency),
+        ("singularities", seconds[3], scene.effects.singularities),
+    ]
+    .into_iter()
+    .filter(|(_, _, enabled)| *enabled)
+    .map(|(stage, seconds, _)| StageTiming { stage, seconds })
+    .collect();
     frame
 }
 
@@ -206,7 +291,7 @@ fn search_ray(
         iterations: r.iterations,
         searched: true,
         converged: r.converged,
-        singular: false,
+        ..RaySearch::default()
     }
 }
 
@@ -254,12 +339,15 @@ fn shade_band(
                     let Some(w) = s.w else { continue };
                     stats.hits += 1;
                     let u = frustum.u_of_column(p as u32);
-                    let hit = shade_hit(scene, frustum, lights, u, v, w);
+                    let hit = shade_hit(scene, frustum, lights, u, v, w, s.shadowed);
                     depth[p] = hit.depth as f32;
                     normal[p] = hit.normal.to_array().map(|x| x as f32);
                     flags[p].0 |= PixelFlags::HIT | if hit.back { PixelFlags::BACK } else { 0 };
+                    if s.shadowed != 0 {
+                        flags[p].0 |= PixelFlags::SHADOWED;
+                    }
                     if !s.singular {
-                        rgba[4 * p..4 * p + 4].copy_from_slice(&hit.rgba);
+                        rgba[4 * p..4 * p + 4].copy_from_slice(&s.layered.unwrap_or(hit.rgba));
                     }
                 }
                 stats
@@ -336,10 +424,56 @@ pub struct ShadedHit {
     pub rgba: [u8; 4],
 }
 
-/// Shades the hit at frustum coordinates (u, v, w).
+/// The hit point L(u, v, w), the unit normal ∇f/‖∇f‖ turned to face the eye, whether it was
+/// turned (the back side is seen), and the unit vector to the eye.
 ///
-/// Where ∇f vanishes (a singular point) the normal is undefined; the pixel is then shaded as
-/// if the normal faced the eye.
+/// Where ∇f vanishes (a singular point) the normal is undefined; it is then taken to face the
+/// eye.
+pub fn hit_geometry(
+    f: &crate::Polynomial,
+    frustum: &Frustum,
+    u: f64,
+    v: f64,
+    w: f64,
+) -> (Vec3, Vec3, bool, Vec3) {
+    let d = frustum.direction(u, v);
+    let to_eye = (-d).try_normalize().unwrap_or(-frustum.fwd);
+    let point = frustum.map(u, v, w);
+    let (_, grad) = f.eval_with_gradient(point.to_array());
+    let grad = Vec3::from_array(grad).try_normalize();
+    let (normal, back) = match grad {
+        Some(n) if n.dot(to_eye) >= 0.0 => (n, false),
+        Some(n) => (-n, true),
+        None => (to_eye, false),
+    };
+    (point, normal, back, to_eye)
+}
+
+/// Shades the hit at frustum coordinates (u, v, w) with the lights whose bits are not set in
+/// `shadowed`; also returns the linear-light colour before quantisation.
+pub fn surface_color(
+    scene: &Scene,
+    frustum: &Frustum,
+    lights: &[ResolvedLight],
+    u: f64,
+    v: f64,
+    w: f64,
+    shadowed: u32,
+) -> (ShadedHit, [f64; 3]) {
+    let (point, normal, back, to_eye) = hit_geometry(&scene.polynomial, frustum, u, v, w);
+    let material = if back { &scene.back } else { &scene.front };
+    let linear = shade::blinn_phong(material, lights, point, normal, to_eye, shadowed);
+    let hit = ShadedHit {
+        depth: frustum.depth(w),
+        normal,
+        back,
+        rgba: shade::to_rgba8(shade::linear_to_srgb(linear)),
+    };
+    (hit, linear)
+}
+
+/// Shades the hit at frustum coordinates (u, v, w); lights whose bits are set in `shadowed`
+/// are blocked.
 pub fn shade_hit(
     scene: &Scene,
     frustum: &Frustum,
@@ -347,23 +481,7 @@ pub fn shade_hit(
     u: f64,
     v: f64,
     w: f64,
+    shadowed: u32,
 ) -> ShadedHit {
-    let d = frustum.direction(u, v);
-    let to_eye = (-d).try_normalize().unwrap_or(-frustum.fwd);
-    let point = frustum.map(u, v, w);
-    let (_, grad) = scene.polynomial.eval_with_gradient(point.to_array());
-    let grad = Vec3::from_array(grad).try_normalize();
-    let (normal, back) = match grad {
-        Some(n) if n.dot(to_eye) >= 0.0 => (n, false),
-        Some(n) => (-n, true),
-        None => (to_eye, false),
-    };
-    let material = if back { &scene.back } else { &scene.front };
-    let color = shade::linear_to_srgb(shade::blinn_phong(material, lights, normal, to_eye));
-    ShadedHit {
-        depth: frustum.depth(w),
-        normal,
-        back,
-        rgba: shade::to_rgba8(color),
-    }
+    surface_color(scene, frustum, lights, u, v, w, shadowed).0
 }

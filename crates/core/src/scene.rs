@@ -44,12 +44,12 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::camera::{Camera, ClipSphere, Frustum, ViewError};
+use crate::camera::{Camera, ClipShape, ClipSphere, Frustum, ViewError};
 use crate::effects::{Effects, EffectsSection};
 use crate::parse::{ParseError, parse_equation};
 use crate::poly::Polynomial;
 use crate::roots::{RootFinder, RootSettings};
-use crate::shade::{Light, Material};
+use crate::shade::{Light, Material, linear_to_srgb, srgb_to_linear};
 use crate::vec3::Vec3;
 
 /// Largest image side accepted.
@@ -58,6 +58,8 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
 /// Most lights a scene may have.
 pub const MAX_LIGHTS: usize = 8;
+/// Most surface layers transparency blends per pixel.
+pub const MAX_LAYERS: u32 = 32;
 /// Largest iteration cap accepted.
 pub const MAX_ITERATION_CAP: u32 = 100_000;
 
@@ -74,10 +76,12 @@ pub struct SceneDescription {
     pub image: ImageSection,
     #[serde(default)]
     pub render: RenderSection,
-    #[serde(default)]
-    pub material: MaterialSection,
-    #[serde(default)]
-    pub light: Vec<Light>,
+    /// `[materials.front]`, `[materials.back]` (`[material.*]` is accepted too).
+    #[serde(default, alias = "material")]
+    pub materials: MaterialSection,
+    /// `[[lights]]` (`[[light]]` is accepted too); none given: a key and a fill light.
+    #[serde(default, alias = "light")]
+    pub lights: Vec<Light>,
     #[serde(default)]
     pub effects: EffectsSection,
 }
@@ -111,10 +115,30 @@ pub struct CameraSection {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClipSection {
-    /// Default: the origin.
+    /// Default: a sphere.
+    pub kind: Option<ClipKind>,
+    /// Sphere and no clipping: the bounding sphere's centre; default the origin.
     pub center: Option<[f64; 3]>,
-    /// Default: 2.
+    /// Sphere and no clipping: its radius; default 2.
     pub radius: Option<f64>,
+    /// Box: its lowest corner.
+    pub min: Option<[f64; 3]>,
+    /// Box: its highest corner.
+    pub max: Option<[f64; 3]>,
+}
+
+/// `[clip] kind`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClipKind {
+    /// Only the part inside the sphere (center, radius) is drawn, as in SURFER.
+    #[default]
+    Sphere,
+    /// Only the part inside the axis-aligned box [min, max]; near and far planes come from the
+    /// box's circumscribed sphere.
+    Box,
+    /// No clipping: everything between the near and far planes of the sphere (center, radius).
+    None,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -124,8 +148,10 @@ pub struct ImageSection {
     pub width: Option<u32>,
     /// Default 512.
     pub height: Option<u32>,
-    /// sRGB in [0, 1]; default white.
+    /// sRGB in [0, 1]; default white. With `background_top`, the colour of the bottom row.
     pub background: Option<[f64; 3]>,
+    /// A vertical gradient: the top row's colour, blended to `background` in linear light.
+    pub background_top: Option<[f64; 3]>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -152,6 +178,8 @@ pub struct MaterialPatch {
     pub diffuse: Option<f64>,
     pub specular: Option<f64>,
     pub shininess: Option<f64>,
+    /// Opacity in [0, 1], used only with `[effects] transparency = true`.
+    pub alpha: Option<f64>,
 }
 
 impl MaterialPatch {
@@ -162,6 +190,7 @@ impl MaterialPatch {
             diffuse: self.diffuse.unwrap_or(base.diffuse),
             specular: self.specular.unwrap_or(base.specular),
             shininess: self.shininess.unwrap_or(base.shininess),
+            alpha: self.alpha.unwrap_or(base.alpha),
         }
     }
 }
@@ -197,10 +226,14 @@ pub struct Scene {
     pub description: SceneDescription,
     pub polynomial: Polynomial,
     pub camera: Camera,
+    /// The bounding sphere: near and far planes, and the clip region for a sphere.
     pub clip: ClipSphere,
+    pub clip_shape: ClipShape,
     pub width: u32,
     pub height: u32,
     pub background: [f64; 3],
+    /// The top row's colour of a vertical background gradient.
+    pub background_top: Option<[f64; 3]>,
     pub render: RootSettings,
     pub front: Material,
     pub back: Material,
@@ -285,10 +318,7 @@ impl Scene {
             }
         })?;
 
-        let clip = ClipSphere {
-            center: Vec3::from_array(d.clip.center.unwrap_or([0.0; 3])),
-            radius: d.clip.radius.unwrap_or(2.0),
-        };
+        let (clip, clip_shape) = clip_region(&d.clip).map_err(invalid)?;
         let target = d.camera.target.map_or(clip.center, Vec3::from_array);
         let eye = d.camera.eye.map_or_else(
             || target + Vec3::new(0.0, 0.0, 3.0 * clip.radius),
@@ -322,6 +352,9 @@ impl Scene {
         }
         let background = d.image.background.unwrap_or([1.0; 3]);
         check_color("image.background", background).map_err(invalid)?;
+        if let Some(top) = d.image.background_top {
+            check_color("image.background_top", top).map_err(invalid)?;
+        }
 
         let defaults = RootSettings::default();
         let render = RootSettings {
@@ -342,17 +375,23 @@ impl Scene {
             )));
         }
         let front = d
-            .material
+            .materials
             .front
             .unwrap_or_default()
             .apply(Material::DEFAULT_FRONT);
         let back = d
-            .material
+            .materials
             .back
             .unwrap_or_default()
             .apply(Material::DEFAULT_BACK);
         for (side, m) in [("front", &front), ("back", &back)] {
-            check_color(&format!("material.{side}.color"), m.color).map_err(invalid)?;
+            check_color(&format!("materials.{side}.color"), m.color).map_err(invalid)?;
+            if !(0.0..=1.0).contains(&m.alpha) {
+                return Err(invalid(format!(
+                    "materials.{side}.alpha = {}: it must lie in [0, 1]",
+                    m.alpha
+                )));
+            }
             for (what, x) in [
                 ("ambient", m.ambient),
                 ("diffuse", m.diffuse),
@@ -361,15 +400,15 @@ impl Scene {
             ] {
                 if !(x >= 0.0 && x.is_finite()) {
                     return Err(invalid(format!(
-                        "material.{side}.{what} = {x}: it must be a non-negative number"
+                        "materials.{side}.{what} = {x}: it must be a non-negative number"
                     )));
                 }
             }
         }
-        let lights = if d.light.is_empty() {
+        let lights = if d.lights.is_empty() {
             Light::defaults()
         } else {
-            d.light.clone()
+            d.lights.clone()
         };
         if lights.len() > MAX_LIGHTS {
             return Err(invalid(format!(
@@ -378,13 +417,34 @@ impl Scene {
             )));
         }
         for (i, l) in lights.iter().enumerate() {
-            check_color(&format!("light[{i}].color"), l.color).map_err(invalid)?;
-            let usable = Vec3::from_array(l.direction).try_normalize().is_some()
-                && l.intensity >= 0.0
-                && l.intensity.is_finite();
-            if !usable {
+            check_color(&format!("lights[{i}].color"), l.color).map_err(invalid)?;
+            match (l.direction, l.position) {
+                (Some(_), Some(_)) => {
+                    return Err(invalid(format!(
+                        "lights[{i}]: give direction (a directional light) or position (a point light), not both"
+                    )));
+                }
+                (None, None) => {
+                    return Err(invalid(format!(
+                        "lights[{i}]: give direction (a directional light) or position (a point light)"
+                    )));
+                }
+                (Some(dir), None) if Vec3::from_array(dir).try_normalize().is_none() => {
+                    return Err(invalid(format!(
+                        "lights[{i}].direction = {dir:?}: it must be non-zero and finite"
+                    )));
+                }
+                (None, Some(p)) if !Vec3::from_array(p).is_finite() => {
+                    return Err(invalid(format!(
+                        "lights[{i}].position = {p:?}: it must be finite"
+                    )));
+                }
+                _ => {}
+            }
+            if !(l.intensity >= 0.0 && l.intensity.is_finite()) {
                 return Err(invalid(format!(
-                    "light[{i}]: direction must be non-zero and intensity non-negative"
+                    "lights[{i}].intensity = {}: it must be a non-negative number",
+                    l.intensity
                 )));
             }
         }
@@ -411,8 +471,16 @@ impl Scene {
                 effects.crease_cos
             )));
         }
+        if !(1..=MAX_LAYERS).contains(&effects.layers) {
+            return Err(invalid(format!(
+                "effects.layers = {}: it must lie in 1..={MAX_LAYERS}",
+                effects.layers
+            )));
+        }
         let scene = Scene {
             origin: origin.to_string(),
+            clip_shape,
+            background_top: d.image.background_top,
             effects,
             polynomial,
             camera,
@@ -426,11 +494,9 @@ impl Scene {
             lights,
             description,
         };
-        Frustum::new(&scene.camera, &scene.clip, width, height).map_err(|source| {
-            SceneError::View {
-                origin: origin.to_string(),
-                source,
-            }
+        scene.frustum().map_err(|source| SceneError::View {
+            origin: origin.to_string(),
+            source,
         })?;
         Ok(scene)
     }
@@ -444,12 +510,83 @@ impl Scene {
     /// The view's frustum. [`Scene::new`] has checked it, so this fails only if the public
     /// fields were changed since.
     pub fn frustum(&self) -> Result<Frustum, ViewError> {
-        Frustum::new(&self.camera, &self.clip, self.width, self.height)
+        let mut frustum = Frustum::new(&self.camera, &self.clip, self.width, self.height)?;
+        frustum.shape = self.clip_shape;
+        Ok(frustum)
+    }
+
+    /// The background of image row `row` in 8 bits, as the image stores it.
+    pub fn background_rgba8(&self, row: u32) -> [u8; 4] {
+        crate::shade::to_rgba8(self.background_at(row))
+    }
+
+    /// The sRGB background of image row `row`: the solid colour, or the vertical gradient
+    /// from `background_top` (row 0) to `background` (the last row) in linear light.
+    pub fn background_at(&self, row: u32) -> [f64; 3] {
+        let Some(top) = self.background_top else {
+            return self.background;
+        };
+        let t = f64::from(row) / f64::from(self.height.max(2) - 1);
+        let (a, b) = (srgb_to_linear(top), srgb_to_linear(self.background));
+        linear_to_srgb([0, 1, 2].map(|k| (1.0 - t) * a[k] + t * b[k]))
     }
 
     /// The surface's degree.
     pub fn degree(&self) -> u32 {
         self.polynomial.degree()
+    }
+}
+
+/// The bounding sphere and clip shape of a `[clip]` section; keys that do not belong to its
+/// kind are errors that name them.
+fn clip_region(c: &ClipSection) -> Result<(ClipSphere, ClipShape), String> {
+    let kind = c.kind.unwrap_or_default();
+    let unused = |key: &str, kind: &str| Err(format!("clip.{key} is not used with kind = \"{kind}\""));
+    let sphere = || ClipSphere {
+        center: Vec3::from_array(c.center.unwrap_or([0.0; 3])),
+        radius: c.radius.unwrap_or(2.0),
+    };
+    match kind {
+        ClipKind::Sphere | ClipKind::None => {
+            let name = if kind == ClipKind::Sphere { "sphere" } else { "none" };
+            if c.min.is_some() {
+                return unused("min", name);
+            }
+            if c.max.is_some() {
+                return unused("max", name);
+            }
+            let shape = if kind == ClipKind::Sphere {
+                ClipShape::Sphere
+            } else {
+                ClipShape::None
+            };
+            Ok((sphere(), shape))
+        }
+        ClipKind::Box => {
+            if c.center.is_some() {
+                return unused("center", "box");
+            }
+            if c.radius.is_some() {
+                return unused("radius", "box");
+            }
+            let (Some(min), Some(max)) = (c.min, c.max) else {
+                return Err("clip kind = \"box\" needs min and max".into());
+            };
+            let (min, max) = (Vec3::from_array(min), Vec3::from_array(max));
+            if !(min.is_finite() && max.is_finite() && min.x < max.x && min.y < max.y && min.z < max.z)
+            {
+                return Err(format!(
+                    "clip.min = {:?}, clip.max = {:?}: min must be below max in every coordinate",
+                    min.to_array(),
+                    max.to_array()
+                ));
+            }
+            let bounds = ClipSphere {
+                center: (min + max) * 0.5,
+                radius: (max - min).length() * 0.5,
+            };
+            Ok((bounds, ClipShape::Box { min, max }))
+        }
     }
 }
 

@@ -19,6 +19,8 @@ pub struct Material {
     pub specular: f64,
     /// Blinn-Phong exponent.
     pub shininess: f64,
+    /// Opacity of this side, used only when the scene enables transparency.
+    pub alpha: f64,
 }
 
 impl Material {
@@ -29,6 +31,7 @@ impl Material {
         diffuse: 0.78,
         specular: 0.35,
         shininess: 40.0,
+        alpha: 0.55,
     };
     /// Cool back side, so inside and outside are told apart at a glance.
     pub const DEFAULT_BACK: Material = Material {
@@ -37,6 +40,7 @@ impl Material {
         diffuse: 0.78,
         specular: 0.25,
         shininess: 40.0,
+        alpha: 0.55,
     };
 }
 
@@ -51,18 +55,26 @@ pub enum LightSpace {
     World,
 }
 
-/// A directional light.
+/// A directional or point light, as written in a scene (`[[lights]]`).
+///
+/// Exactly one of `direction` and `position` is given (scene validation checks it). A point
+/// light does not fade with distance (POV-Ray's default `fade_power 0`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Light {
     /// Direction from the surface towards the light (need not be unit length).
-    pub direction: [f64; 3],
+    pub direction: Option<[f64; 3]>,
+    /// Position of a point light.
+    pub position: Option<[f64; 3]>,
     #[serde(default = "white")]
     pub color: [f64; 3],
     #[serde(default = "one")]
     pub intensity: f64,
     #[serde(default)]
     pub space: LightSpace,
+    /// Whether the light casts hard shadows (one shadow ray per lit hit pixel).
+    #[serde(default)]
+    pub shadows: bool,
 }
 
 fn white() -> [f64; 3] {
@@ -74,45 +86,95 @@ fn one() -> f64 {
 }
 
 impl Light {
+    /// A directional light towards `direction`, white, camera-relative, without shadows.
+    pub fn directional(direction: [f64; 3], intensity: f64) -> Light {
+        Light {
+            direction: Some(direction),
+            position: None,
+            color: white(),
+            intensity,
+            space: LightSpace::Camera,
+            shadows: false,
+        }
+    }
+
     /// A key light from the upper left and a dim fill from the right, both camera-relative, so
     /// that a bare equation renders well from any view.
     pub fn defaults() -> Vec<Light> {
         vec![
-            Light {
-                direction: [-0.45, 0.65, 1.0],
-                color: white(),
-                intensity: 0.85,
-                space: LightSpace::Camera,
-            },
-            Light {
-                direction: [0.9, -0.15, 0.5],
-                color: white(),
-                intensity: 0.3,
-                space: LightSpace::Camera,
-            },
+            Light::directional([-0.45, 0.65, 1.0], 0.85),
+            Light::directional([0.9, -0.15, 0.5], 0.3),
         ]
     }
 
-    /// The unit world-space direction towards the light and its linear-light radiance.
+    /// The light in world space with linear-light radiance.
+    ///
+    /// Camera space has axes (right, up, towards the eye) and its origin at the eye, so a
+    /// camera-space position (a, b, c) is e + a right + b up − c fwd.
     pub fn resolve(&self, frustum: &Frustum) -> ResolvedLight {
-        let [a, b, c] = self.direction;
-        let dir = match self.space {
+        let to_world = |[a, b, c]: [f64; 3]| match self.space {
             LightSpace::Camera => frustum.right * a + frustum.up * b - frustum.fwd * c,
             LightSpace::World => Vec3::new(a, b, c),
         };
         let lin = srgb_to_linear(self.color);
+        let source = match (self.position, self.direction) {
+            (Some(p), _) => LightSource::Point(match self.space {
+                LightSpace::Camera => frustum.eye + to_world(p),
+                LightSpace::World => to_world(p),
+            }),
+            (None, d) => LightSource::Directional(
+                to_world(d.unwrap_or([0.0, 0.0, 1.0]))
+                    .try_normalize()
+                    .unwrap_or(-frustum.fwd),
+            ),
+        };
         ResolvedLight {
-            direction: dir.try_normalize().unwrap_or(-frustum.fwd),
+            source,
             radiance: lin.map(|x| x * self.intensity),
+            shadows: self.shadows,
         }
     }
 }
 
-/// A light ready for shading: unit direction in world space, linear radiance.
+/// Where light comes from, in world space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightSource {
+    /// Unit direction towards the light.
+    Directional(Vec3),
+    /// Position of a point light.
+    Point(Vec3),
+}
+
+/// A light ready for shading: world space, linear radiance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ResolvedLight {
-    pub direction: Vec3,
+    pub source: LightSource,
     pub radiance: [f64; 3],
+    pub shadows: bool,
+}
+
+impl ResolvedLight {
+    /// A white directional light of unit radiance towards the unit vector `direction`.
+    pub fn directional(direction: Vec3) -> ResolvedLight {
+        ResolvedLight {
+            source: LightSource::Directional(direction),
+            radiance: [1.0; 3],
+            shadows: false,
+        }
+    }
+
+    /// The unit vector from `point` towards the light and the distance to it (infinite for a
+    /// directional light); `None` at the position of a point light.
+    pub fn towards(&self, point: Vec3) -> Option<(Vec3, f64)> {
+        match self.source {
+            LightSource::Directional(d) => Some((d, f64::INFINITY)),
+            LightSource::Point(p) => {
+                let to = p - point;
+                let distance = to.length();
+                to.try_normalize().map(|l| (l, distance))
+            }
+        }
+    }
 }
 
 /// sRGB transfer function, per channel.
@@ -145,22 +207,31 @@ pub fn to_rgba8(c: [f64; 3]) -> [u8; 4] {
 }
 
 /// Blinn-Phong: ambient·base + Σ_lights L (diffuse·base·max(0, n·l) + specular·max(0, n·h)^s),
-/// h = normalize(l + v), with n the unit normal facing the eye and v the unit vector to the
-/// eye. Returns linear-light RGB.
+/// h = normalize(l + v), with n the unit normal facing the eye, v the unit vector to the eye
+/// and l the unit vector from `point` to the light. Light i is skipped when bit i of
+/// `shadowed` is set. Returns linear-light RGB.
 pub fn blinn_phong(
     material: &Material,
     lights: &[ResolvedLight],
+    point: Vec3,
     normal: Vec3,
     to_eye: Vec3,
+    shadowed: u32,
 ) -> [f64; 3] {
     let base = srgb_to_linear(material.color);
     let mut out = base.map(|b| material.ambient * b);
-    for light in lights {
-        let ndl = normal.dot(light.direction);
+    for (i, light) in lights.iter().enumerate() {
+        if shadowed & (1 << i) != 0 {
+            continue;
+        }
+        let Some((l, _)) = light.towards(point) else {
+            continue;
+        };
+        let ndl = normal.dot(l);
         if ndl <= 0.0 {
             continue;
         }
-        let h = (light.direction + to_eye).try_normalize().unwrap_or(normal);
+        let h = (l + to_eye).try_normalize().unwrap_or(normal);
         let spec = material.specular * normal.dot(h).max(0.0).powf(material.shininess);
         for c in 0..3 {
             out[c] += light.radiance[c] * (material.diffuse * base[c] * ndl + spec);
@@ -181,16 +252,20 @@ mod tests {
         }
         let m = Material::DEFAULT_FRONT;
         let n = Vec3::new(0.0, 0.0, 1.0);
-        let head_on = [ResolvedLight {
-            direction: n,
-            radiance: [1.0; 3],
+        let head_on = [ResolvedLight::directional(n)];
+        let lit = blinn_phong(&m, &head_on, Vec3::ZERO, n, n, 0);
+        assert_eq!(blinn_phong(&m, &head_on, Vec3::ZERO, n, n, 1), {
+            let behind = [ResolvedLight::directional(-n)];
+            blinn_phong(&m, &behind, Vec3::ZERO, n, n, 0)
+        });
+        // A point light straight above the point lights it head on, whatever its distance.
+        let point = [ResolvedLight {
+            source: LightSource::Point(Vec3::new(0.0, 0.0, 7.0)),
+            ..ResolvedLight::directional(n)
         }];
-        let lit = blinn_phong(&m, &head_on, n, n);
-        let behind = [ResolvedLight {
-            direction: -n,
-            radiance: [1.0; 3],
-        }];
-        let dark = blinn_phong(&m, &behind, n, n);
+        assert_eq!(blinn_phong(&m, &point, Vec3::ZERO, n, n, 0), lit);
+        let behind = [ResolvedLight::directional(-n)];
+        let dark = blinn_phong(&m, &behind, Vec3::ZERO, n, n, 0);
         let base = srgb_to_linear(m.color);
         for c in 0..3 {
             assert!((dark[c] - m.ambient * base[c]).abs() < 1e-15);

@@ -8,6 +8,7 @@
 
 use std::fmt;
 
+use surfcast_core::ClipShape;
 use surfcast_core::scene::Scene;
 
 use crate::shaders::Kernel;
@@ -43,6 +44,12 @@ pub enum Resource {
     EdgeList,
     EdgeDispatch,
     BlendedEdges,
+    /// Ω⁻¹ and the Chebyshev nodes of the shadow rays' interpolation.
+    ShadowBasis,
+    /// Per pixel, bit i: light i is blocked (zero unless the shadows pass ran).
+    ShadowMask,
+    /// Packed sRGB background of each image row (solid or gradient).
+    Background,
 }
 
 impl fmt::Display for Resource {
@@ -68,6 +75,9 @@ impl fmt::Display for Resource {
             Resource::EdgeList => "edge_list",
             Resource::EdgeDispatch => "edge_dispatch",
             Resource::BlendedEdges => "blended_edges",
+            Resource::ShadowBasis => "shadow_basis",
+            Resource::ShadowMask => "shadow_mask",
+            Resource::Background => "background",
         };
         f.write_str(name)
     }
@@ -119,11 +129,32 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::ClipIntervals, Read),
             (R::Roots, ReadWrite),
         ],
+        Kernel::ShadowsKnotInsertion | Kernel::ShadowsBezierSubdivision => &[
+            (R::View, Uniform),
+            (R::Shading, Uniform),
+            (R::Terms, Read),
+            (R::Roots, Read),
+            (R::ShadowBasis, Read),
+            (R::ShadowMask, ReadWrite),
+        ],
+        Kernel::LayersKnotInsertion | Kernel::LayersBezierSubdivision => &[
+            (R::View, Uniform),
+            (R::Shading, Uniform),
+            (R::Terms, Read),
+            (R::RayCoefficients, Read),
+            (R::ClipIntervals, Read),
+            (R::Roots, Read),
+            (R::ShadowMask, Read),
+            (R::Background, Read),
+            (R::Image, ReadWrite),
+        ],
         Kernel::Shade => &[
             (R::View, Uniform),
             (R::Shading, Uniform),
             (R::Terms, Read),
             (R::Roots, Read),
+            (R::ShadowMask, Read),
+            (R::Background, Read),
             (R::Image, ReadWrite),
             (R::Depth, ReadWrite),
             (R::Normals, ReadWrite),
@@ -223,8 +254,9 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
 }
 
 /// The passes of a frame of `scene`, in order: the core passes, the f64 polish where the
-/// device has f64 (`polish`), then exactly the effects the scene enables (singularities,
-/// fog, antialiasing: antialiasing last, so that it blends the final colours).
+/// device has f64 (`polish`), shadows before shading when a light casts them, transparency
+/// after it, then exactly the post effects the scene enables (singularities, fog,
+/// antialiasing: antialiasing last, so that it blends the final colours).
 pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
     let mut passes = vec![
         Pass {
@@ -235,7 +267,14 @@ pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
             )
         },
         Pass::new(Kernel::RayCoefficients, "ray coefficients: per-pixel pass"),
-        Pass::new(Kernel::Clip, "clip sphere: interval and restriction"),
+        Pass::new(
+            Kernel::Clip,
+            match scene.clip_shape {
+                ClipShape::Sphere => "clip sphere: interval and restriction",
+                ClipShape::Box { .. } => "clip box: interval and restriction",
+                ClipShape::None => "no clipping: the frustum between near and far",
+            },
+        ),
         Pass::new(
             Kernel::roots(scene.render.finder),
             scene.render.finder.name(),
@@ -247,7 +286,19 @@ pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
             "the device has SHADER_F64: f64 root polish",
         ));
     }
+    if scene.lights.iter().any(|l| l.shadows) {
+        passes.push(Pass::new(
+            Kernel::shadows(scene.render.finder),
+            "a light has shadows = true",
+        ));
+    }
     passes.push(Pass::new(Kernel::Shade, "shading"));
+    if scene.effects.transparency {
+        passes.push(Pass::new(
+            Kernel::layers(scene.render.finder),
+            "effects.transparency = true",
+        ));
+    }
     if scene.effects.singularities {
         passes.push(Pass::new(Kernel::Singular, "effects.singularities = true"));
     }

@@ -5,10 +5,10 @@
 //! test `layouts_match_naga` checks the sizes against naga's layout of the parsed shader.
 
 use bytemuck::{Pod, Zeroable};
-use surfcast_core::Frustum;
+use surfcast_core::{ClipShape, Frustum};
 use surfcast_core::poly::Polynomial;
 use surfcast_core::scene::Scene;
-use surfcast_core::shade::{Material, ResolvedLight, srgb_to_linear};
+use surfcast_core::shade::{LightSource, Material, ResolvedLight, srgb_to_linear};
 
 /// Largest degree the kernels' fixed arrays hold; `shaders/shared/layout.wgsl` repeats it.
 pub const MAX_DEGREE: u32 = 32;
@@ -55,10 +55,28 @@ pub struct View {
     /// Depth cueing: share of the fog colour at the far plane, packed sRGB fog colour.
     pub fog_density: f32,
     pub fog_rgba: u32,
+    /// Clip box corners in xyz (`clip_kind` 1).
+    pub clip_min: [f32; 4],
+    pub clip_max: [f32; 4],
+    /// [`ClipShape::code`]: 0 sphere, 1 box, 2 none.
+    pub clip_kind: u32,
+    /// Transparency: most layers per pixel.
+    pub layers: u32,
+    /// Shadow rays start this far (world units) off their surface.
+    pub shadow_bias: f32,
+    pub _pad: u32,
 }
 
 fn vec4(v: surfcast_core::Vec3, w: f64) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w as f32]
+}
+
+/// A clip box's lowest or highest corner (zero for other shapes).
+fn box_corner(frustum: &Frustum, high: bool) -> [f32; 4] {
+    match frustum.shape {
+        ClipShape::Box { min, max } => vec4(if high { max } else { min }, 0.0),
+        _ => [0.0; 4],
+    }
 }
 
 impl View {
@@ -90,6 +108,12 @@ impl View {
             crease_cos: 0.0,
             fog_density: 0.0,
             fog_rgba: 0,
+            clip_min: box_corner(frustum, false),
+            clip_max: box_corner(frustum, true),
+            clip_kind: frustum.shape.code(),
+            layers: 1,
+            shadow_bias: (surfcast_core::shadows::SHADOW_BIAS * frustum.clip.radius) as f32,
+            _pad: 0,
         }
     }
 }
@@ -150,7 +174,7 @@ pub fn terms(f: &Polynomial) -> Vec<Term> {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct MaterialUniform {
-    /// Linear-light base colour in rgb.
+    /// Linear-light base colour in rgb, alpha (transparency) in w.
     pub color: [f32; 4],
     pub ambient: f32,
     pub diffuse: f32,
@@ -162,7 +186,7 @@ impl From<&Material> for MaterialUniform {
     fn from(m: &Material) -> Self {
         let [r, g, b] = srgb_to_linear(m.color);
         MaterialUniform {
-            color: [r as f32, g as f32, b as f32, 1.0],
+            color: [r as f32, g as f32, b as f32, m.alpha as f32],
             ambient: m.ambient as f32,
             diffuse: m.diffuse as f32,
             specular: m.specular as f32,
@@ -175,7 +199,10 @@ impl From<&Material> for MaterialUniform {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub struct LightUniform {
+    /// A directional light's unit direction towards it (w = 0), or a point light's position
+    /// (w = 1).
     pub direction: [f32; 4],
+    /// Linear radiance; w = 1 when the light casts shadows.
     pub radiance: [f32; 4],
 }
 
@@ -200,8 +227,11 @@ impl Shading {
         for (slot, l) in out.lights.iter_mut().zip(lights) {
             let [r, g, b] = l.radiance;
             *slot = LightUniform {
-                direction: vec4(l.direction, 0.0),
-                radiance: [r as f32, g as f32, b as f32, 0.0],
+                direction: match l.source {
+                    LightSource::Directional(d) => vec4(d, 0.0),
+                    LightSource::Point(p) => vec4(p, 1.0),
+                },
+                radiance: [r as f32, g as f32, b as f32, f32::from(u8::from(l.shadows))],
             };
         }
         out

@@ -107,6 +107,9 @@ struct Buffers {
     edge_list: wgpu::Buffer,
     blended: wgpu::Buffer,
     edge_args: wgpu::Buffer,
+    shadow_basis: wgpu::Buffer,
+    shadow_mask: wgpu::Buffer,
+    background: wgpu::Buffer,
 }
 
 impl Buffers {
@@ -132,6 +135,9 @@ impl Buffers {
             Resource::EdgeList => &self.edge_list,
             Resource::EdgeDispatch => &self.edge_args,
             Resource::BlendedEdges => &self.blended,
+            Resource::ShadowBasis => &self.shadow_basis,
+            Resource::ShadowMask => &self.shadow_mask,
+            Resource::Background => &self.background,
         }
     }
 }
@@ -302,8 +308,7 @@ impl Renderer {
         self.scoped(|| {
             let t = Instant::now();
             let tile_rows = self.tile_rows(frustum.width, frustum.height, degree);
-            let buffers =
-                self.buffers(frustum, form, &scene.polynomial, &view, &shading, tile_rows);
+            let buffers = self.buffers(scene, frustum, form, &view, &shading, tile_rows);
             let mut times = PassTimes::default();
             let upload = t.elapsed().as_secs_f64();
             let mut readback = 0.0;
@@ -430,13 +435,14 @@ impl Renderer {
 
     fn buffers(
         &self,
+        scene: &Scene,
         frustum: &Frustum,
         form: &FrustumForm,
-        f: &surfcast_core::Polynomial,
         view: &View,
         shading: &Shading,
         tile_rows: u32,
     ) -> Buffers {
+        let f = &scene.polynomial;
         let n = form.degree() + 1;
         let basis = |count: u32, t: &dyn Fn(u32) -> f64| {
             let mut out = vec![0.0f32; count as usize * n];
@@ -461,6 +467,19 @@ impl Renderer {
         let terms = layout::terms(f);
         let mut coefficients64: Vec<f64> = f.terms().iter().map(|t| t.coefficient).collect();
         coefficients64.resize(terms.len(), 0.0);
+        let degree = form.degree();
+        let shadow_basis: Vec<f32> = if degree > 0 {
+            surfcast_core::vff::collocation_inverse(degree)
+                .iter()
+                .chain(&surfcast_core::vff::chebyshev_nodes(degree))
+                .map(|&x| x as f32)
+                .collect()
+        } else {
+            vec![0.0]
+        };
+        let background: Vec<u32> = (0..frustum.height)
+            .map(|r| layout::pack_rgba8(scene.background_rgba8(r)))
+            .collect();
         Buffers {
             view: self.init("view", std::slice::from_ref(view), uniform),
             view64: self.init("view f64", &view64, STORAGE),
@@ -489,6 +508,10 @@ impl Renderer {
             edge_count: self.storage("edge count", 4),
             edge_list: self.storage("edge list", 4 * pixels),
             blended: self.storage("blended edge colours", 4 * pixels),
+            shadow_basis: self.init("shadow basis", &shadow_basis, STORAGE),
+            // Zero (no light blocked) unless the shadows pass writes it.
+            shadow_mask: self.storage("shadow mask", 4 * pixels),
+            background: self.init("background rows", &background, STORAGE),
             edge_args: self.context.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("edge dispatch"),
                 size: 16,
@@ -745,14 +768,7 @@ impl Renderer {
             let lights: Vec<ResolvedLight> =
                 scene.lights.iter().map(|l| l.resolve(frustum)).collect();
             let shading = Shading::new(scene, &lights);
-            let b = self.buffers(
-                frustum,
-                form,
-                &scene.polynomial,
-                &view,
-                &shading,
-                frustum.height,
-            );
+            let b = self.buffers(scene, frustum, form, &view, &shading, frustum.height);
             for (resource, bytes) in uploads {
                 self.context.queue.write_buffer(b.get(*resource), 0, bytes);
             }
@@ -901,6 +917,7 @@ fn frame_view(scene: &Scene, frustum: &Frustum, degree: usize) -> View {
         light_count: scene.lights.len().min(layout::MAX_LIGHTS) as u32,
         background: layout::pack_rgba8(shade::to_rgba8(scene.background)),
         singular_rgba: layout::pack_rgba8(shade::to_rgba8(scene.effects.singular_color)),
+        layers: scene.effects.layers,
         ..View::new(frustum, degree as u32)
     }
 }

@@ -23,6 +23,38 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/shared/monomials.wgsl"),
     ),
     (
+        "shared/root_search.wgsl",
+        include_str!("../../../shaders/shared/root_search.wgsl"),
+    ),
+    (
+        "shared/knot_insertion.wgsl",
+        include_str!("../../../shaders/shared/knot_insertion.wgsl"),
+    ),
+    (
+        "shared/bezier_subdivision.wgsl",
+        include_str!("../../../shaders/shared/bezier_subdivision.wgsl"),
+    ),
+    (
+        "shared/color.wgsl",
+        include_str!("../../../shaders/shared/color.wgsl"),
+    ),
+    (
+        "shared/lighting.wgsl",
+        include_str!("../../../shaders/shared/lighting.wgsl"),
+    ),
+    (
+        "shared/clip_region.wgsl",
+        include_str!("../../../shaders/shared/clip_region.wgsl"),
+    ),
+    (
+        "shared/shadows.wgsl",
+        include_str!("../../../shaders/shared/shadows.wgsl"),
+    ),
+    (
+        "shared/layers.wgsl",
+        include_str!("../../../shaders/shared/layers.wgsl"),
+    ),
+    (
         "column_coefficients.wgsl",
         include_str!("../../../shaders/column_coefficients.wgsl"),
     ),
@@ -41,6 +73,22 @@ const SOURCES: &[(&str, &str)] = &[
     ),
     ("polish.wgsl", include_str!("../../../shaders/polish.wgsl")),
     ("shade.wgsl", include_str!("../../../shaders/shade.wgsl")),
+    (
+        "shadows_knot_insertion.wgsl",
+        include_str!("../../../shaders/shadows_knot_insertion.wgsl"),
+    ),
+    (
+        "shadows_bezier_subdivision.wgsl",
+        include_str!("../../../shaders/shadows_bezier_subdivision.wgsl"),
+    ),
+    (
+        "layers_knot_insertion.wgsl",
+        include_str!("../../../shaders/layers_knot_insertion.wgsl"),
+    ),
+    (
+        "layers_bezier_subdivision.wgsl",
+        include_str!("../../../shaders/layers_bezier_subdivision.wgsl"),
+    ),
     (
         "singular.wgsl",
         include_str!("../../../shaders/singular.wgsl"),
@@ -71,7 +119,13 @@ pub enum Kernel {
     RootsBezierSubdivision,
     /// Needs `SHADER_F64`.
     Polish,
+    /// Hard shadows, only when a light casts them, with the scene's root finder.
+    ShadowsKnotInsertion,
+    ShadowsBezierSubdivision,
     Shade,
+    /// Transparency, only when the scene enables it, with the scene's root finder.
+    LayersKnotInsertion,
+    LayersBezierSubdivision,
     /// Only when the scene enables singularities.
     Singular,
     /// Depth cueing, only when the scene enables fog.
@@ -85,14 +139,18 @@ pub enum Kernel {
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 13] = [
+    pub const ALL: [Kernel; 17] = [
         Kernel::ColumnCoefficients,
         Kernel::RayCoefficients,
         Kernel::Clip,
         Kernel::RootsKnotInsertion,
         Kernel::RootsBezierSubdivision,
         Kernel::Polish,
+        Kernel::ShadowsKnotInsertion,
+        Kernel::ShadowsBezierSubdivision,
         Kernel::Shade,
+        Kernel::LayersKnotInsertion,
+        Kernel::LayersBezierSubdivision,
         Kernel::Singular,
         Kernel::Fog,
         Kernel::EdgeDetect,
@@ -106,6 +164,22 @@ impl Kernel {
         match finder {
             surfcast_core::RootFinder::KnotInsertion => Kernel::RootsKnotInsertion,
             surfcast_core::RootFinder::BezierSubdivision => Kernel::RootsBezierSubdivision,
+        }
+    }
+
+    /// The shadows kernel of a finder.
+    pub fn shadows(finder: surfcast_core::RootFinder) -> Kernel {
+        match finder {
+            surfcast_core::RootFinder::KnotInsertion => Kernel::ShadowsKnotInsertion,
+            surfcast_core::RootFinder::BezierSubdivision => Kernel::ShadowsBezierSubdivision,
+        }
+    }
+
+    /// The transparency kernel of a finder.
+    pub fn layers(finder: surfcast_core::RootFinder) -> Kernel {
+        match finder {
+            surfcast_core::RootFinder::KnotInsertion => Kernel::LayersKnotInsertion,
+            surfcast_core::RootFinder::BezierSubdivision => Kernel::LayersBezierSubdivision,
         }
     }
 
@@ -123,7 +197,11 @@ impl Kernel {
             Kernel::RootsKnotInsertion => "roots_knot_insertion.wgsl",
             Kernel::RootsBezierSubdivision => "roots_bezier_subdivision.wgsl",
             Kernel::Polish => "polish.wgsl",
+            Kernel::ShadowsKnotInsertion => "shadows_knot_insertion.wgsl",
+            Kernel::ShadowsBezierSubdivision => "shadows_bezier_subdivision.wgsl",
             Kernel::Shade => "shade.wgsl",
+            Kernel::LayersKnotInsertion => "layers_knot_insertion.wgsl",
+            Kernel::LayersBezierSubdivision => "layers_bezier_subdivision.wgsl",
             Kernel::Singular => "singular.wgsl",
             Kernel::Fog => "fog.wgsl",
             Kernel::EdgeDetect => "edges.wgsl",
@@ -141,7 +219,9 @@ impl Kernel {
             Kernel::Clip => "clip",
             Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => "roots",
             Kernel::Polish => "polish",
+            Kernel::ShadowsKnotInsertion | Kernel::ShadowsBezierSubdivision => "shadows",
             Kernel::Shade => "shade",
+            Kernel::LayersKnotInsertion | Kernel::LayersBezierSubdivision => "transparency",
             Kernel::Singular => "singularities",
             Kernel::Fog => "fog",
             Kernel::EdgeDetect | Kernel::EdgeArgs => "edges",

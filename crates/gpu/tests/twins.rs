@@ -365,7 +365,7 @@ fn shading_matches_the_cpu_twin() {
             }
             hits += 1;
             let w = f64::from(root.w);
-            let cpu = shade_hit(&s, &fr, &lights, u, v, w);
+            let cpu = shade_hit(&s, &fr, &lights, u, v, w, 0);
             let depth_err = (f64::from(gpu.depth[q]) - cpu.depth).abs();
             assert!(
                 depth_err <= 4.0 * EPS32 * cpu.depth,

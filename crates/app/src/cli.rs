@@ -107,6 +107,23 @@ struct Overrides {
     back_color: Option<[f64; 3]>,
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     background: Option<[f64; 3]>,
+    /// Top row's colour of a vertical background gradient down to --background.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    background_top: Option<[f64; 3]>,
+    /// Clip region: sphere (default), box (needs the scene's clip.min and clip.max) or none.
+    #[arg(long, value_enum)]
+    clip_kind: Option<ClipKindArg>,
+    /// Every light casts hard shadows; `--no-shadows` turns them all off.
+    #[arg(long, overrides_with = "no_shadows")]
+    shadows: bool,
+    #[arg(long, hide = true)]
+    no_shadows: bool,
+    /// Blend every surface layer along each ray with its side's alpha; `--no-transparency`
+    /// turns it off.
+    #[arg(long, overrides_with = "no_transparency")]
+    transparency: bool,
+    #[arg(long, hide = true)]
+    no_transparency: bool,
     #[arg(long, value_enum)]
     root_finder: Option<FinderArg>,
     /// Root-finder tolerance in the frustum's w (0 = near, 1 = far).
@@ -136,6 +153,23 @@ struct Overrides {
     antialias: bool,
     #[arg(long, hide = true)]
     no_antialias: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum ClipKindArg {
+    Sphere,
+    Box,
+    None,
+}
+
+impl From<ClipKindArg> for surfcast_core::scene::ClipKind {
+    fn from(k: ClipKindArg) -> Self {
+        match k {
+            ClipKindArg::Sphere => surfcast_core::scene::ClipKind::Sphere,
+            ClipKindArg::Box => surfcast_core::scene::ClipKind::Box,
+            ClipKindArg::None => surfcast_core::scene::ClipKind::None,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -308,6 +342,21 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     set(&mut d.camera.up, o.up);
     set(&mut d.clip.center, o.clip_center);
     set(&mut d.image.background, o.background);
+    set(&mut d.image.background_top, o.background_top);
+    if let Some(k) = o.clip_kind {
+        d.clip.kind = Some(k.into());
+    }
+    if o.shadows || o.no_shadows {
+        if d.lights.is_empty() {
+            d.lights = surfcast_core::shade::Light::defaults();
+        }
+        for l in &mut d.lights {
+            l.shadows = o.shadows;
+        }
+    }
+    if o.transparency || o.no_transparency {
+        d.effects.transparency = Some(o.transparency);
+    }
     if o.fov.is_some() {
         d.camera.fov_y_deg = o.fov;
     }
@@ -455,7 +504,14 @@ enum RanOn {
 /// The CPU renderer's stages for `--explain`.
 fn explain_cpu(scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
     writeln!(out, "passes (cpu):")?;
-    let mut stages = vec!["frustum_form", "ray_coefficients", "roots", "shade"];
+    let mut stages = vec!["frustum_form", "ray_coefficients", "roots"];
+    if scene.lights.iter().any(|l| l.shadows) {
+        stages.push("shadows");
+    }
+    stages.push("shade");
+    if scene.effects.transparency {
+        stages.push("transparency");
+    }
     if scene.effects.singularities {
         stages.push("singularities");
     }

@@ -211,15 +211,20 @@ pub struct Pass {
     /// Dispatched indirectly, sized on the GPU.
     pub indirect: bool,
     pub reason: &'static str,
+    /// The scene's settings the pass reads beyond what earlier passes wrote, as text. Two
+    /// frames whose plans agree in kernel and inputs up to pass i share everything those
+    /// passes wrote; [`crate::FrameCache`] re-runs from the first pass where they differ.
+    pub inputs: String,
 }
 
 impl Pass {
-    fn new(kernel: Kernel, reason: &'static str) -> Pass {
+    fn new(kernel: Kernel, reason: &'static str, inputs: String) -> Pass {
         Pass {
             kernel,
             per_frame: false,
             indirect: matches!(kernel, Kernel::Antialias | Kernel::AntialiasResolve),
             reason,
+            inputs,
         }
     }
 
@@ -258,15 +263,44 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
 /// after it, then exactly the post effects the scene enables (singularities, fog,
 /// antialiasing: antialiasing last, so that it blends the final colours).
 pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
+    // Everything the frustum form, the ray polynomials and their roots depend on.
+    let geometry = format!(
+        "{:?}",
+        (
+            &scene.polynomial,
+            &scene.camera,
+            &scene.clip,
+            &scene.clip_shape,
+            (scene.width, scene.height),
+            &scene.render,
+            polish,
+        )
+    );
+    let lit = format!(
+        "{:?}",
+        (
+            &scene.lights,
+            &scene.front,
+            &scene.back,
+            &scene.background,
+            &scene.background_top,
+        )
+    );
+    let e = &scene.effects;
     let mut passes = vec![
         Pass {
             per_frame: true,
             ..Pass::new(
                 Kernel::ColumnCoefficients,
                 "ray coefficients: per-column pass",
+                geometry.clone(),
             )
         },
-        Pass::new(Kernel::RayCoefficients, "ray coefficients: per-pixel pass"),
+        Pass::new(
+            Kernel::RayCoefficients,
+            "ray coefficients: per-pixel pass",
+            geometry.clone(),
+        ),
         Pass::new(
             Kernel::Clip,
             match scene.clip_shape {
@@ -274,45 +308,62 @@ pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
                 ClipShape::Box { .. } => "clip box: interval and restriction",
                 ClipShape::None => "no clipping: the frustum between near and far",
             },
+            geometry.clone(),
         ),
         Pass::new(
             Kernel::roots(scene.render.finder),
             scene.render.finder.name(),
+            geometry.clone(),
         ),
     ];
     if polish {
         passes.push(Pass::new(
             Kernel::Polish,
             "the device has SHADER_F64: f64 root polish",
+            geometry,
         ));
     }
     if scene.lights.iter().any(|l| l.shadows) {
         passes.push(Pass::new(
             Kernel::shadows(scene.render.finder),
             "a light has shadows = true",
+            format!("{:?}", scene.lights),
         ));
     }
-    passes.push(Pass::new(Kernel::Shade, "shading"));
-    if scene.effects.transparency {
+    passes.push(Pass::new(Kernel::Shade, "shading", lit.clone()));
+    if e.transparency {
         passes.push(Pass::new(
             Kernel::layers(scene.render.finder),
             "effects.transparency = true",
+            format!("{lit} {}", e.layers),
         ));
     }
-    if scene.effects.singularities {
-        passes.push(Pass::new(Kernel::Singular, "effects.singularities = true"));
+    if e.singularities {
+        passes.push(Pass::new(
+            Kernel::Singular,
+            "effects.singularities = true",
+            format!("{:?}", (e.singular_epsilon, e.singular_color)),
+        ));
     }
-    if scene.effects.fog {
-        passes.push(Pass::new(Kernel::Fog, "effects.fog = true"));
+    if e.fog {
+        passes.push(Pass::new(
+            Kernel::Fog,
+            "effects.fog = true",
+            format!("{:?}", (e.fog_density, e.fog_color, scene.background)),
+        ));
     }
-    if scene.effects.antialias {
+    if e.antialias {
         for kernel in [
             Kernel::EdgeDetect,
             Kernel::EdgeArgs,
             Kernel::Antialias,
             Kernel::AntialiasResolve,
         ] {
-            passes.push(Pass::new(kernel, "effects.antialias = true"));
+            passes.push(Pass::new(
+                kernel,
+                "effects.antialias = true",
+                format!("{:?}", e.crease_cos),
+            ));
         }
     }
     passes

@@ -20,11 +20,13 @@ mod context;
 pub mod graph;
 pub mod layout;
 mod renderer;
+mod reuse;
 pub mod shaders;
 pub mod testing;
 
 pub use context::Context;
 pub use renderer::{F32_TOLERANCE_FLOOR, Renderer, RendererOptions, ShadeOutput};
+pub use reuse::FrameCache;
 
 /// Why the GPU could not render.
 #[derive(Debug, thiserror::Error)]

@@ -86,7 +86,7 @@ fn bytes_per_pixel(degree: usize) -> u64 {
 }
 
 /// GPU buffers of one frame: per-frame inputs and per-tile work and output buffers.
-struct Buffers {
+pub(crate) struct Buffers {
     view: wgpu::Buffer,
     view64: wgpu::Buffer,
     coefficients64: wgpu::Buffer,
@@ -113,7 +113,7 @@ struct Buffers {
 }
 
 impl Buffers {
-    fn get(&self, resource: Resource) -> &wgpu::Buffer {
+    pub(crate) fn get(&self, resource: Resource) -> &wgpu::Buffer {
         match resource {
             Resource::View => &self.view,
             Resource::Shading => &self.shading,
@@ -144,13 +144,20 @@ impl Buffers {
 
 /// Per-pass seconds, summed over tiles.
 #[derive(Default)]
-struct PassTimes(Vec<(&'static str, f64)>);
+pub(crate) struct PassTimes(Vec<(&'static str, f64)>);
 
 impl PassTimes {
     fn add(&mut self, pass: &'static str, seconds: f64) {
         match self.0.iter_mut().find(|(p, _)| *p == pass) {
             Some((_, s)) => *s += seconds,
             None => self.0.push((pass, seconds)),
+        }
+    }
+
+    /// Appends the passes' times to the frame's timings, in the order they first ran.
+    pub(crate) fn record(self, frame: &mut Frame) {
+        for (stage, seconds) in self.0 {
+            frame.timings.push(StageTiming { stage, seconds });
         }
     }
 }
@@ -280,18 +287,15 @@ impl Renderer {
         rows.min(u64::from(height)) as u32
     }
 
-    /// Renders with a precomputed view frustum form (which must belong to `frustum`).
-    pub fn render_with_form(
+    /// The `View` and `Shading` uniforms of a frame of `scene` with form `form`.
+    pub(crate) fn uniforms(
         &self,
         scene: &Scene,
         frustum: &Frustum,
         form: &FrustumForm,
-    ) -> Result<Frame, GpuError> {
+    ) -> (View, Shading) {
         let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
-        let background = shade::to_rgba8(scene.background);
-        let mut frame = Frame::new(frustum.width, frustum.height, background);
-        let degree = form.degree();
-        let mut view = frame_view(scene, frustum, degree);
+        let mut view = frame_view(scene, frustum, form.degree());
         if scene.effects.singularities {
             let epsilon = effects::frame_epsilon(&scene.effects, frustum);
             view.singular_epsilon = epsilon as f32;
@@ -303,7 +307,20 @@ impl Renderer {
             let fog = scene.effects.fog_color.unwrap_or(scene.background);
             view.fog_rgba = layout::pack_rgba8(shade::to_rgba8(fog));
         }
-        let shading = Shading::new(scene, &lights);
+        (view, Shading::new(scene, &lights))
+    }
+
+    /// Renders with a precomputed view frustum form (which must belong to `frustum`).
+    pub fn render_with_form(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+    ) -> Result<Frame, GpuError> {
+        let background = shade::to_rgba8(scene.background);
+        let mut frame = Frame::new(frustum.width, frustum.height, background);
+        let degree = form.degree();
+        let (view, shading) = self.uniforms(scene, frustum, form);
 
         self.scoped(|| {
             let t = Instant::now();
@@ -327,7 +344,6 @@ impl Renderer {
                     .collect(),
             );
             self.run(&per_frame, &buffers, &view, degree, &mut times)?;
-            let width = frustum.width as usize;
             for row_offset in (0..frustum.height).step_by(tile_rows as usize) {
                 let rows = tile_rows.min(frustum.height - row_offset);
                 let tile_view = View {
@@ -337,61 +353,72 @@ impl Renderer {
                 };
                 self.run(&per_tile, &buffers, &tile_view, degree, &mut times)?;
                 let t = Instant::now();
-                let pixels = rows as usize * width;
-                let p = pixels as u64;
-                let parts = [
-                    (&buffers.roots, 16 * p),
-                    (&buffers.rgba, 4 * p),
-                    (&buffers.depth, 4 * p),
-                    (&buffers.normals, 12 * p),
-                    (&buffers.flags, 4 * p),
-                    (&buffers.edge_count, 4),
-                ];
-                let start = row_offset as usize * width;
-                let end = start + pixels;
-                let mut tile_stats = IterationStats::default();
-                self.read_with(&parts, |bytes| {
-                    let roots: &[RootOut] = bytemuck::cast_slice(bytes[0]);
-                    frame.rgba[4 * start..4 * end].copy_from_slice(bytes[1]);
-                    frame.depth[start..end].copy_from_slice(bytemuck::cast_slice(bytes[2]));
-                    let normals: &[[f32; 3]] = bytemuck::cast_slice(bytes[3]);
-                    frame.normal[start..end].copy_from_slice(normals);
-                    let flags: &[u32] = bytemuck::cast_slice(bytes[4]);
-                    for (out, f) in frame.flags[start..end].iter_mut().zip(flags) {
-                        *out = PixelFlags(*f as u8);
-                    }
-                    for (out, r) in frame.iterations[start..end].iter_mut().zip(roots) {
-                        *out = r.iterations;
-                    }
-                    tile_stats = stats(roots);
-                    if scene.effects.antialias {
-                        let count: &[u32] = bytemuck::cast_slice(bytes[5]);
-                        edges += u64::from(count[0]);
-                    }
-                })?;
-                frame.stats.merge(&tile_stats);
+                edges += self.read_tile(&buffers, &mut frame, row_offset, rows)?;
                 readback += t.elapsed().as_secs_f64();
             }
             frame.timings.push(StageTiming {
                 stage: "upload",
                 seconds: upload,
             });
-            for (stage, seconds) in times.0 {
-                frame.timings.push(StageTiming { stage, seconds });
-            }
+            times.record(&mut frame);
             frame.timings.push(StageTiming {
                 stage: "readback",
                 seconds: readback,
             });
-            frame.edge_pixels = edges;
+            frame.edge_pixels = if scene.effects.antialias { edges } else { 0 };
             Ok(())
         })?;
         Ok(frame)
     }
 
+    /// Reads the tile of `rows` rows from `row_offset` back into `frame` (image, AOVs,
+    /// iterations, statistics); returns the tile's edge-pixel count.
+    pub(crate) fn read_tile(
+        &self,
+        buffers: &Buffers,
+        frame: &mut Frame,
+        row_offset: u32,
+        rows: u32,
+    ) -> Result<u64, GpuError> {
+        let width = frame.width as usize;
+        let pixels = rows as usize * width;
+        let p = pixels as u64;
+        let parts = [
+            (&buffers.roots, 16 * p),
+            (&buffers.rgba, 4 * p),
+            (&buffers.depth, 4 * p),
+            (&buffers.normals, 12 * p),
+            (&buffers.flags, 4 * p),
+            (&buffers.edge_count, 4),
+        ];
+        let start = row_offset as usize * width;
+        let end = start + pixels;
+        let mut tile_stats = IterationStats::default();
+        let mut edges = 0;
+        self.read_with(&parts, |bytes| {
+            let roots: &[RootOut] = bytemuck::cast_slice(bytes[0]);
+            frame.rgba[4 * start..4 * end].copy_from_slice(bytes[1]);
+            frame.depth[start..end].copy_from_slice(bytemuck::cast_slice(bytes[2]));
+            let normals: &[[f32; 3]] = bytemuck::cast_slice(bytes[3]);
+            frame.normal[start..end].copy_from_slice(normals);
+            let flags: &[u32] = bytemuck::cast_slice(bytes[4]);
+            for (out, f) in frame.flags[start..end].iter_mut().zip(flags) {
+                *out = PixelFlags(*f as u8);
+            }
+            for (out, r) in frame.iterations[start..end].iter_mut().zip(roots) {
+                *out = r.iterations;
+            }
+            tile_stats = stats(roots);
+            let count: &[u32] = bytemuck::cast_slice(bytes[5]);
+            edges = u64::from(count[0]);
+        })?;
+        frame.stats.merge(&tile_stats);
+        Ok(edges)
+    }
+
     /// Runs `f` inside out-of-memory and validation error scopes and turns what they catch,
     /// and errors that escaped them, into a [`GpuError`].
-    fn scoped(&self, f: impl FnOnce() -> Result<(), GpuError>) -> Result<(), GpuError> {
+    pub(crate) fn scoped(&self, f: impl FnOnce() -> Result<(), GpuError>) -> Result<(), GpuError> {
         let device = &self.context.device;
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -410,7 +437,7 @@ impl Renderer {
         result
     }
 
-    fn storage(&self, label: &str, bytes: u64) -> wgpu::Buffer {
+    pub(crate) fn storage(&self, label: &str, bytes: u64) -> wgpu::Buffer {
         self.context.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             // Bindings must not be empty; sizes are kept multiples of 4.
@@ -433,7 +460,7 @@ impl Renderer {
             })
     }
 
-    fn buffers(
+    pub(crate) fn buffers(
         &self,
         scene: &Scene,
         frustum: &Frustum,
@@ -561,7 +588,7 @@ impl Renderer {
 
     /// Writes `view`, runs `kernels` in order and waits for them. With timestamps all passes
     /// go in one submission; without, each pass is its own submission timed on the wall clock.
-    fn run(
+    pub(crate) fn run(
         &self,
         kernels: &[Kernel],
         buffers: &Buffers,
@@ -649,7 +676,7 @@ impl Renderer {
         Ok(())
     }
 
-    fn wait(&self, index: Option<wgpu::SubmissionIndex>) -> Result<(), GpuError> {
+    pub(crate) fn wait(&self, index: Option<wgpu::SubmissionIndex>) -> Result<(), GpuError> {
         self.context
             .device
             .poll(wgpu::PollType::Wait {

@@ -5,6 +5,12 @@
 //! `.../singularities`, `.../antialias` (whole frames) and `effect_pass/<scene>/<pass>` (GPU
 //! time of the `singularities`, `edges` and `antialias` passes, from timestamp queries where
 //! the adapter has them).
+//!
+//! `barth_effects/<effect>`: the Barth sextic at 512×512 with no effect, each effect alone
+//! (shadows from both default lights, transparency, singularities, fog, antialiasing, a clip
+//! box) and all together; `barth_effect_pass/<pass>` the GPU time of each effect's passes in
+//! the all-effects frame. Before measuring it prints each configuration's pass list, so a
+//! disabled effect is seen to add no pass.
 
 use std::time::Duration;
 
@@ -91,5 +97,104 @@ fn effects(c: &mut Criterion) {
     passes.finish();
 }
 
-criterion_group!(benches, effects);
+/// The Barth sextic at 512×512 with the effects `edit` enables.
+fn barth(edit: impl FnOnce(&mut surfcast_core::scene::SceneDescription)) -> Scene {
+    let mut d = gallery::description("barth_sextic").expect("gallery scene");
+    d.image.width = Some(512);
+    d.image.height = Some(512);
+    edit(&mut d);
+    Scene::new(d, "barth_sextic").expect("valid")
+}
+
+fn barth_effects(c: &mut Criterion) {
+    let Ok(context) = Context::new() else {
+        eprintln!("barth_effects: no GPU; nothing to measure");
+        return;
+    };
+    let renderer = Renderer::new(&context, RendererOptions::default()).expect("shaders");
+    let shadows = |d: &mut surfcast_core::scene::SceneDescription| {
+        d.lights = surfcast_core::shade::Light::defaults();
+        for l in &mut d.lights {
+            l.shadows = true;
+        }
+    };
+    let all = |d: &mut surfcast_core::scene::SceneDescription| {
+        shadows(d);
+        d.effects.transparency = Some(true);
+        d.effects.singularities = Some(true);
+        d.effects.fog = Some(true);
+        d.effects.antialias = Some(true);
+    };
+    let configs: Vec<(&str, Scene)> = vec![
+        ("none", barth(|_| {})),
+        ("shadows", barth(shadows)),
+        (
+            "transparency",
+            barth(|d| d.effects.transparency = Some(true)),
+        ),
+        (
+            "singularities",
+            barth(|d| d.effects.singularities = Some(true)),
+        ),
+        ("fog", barth(|d| d.effects.fog = Some(true))),
+        ("antialias", barth(|d| d.effects.antialias = Some(true))),
+        (
+            "clip_box",
+            barth(|d| {
+                d.clip.kind = Some(surfcast_core::scene::ClipKind::Box);
+                d.clip.radius = None;
+                d.clip.center = None;
+                d.clip.min = Some([-1.2; 3]);
+                d.clip.max = Some([1.2; 3]);
+            }),
+        ),
+        ("all", barth(all)),
+    ];
+    let mut frames = c.benchmark_group("barth_effects");
+    frames
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(4));
+    for (label, s) in &configs {
+        let frame = renderer.render(s).expect("warm-up");
+        let passes: Vec<&str> = frame.timings.iter().map(|t| t.stage).collect();
+        eprintln!("barth_effects: {label}: {}", passes.join(" "));
+        frames.bench_function(*label, |b| {
+            b.iter(|| renderer.render(s).expect("gpu frame"))
+        });
+    }
+    frames.finish();
+
+    let mut passes = c.benchmark_group("barth_effect_pass");
+    passes
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(3));
+    let s = barth(all);
+    for stage in [
+        "roots",
+        "shadows",
+        "shade",
+        "transparency",
+        "singularities",
+        "fog",
+        "edges",
+        "antialias",
+    ] {
+        passes.bench_function(stage, |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let frame = renderer.render(&s).expect("gpu frame");
+                    let t = frame.timings.iter().find(|t| t.stage == stage);
+                    total += Duration::from_secs_f64(t.map_or(0.0, |t| t.seconds));
+                }
+                total
+            })
+        });
+    }
+    passes.finish();
+}
+
+criterion_group!(benches, effects, barth_effects);
 criterion_main!(benches);

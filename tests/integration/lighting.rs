@@ -141,8 +141,13 @@ intensity = 0.5
                 .unwrap_or(0);
             colour_diff += usize::from(worst > 2);
         }
-        println!("{name}: {hits} hits, {shadowed} shadowed, {mask_diff} masks and {colour_diff} colours differ");
-        assert!(shadowed >= 40, "{name}: the scene must have shadows to test");
+        println!(
+            "{name}: {hits} hits, {shadowed} shadowed, {mask_diff} masks and {colour_diff} colours differ"
+        );
+        assert!(
+            shadowed >= 40,
+            "{name}: the scene must have shadows to test"
+        );
         assert!(mask_diff * 100 <= hits, "{name}: {mask_diff} of {hits}");
         assert_eq!(colour_diff, 0, "{name}");
     }
@@ -248,7 +253,10 @@ transparency = true
     let changed = (0..cpu.pixel_count())
         .filter(|&i| cpu.rgba[4 * i..4 * i + 3] != opaque.rgba[4 * i..4 * i + 3])
         .count();
-    assert!(changed * 2 > count(&cpu, PixelFlags::HIT), "most hits see through");
+    assert!(
+        changed * 2 > count(&cpu, PixelFlags::HIT),
+        "most hits see through"
+    );
 
     let Some(ctx) = testing::context_or_skip("transparency_blends_layers_and_gpu_matches") else {
         return;
@@ -299,7 +307,10 @@ height = 64
                 hits += 1;
                 let z = f64::from(cpu.depth[i]);
                 let q = fr.eye + fr.direction(u, v) * z;
-                let outside = (q.x.abs() - 1.0).max(q.y.abs() - 1.0).max(q.z - 0.5).max(-1.0 - q.z);
+                let outside = (q.x.abs() - 1.0)
+                    .max(q.y.abs() - 1.0)
+                    .max(q.z - 0.5)
+                    .max(-1.0 - q.z);
                 assert!(outside < 1e-6, "hit {q:?} outside the box");
             }
         }
@@ -327,7 +338,10 @@ height = 64
             .filter(|&i| cpu.flags[i].hit() != gpu.flags[i].hit())
             .count();
         // Rays grazing the box's edges can go either way in f32.
-        assert!(differ * 200 <= count(&cpu, PixelFlags::HIT), "{name}: {differ}");
+        assert!(
+            differ * 200 <= count(&cpu, PixelFlags::HIT),
+            "{name}: {differ}"
+        );
     }
 }
 
@@ -356,5 +370,51 @@ fn background_gradient() {
         if !cpu.flags[i].hit() && !gpu.flags[i].hit() {
             assert_eq!(cpu.rgba[4 * i..4 * i + 4], gpu.rgba[4 * i..4 * i + 4]);
         }
+    }
+}
+
+/// Every effect example in the gallery runs the passes of its effect on both backends, and
+/// the two agree on the hit mask (at most 2% of the pixels hit by either, at 40×40).
+#[test]
+fn effect_examples_run_their_effects() {
+    let expected = [
+        ("kummer_shadows", "shadows"),
+        ("clebsch_transparent", "transparency"),
+        ("barth_box", "shade"),
+        ("dingdong_unclipped", "fog"),
+        ("cayley_singularities", "singularities"),
+        ("torus_lights", "shadows"),
+    ];
+    assert_eq!(
+        surfcast_core::gallery::effect_names().collect::<Vec<_>>(),
+        expected.map(|(n, _)| n)
+    );
+    let ctx = testing::context_or_skip("effect_examples_run_their_effects");
+    let renderer = ctx
+        .as_ref()
+        .map(|c| Renderer::new(c, RendererOptions::default()).expect("shaders compile"));
+    for (name, stage) in expected {
+        let mut d = surfcast_core::gallery::description(name).expect("gallery");
+        d.image.width = Some(40);
+        d.image.height = Some(40);
+        let s = Scene::new(d, name).expect("valid");
+        let cpu = render_cpu(&s).expect("cpu");
+        assert!(
+            cpu.timings.iter().any(|t| t.stage == stage),
+            "{name}: cpu {stage}"
+        );
+        let Some(renderer) = &renderer else { continue };
+        let gpu = renderer.render(&s).expect("gpu");
+        assert!(
+            gpu.timings.iter().any(|t| t.stage == stage),
+            "{name}: gpu {stage}"
+        );
+        let either = (0..cpu.pixel_count())
+            .filter(|&i| cpu.flags[i].hit() || gpu.flags[i].hit())
+            .count();
+        let differ = (0..cpu.pixel_count())
+            .filter(|&i| cpu.flags[i].hit() != gpu.flags[i].hit())
+            .count();
+        assert!(differ * 50 <= either, "{name}: {differ} of {either}");
     }
 }

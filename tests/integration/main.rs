@@ -4,6 +4,6 @@
 mod antialias;
 mod gpu_vs_cpu;
 mod lighting;
-mod reuse;
 mod reference;
+mod reuse;
 mod singular;

@@ -55,7 +55,9 @@ fn assert_identical(a: &Frame, b: &Frame, what: &str) {
     assert!(image == 0, "image: {}", differ(image));
     let depth = count(n, &|i| a.depth[i].to_bits() == b.depth[i].to_bits());
     assert!(depth == 0, "depth: {}", differ(depth));
-    let normals = count(n, &|i| a.normal[i].map(f32::to_bits) == b.normal[i].map(f32::to_bits));
+    let normals = count(n, &|i| {
+        a.normal[i].map(f32::to_bits) == b.normal[i].map(f32::to_bits)
+    });
     assert!(normals == 0, "normals: {}", differ(normals));
     let flags = count(n, &|i| a.flags[i] == b.flags[i]);
     assert!(flags == 0, "flags: {}", differ(flags));
@@ -71,7 +73,13 @@ fn changes_rerun_only_the_passes_after_them() {
     };
     let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
     let geometry = if renderer.polishes() {
-        vec!["column_coefficients", "ray_coefficients", "clip", "roots", "polish"]
+        vec![
+            "column_coefficients",
+            "ray_coefficients",
+            "clip",
+            "roots",
+            "polish",
+        ]
     } else {
         vec!["column_coefficients", "ray_coefficients", "clip", "roots"]
     };
@@ -173,6 +181,10 @@ fn changes_rerun_only_the_passes_after_them() {
         let fresh = renderer.render(&s).expect("renders");
         assert_identical(&reused, &fresh, what);
         let form = reused.timings.iter().any(|t| t.stage == "frustum_form");
-        assert_eq!(form, expected.first() == Some(&"column_coefficients"), "{what}: form");
+        assert_eq!(
+            form,
+            expected.first() == Some(&"column_coefficients"),
+            "{what}: form"
+        );
     }
 }

@@ -268,7 +268,11 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
 }
 
 fn list_gallery(out: &mut impl Write) -> anyhow::Result<()> {
-    for name in gallery::names() {
+    let effects_start = gallery::names().count();
+    for (i, name) in gallery::names().chain(gallery::effect_names()).enumerate() {
+        if i == effects_start {
+            writeln!(out, "\neffect examples:")?;
+        }
         let scene = gallery::scene(name)?;
         let s = &scene.description.surface;
         writeln!(

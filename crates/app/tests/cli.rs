@@ -497,4 +497,29 @@ fn explain_lists_the_passes_of_the_scene() {
         with.contains("singular") && with.contains("antialias"),
         "{with}"
     );
+    // Shadows and transparency add exactly their two passes.
+    let o = surfcast(&[
+        "render",
+        "--gallery",
+        "kummer_quartic",
+        "--size",
+        "32x32",
+        "--explain",
+        "--shadows",
+        "--transparency",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let with = String::from_utf8_lossy(&o.stdout).into_owned();
+    let listing = |text: &str| -> Vec<String> {
+        text.lines()
+            .skip_while(|l| !l.starts_with("passes ("))
+            .skip(1)
+            .take_while(|l| l.starts_with("  "))
+            .map(|l| l.split_whitespace().next().unwrap_or("").to_string())
+            .collect()
+    };
+    let (before, after) = (listing(&plain), listing(&with));
+    let added: Vec<&String> = after.iter().filter(|p| !before.contains(p)).collect();
+    assert_eq!(added, ["shadows", "transparency"], "{with}");
+    assert_eq!(after.len(), before.len() + 2, "{with}");
 }

@@ -47,14 +47,53 @@ pub const SCENES: &[(&str, &str)] = &[
     ("zitrus", include_str!("../gallery/zitrus.toml")),
 ];
 
-/// The names of the built-in scenes.
+/// Scenes that show one effect or scene feature each (in `crates/core/gallery/effects/`),
+/// reachable by name like the surfaces but not part of the surface gallery that the accuracy
+/// tests sweep.
+pub const EFFECT_SCENES: &[(&str, &str)] = &[
+    (
+        "kummer_shadows",
+        include_str!("../gallery/effects/kummer_shadows.toml"),
+    ),
+    (
+        "clebsch_transparent",
+        include_str!("../gallery/effects/clebsch_transparent.toml"),
+    ),
+    (
+        "barth_box",
+        include_str!("../gallery/effects/barth_box.toml"),
+    ),
+    (
+        "dingdong_unclipped",
+        include_str!("../gallery/effects/dingdong_unclipped.toml"),
+    ),
+    (
+        "cayley_singularities",
+        include_str!("../gallery/effects/cayley_singularities.toml"),
+    ),
+    (
+        "torus_lights",
+        include_str!("../gallery/effects/torus_lights.toml"),
+    ),
+];
+
+/// The names of the built-in surfaces.
 pub fn names() -> impl Iterator<Item = &'static str> {
     SCENES.iter().map(|(n, _)| *n)
 }
 
-/// The scene file text of a built-in scene.
+/// The names of the effect examples.
+pub fn effect_names() -> impl Iterator<Item = &'static str> {
+    EFFECT_SCENES.iter().map(|(n, _)| *n)
+}
+
+/// The scene file text of a built-in scene or effect example.
 pub fn source(name: &str) -> Option<&'static str> {
-    SCENES.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+    SCENES
+        .iter()
+        .chain(EFFECT_SCENES)
+        .find(|(n, _)| *n == name)
+        .map(|(_, s)| *s)
 }
 
 /// The description of a built-in scene, to adjust before validating.
@@ -63,7 +102,7 @@ pub fn description(name: &str) -> Result<SceneDescription, SceneError> {
         origin: format!("gallery:{name}"),
         message: format!(
             "no such gallery scene (try one of: {})",
-            names().collect::<Vec<_>>().join(", ")
+            names().chain(effect_names()).collect::<Vec<_>>().join(", ")
         ),
     })?;
     SceneDescription::from_toml(text, &format!("gallery:{name}"))
@@ -81,7 +120,7 @@ mod tests {
     #[test]
     fn every_gallery_scene_validates_and_names_itself() {
         assert!(SCENES.len() >= 12);
-        for name in names() {
+        for name in names().chain(effect_names()) {
             let s = scene(name).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(s.description.surface.name.as_deref(), Some(name));
             assert!(s.description.surface.title.is_some() && s.description.surface.note.is_some());

@@ -16,13 +16,13 @@
 //! T_1 = 1, T_{k+1} = T_k (1 − α_k), the same sum — so that the search stops once
 //! T < [`MIN_TRANSMITTANCE`], where no further layer can change an 8-bit channel.
 
+use crate::bernstein;
 use crate::camera::Frustum;
 use crate::poly::Polynomial;
 use crate::render::surface_color;
 use crate::roots::{self, RootScratch, RootSettings};
 use crate::scene::Scene;
 use crate::shade::{self, ResolvedLight};
-use crate::bernstein;
 
 /// Gap in w between a layer and the start of the search for the next: two layers closer than
 /// this along a ray merge. It is 100 times the f32 tolerance floor of the GPU, so that the

@@ -21,12 +21,12 @@ use crate::camera::{Frustum, ViewError};
 use crate::effects;
 use crate::frame::{Frame, IterationStats, PixelFlags, StageTiming};
 use crate::ray;
-use crate::{layers, shadows};
 use crate::roots::{self, RootScratch};
 use crate::scene::Scene;
 use crate::shade::{self, ResolvedLight};
 use crate::vec3::Vec3;
 use crate::vff::FrustumForm;
+use crate::{layers, shadows};
 
 /// Rows per band: bounds the coefficient buffer to BAND_ROWS · W · (d+1) f64.
 const BAND_ROWS: usize = 64;
@@ -150,16 +150,14 @@ pub fn render_with_form(scene: &Scene, frustum: &Frustum, form: &FrustumForm) ->
 
         if shadows {
             let t = Instant::now();
-            searches
-                .par_chunks_mut(width)
-                .enumerate()
-                .for_each_init(RootScratch::default, |scratch, (dr, out)| {
+            searches.par_chunks_mut(width).enumerate().for_each_init(
+                RootScratch::default,
+                |scratch, (dr, out)| {
                     let v = frustum.v_of_row((band_start + dr) as u32);
                     for (p, search) in out.iter_mut().enumerate() {
                         let Some(w) = search.w else { continue };
                         let u = frustum.u_of_column(p as u32);
-                        let (q, normal, _, _) =
-                            hit_geometry(&scene.polynomial, frustum, u, v, w);
+                        let (q, normal, _, _) = hit_geometry(&scene.polynomial, frustum, u, v, w);
                         search.shadowed = shadows::shadow_mask(
                             &scene.polynomial,
                             frustum,
@@ -170,7 +168,8 @@ pub fn render_with_form(scene: &Scene, frustum: &Frustum, form: &FrustumForm) ->
                             scratch,
                         );
                     }
-                });
+                },
+            );
             seconds[4] += t.elapsed().as_secs_f64();
         }
 

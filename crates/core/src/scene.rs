@@ -541,14 +541,19 @@ impl Scene {
 /// kind are errors that name them.
 fn clip_region(c: &ClipSection) -> Result<(ClipSphere, ClipShape), String> {
     let kind = c.kind.unwrap_or_default();
-    let unused = |key: &str, kind: &str| Err(format!("clip.{key} is not used with kind = \"{kind}\""));
+    let unused =
+        |key: &str, kind: &str| Err(format!("clip.{key} is not used with kind = \"{kind}\""));
     let sphere = || ClipSphere {
         center: Vec3::from_array(c.center.unwrap_or([0.0; 3])),
         radius: c.radius.unwrap_or(2.0),
     };
     match kind {
         ClipKind::Sphere | ClipKind::None => {
-            let name = if kind == ClipKind::Sphere { "sphere" } else { "none" };
+            let name = if kind == ClipKind::Sphere {
+                "sphere"
+            } else {
+                "none"
+            };
             if c.min.is_some() {
                 return unused("min", name);
             }
@@ -573,7 +578,11 @@ fn clip_region(c: &ClipSection) -> Result<(ClipSphere, ClipShape), String> {
                 return Err("clip kind = \"box\" needs min and max".into());
             };
             let (min, max) = (Vec3::from_array(min), Vec3::from_array(max));
-            if !(min.is_finite() && max.is_finite() && min.x < max.x && min.y < max.y && min.z < max.z)
+            if !(min.is_finite()
+                && max.is_finite()
+                && min.x < max.x
+                && min.y < max.y
+                && min.z < max.z)
             {
                 return Err(format!(
                     "clip.min = {:?}, clip.max = {:?}: min must be below max in every coordinate",
@@ -645,6 +654,157 @@ mod tests {
                 .contains("colour")
         );
         assert!(bad("[surface]\nequation = \"a*x\"\nparameters = { x = 1 }").contains("reserved"));
+    }
+
+    #[test]
+    fn contradictory_keys_are_errors_naming_them() {
+        let bad = |toml_text: &str| {
+            let d = SceneDescription::from_toml(toml_text, "c.toml")?;
+            Scene::new(d, "c.toml").map(|_| ())
+        };
+        let eq = "[surface]\nequation = \"x^2+y^2+z^2-1\"\n";
+        let msg = |extra: &str| {
+            bad(&format!("{eq}{extra}"))
+                .expect_err("contradictory")
+                .to_string()
+        };
+        assert_eq!(
+            msg("[[lights]]\ndirection = [0, 0, 1]\nposition = [1, 2, 3]\n"),
+            "c.toml: lights[0]: give direction (a directional light) or position (a point light), not both"
+        );
+        assert!(msg("[[lights]]\ncolor = [1, 1, 1]\n").contains("lights[0]: give direction"));
+        assert_eq!(
+            msg("[clip]\nkind = \"box\"\nradius = 2\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"),
+            "c.toml: clip.radius is not used with kind = \"box\""
+        );
+        assert!(
+            msg("[clip]\nmin = [0, 0, 0]\n")
+                .contains("clip.min is not used with kind = \"sphere\"")
+        );
+        assert!(msg("[clip]\nkind = \"box\"\nmin = [0, 0, 0]\n").contains("needs min and max"));
+        assert!(
+            msg("[clip]\nkind = \"box\"\nmin = [0, 0, 0]\nmax = [1, -1, 1]\n")
+                .contains("below max")
+        );
+        assert!(msg("[clip]\nkind = \"cube\"\n").contains("unknown variant `cube`"));
+        // The singular and plural section names are one key: both at once is a duplicate.
+        assert!(
+            msg("[material.front]\ncolor = [1, 0, 0]\n[materials.back]\ncolor = [0, 0, 1]\n")
+                .contains("duplicate field `materials`")
+        );
+        assert!(msg("[materials.front]\nalpha = 1.5\n").contains("materials.front.alpha = 1.5"));
+        assert!(msg("[effects]\nlayers = 0\n").contains("effects.layers = 0"));
+        assert!(
+            msg("[[lights]]\nposition = [1, 2, 3]\nshadow = true\n")
+                .contains("unknown field `shadow`")
+        );
+        // Both spellings of the sections work.
+        for text in [
+            "[material.front]\ncolor = [1, 0, 0]\n[[light]]\ndirection = [0, 0, 1]\n",
+            "[materials.front]\ncolor = [1, 0, 0]\n[[lights]]\nposition = [0, 0, 5]\nshadows = true\n",
+        ] {
+            bad(&format!("{eq}{text}")).expect("valid");
+        }
+    }
+
+    /// docs/scene-format.md documents every key: a description with every field set is
+    /// serialised, and each of its keys must appear in the reference as `key`.
+    #[test]
+    fn the_reference_names_every_key() {
+        let reference = include_str!("../../../docs/scene-format.md");
+        let patch = MaterialPatch {
+            color: Some([0.5; 3]),
+            ambient: Some(0.1),
+            diffuse: Some(0.1),
+            specular: Some(0.1),
+            shininess: Some(1.0),
+            alpha: Some(0.5),
+        };
+        let mut light = Light::directional([0.0, 0.0, 1.0], 1.0);
+        light.position = Some([1.0; 3]);
+        let d = SceneDescription {
+            surface: SurfaceSection {
+                equation: "x".into(),
+                parameters: [("a".to_string(), 1.0)].into(),
+                name: Some("n".into()),
+                title: Some("t".into()),
+                note: Some("n".into()),
+            },
+            camera: CameraSection {
+                eye: Some([1.0; 3]),
+                target: Some([0.0; 3]),
+                up: Some([0.0, 1.0, 0.0]),
+                fov_y_deg: Some(40.0),
+            },
+            clip: ClipSection {
+                kind: Some(ClipKind::Box),
+                center: Some([0.0; 3]),
+                radius: Some(1.0),
+                min: Some([0.0; 3]),
+                max: Some([1.0; 3]),
+            },
+            image: ImageSection {
+                width: Some(2),
+                height: Some(2),
+                background: Some([1.0; 3]),
+                background_top: Some([1.0; 3]),
+            },
+            render: RenderSection {
+                root_finder: Some(RootFinder::KnotInsertion),
+                tolerance: Some(1e-9),
+                max_iterations: Some(1),
+            },
+            materials: MaterialSection {
+                front: Some(patch),
+                back: Some(patch),
+            },
+            lights: vec![light],
+            effects: EffectsSection {
+                singularities: Some(true),
+                singular_epsilon: Some(1.0),
+                singular_color: Some([1.0; 3]),
+                antialias: Some(true),
+                crease_cos: Some(0.5),
+                fog: Some(true),
+                fog_color: Some([1.0; 3]),
+                fog_density: Some(0.5),
+                transparency: Some(true),
+                layers: Some(8),
+            },
+        };
+        let value: toml::Table = toml::from_str(&d.to_toml()).expect("serialised scene parses");
+        let mut missing = Vec::new();
+        for (section, body) in &value {
+            let heading = match body {
+                toml::Value::Array(_) => format!("[[{section}]]"),
+                _ => format!("[{section}]"),
+            };
+            let tables: Vec<(String, &toml::Table)> = match body {
+                toml::Value::Table(t) if section == "materials" => t
+                    .iter()
+                    .filter_map(|(side, v)| Some((format!("[{section}.{side}]"), v.as_table()?)))
+                    .collect(),
+                toml::Value::Table(t) => vec![(heading, t)],
+                toml::Value::Array(a) => a
+                    .iter()
+                    .filter_map(|v| Some((heading.clone(), v.as_table()?)))
+                    .collect(),
+                _ => vec![],
+            };
+            for (heading, table) in tables {
+                if !reference.contains(&format!("`{heading}`"))
+                    && !reference.contains(&format!("## `{heading}`"))
+                {
+                    missing.push(heading.clone());
+                }
+                for key in table.keys().filter(|k| *k != "a") {
+                    if !reference.contains(&format!("`{key}`")) {
+                        missing.push(format!("{heading} {key}"));
+                    }
+                }
+            }
+        }
+        assert!(missing.is_empty(), "docs/scene-format.md lacks {missing:?}");
     }
 
     #[test]

@@ -5,10 +5,10 @@
 //! test `layouts_match_naga` checks the sizes against naga's layout of the parsed shader.
 
 use bytemuck::{Pod, Zeroable};
-use surfcast_core::{ClipShape, Frustum};
 use surfcast_core::poly::Polynomial;
 use surfcast_core::scene::Scene;
 use surfcast_core::shade::{LightSource, Material, ResolvedLight, srgb_to_linear};
+use surfcast_core::{ClipShape, Frustum};
 
 /// Largest degree the kernels' fixed arrays hold; `shaders/shared/layout.wgsl` repeats it.
 pub const MAX_DEGREE: u32 = 32;

@@ -200,9 +200,12 @@ impl Renderer {
         }
         state.snapshots.resize_with(plan.len(), || None);
         // Without a shadows pass nothing is blocked: the mask may hold an earlier frame's.
-        let shadows = plan
-            .iter()
-            .any(|p| matches!(p.kernel, Kernel::ShadowsKnotInsertion | Kernel::ShadowsBezierSubdivision));
+        let shadows = plan.iter().any(|p| {
+            matches!(
+                p.kernel,
+                Kernel::ShadowsKnotInsertion | Kernel::ShadowsBezierSubdivision
+            )
+        });
         if !shadows && !after_shade(start) {
             encoder.clear_buffer(b.get(Resource::ShadowMask), 0, None);
         }
@@ -246,7 +249,10 @@ mod tests {
         let base = "[surface]\nequation = \"x^2+y^2+z^2-1\"\n[effects]\nsingularities = true\nfog = true\n";
         let a = plan(base);
         assert_eq!(first_change(&a, &a), a.len());
-        let shade = a.iter().position(|p| p.kernel == Kernel::Shade).expect("shade");
+        let shade = a
+            .iter()
+            .position(|p| p.kernel == Kernel::Shade)
+            .expect("shade");
         let colour = plan(&format!("{base}[materials.front]\ncolor = [1, 0, 0]\n"));
         assert_eq!(first_change(&a, &colour), shade);
         let fog = plan(&base.replace("fog = true", "fog = true\nfog_density = 0.2"));

@@ -246,6 +246,21 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
     scene.effects.antialias = true;
     let all = [&base[..], &[Kernel::Singular, Kernel::Fog], &aa[..]].concat();
     assert_eq!(kernels(&scene), all, "antialiasing last");
+    // Shadows (a light that casts them) before shading, transparency after it; both with the
+    // scene's finder.
+    let mut lit = surfcast_core::gallery::scene("kummer_quartic").expect("gallery");
+    lit.lights[0].shadows = true;
+    lit.effects.transparency = true;
+    let mut expected = base.clone();
+    expected.insert(5, Kernel::ShadowsKnotInsertion);
+    expected.push(Kernel::LayersKnotInsertion);
+    assert_eq!(kernels(&lit), expected);
+    lit.render.finder = surfcast_core::RootFinder::BezierSubdivision;
+    let k = kernels(&lit);
+    assert!(
+        k.contains(&Kernel::ShadowsBezierSubdivision)
+            && k.contains(&Kernel::LayersBezierSubdivision)
+    );
     scene.render.finder = surfcast_core::RootFinder::BezierSubdivision;
     assert!(kernels(&scene).contains(&Kernel::RootsBezierSubdivision));
     for line in crate::graph::explain(&plan(&scene, true)) {

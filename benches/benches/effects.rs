@@ -11,6 +11,9 @@
 //! box) and all together; `barth_effect_pass/<pass>` the GPU time of each effect's passes in
 //! the all-effects frame. Before measuring it prints each configuration's pass list, so a
 //! disabled effect is seen to add no pass.
+//!
+//! `barth_reuse/<change>`: frames through a `FrameCache` alternating between two scenes that
+//! differ in a colour, the crease threshold or the camera (antialiasing on).
 
 use std::time::Duration;
 
@@ -196,5 +199,59 @@ fn barth_effects(c: &mut Criterion) {
     passes.finish();
 }
 
-criterion_group!(benches, effects, barth_effects);
+/// Frames through a [`surfcast_gpu::FrameCache`] that alternate between two scenes differing
+/// in one setting: only the passes after the change run.
+fn barth_reuse(c: &mut Criterion) {
+    let Ok(context) = Context::new() else {
+        eprintln!("barth_reuse: no GPU; nothing to measure");
+        return;
+    };
+    let renderer = Renderer::new(&context, RendererOptions::default()).expect("shaders");
+    let mut group = c.benchmark_group("barth_reuse");
+    group
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(4));
+    let colour = |c: [f64; 3]| {
+        barth(move |d| {
+            d.effects.antialias = Some(true);
+            d.materials.front.get_or_insert_default().color = Some(c);
+        })
+    };
+    let crease = |x: f64| {
+        barth(move |d| {
+            d.effects.antialias = Some(true);
+            d.effects.crease_cos = Some(x);
+        })
+    };
+    let eye = |e: [f64; 3]| {
+        barth(move |d| {
+            d.effects.antialias = Some(true);
+            d.camera.eye = Some(e);
+        })
+    };
+    let pairs = [
+        ("colour", colour([0.9, 0.2, 0.2]), colour([0.2, 0.9, 0.2])),
+        ("crease_threshold", crease(0.5), crease(0.7)),
+        ("camera", eye([3.4, 2.7, 5.8]), eye([3.5, 2.6, 5.8])),
+    ];
+    for (label, a, b) in &pairs {
+        let mut cache = surfcast_gpu::FrameCache::new();
+        renderer.render_reusing(a, &mut cache).expect("warm-up");
+        let frame = renderer.render_reusing(b, &mut cache).expect("warm-up");
+        let ran: Vec<&str> = frame.timings.iter().map(|t| t.stage).collect();
+        eprintln!("barth_reuse: {label}: {}", ran.join(" "));
+        let mut flip = false;
+        group.bench_function(*label, |bench| {
+            bench.iter(|| {
+                flip = !flip;
+                let s = if flip { a } else { b };
+                renderer.render_reusing(s, &mut cache).expect("gpu frame")
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, effects, barth_effects, barth_reuse);
 criterion_main!(benches);

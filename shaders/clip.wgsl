@@ -48,15 +48,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var k = 0u; k < n; k++) {
         c[k] = coefficients[base + k];
     }
-    // As surfcast_core::bernstein::restrict_in_place: the second parameter is a ratio whose
-    // denominator max(b, 1 - a) is at least 1/2.
-    if b >= 1.0 - a {
-        keep_left(&c, n, b);
-        keep_right(&c, n, a / b);
-    } else {
-        keep_right(&c, n, a);
-        keep_left(&c, n, (b - a) / (1.0 - a));
-    }
+    restrict_to(&c, n, a, b);
     for (var k = 0u; k < n; k++) {
         coefficients[base + k] = c[k];
     }

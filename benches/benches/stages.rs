@@ -60,6 +60,7 @@ fn roots_by_tolerance(c: &mut Criterion) {
                     finder,
                     tolerance,
                     max_iterations: 500,
+                    ..Default::default()
                 };
                 let id = BenchmarkId::new(
                     format!("{name}/{}", finder.name()),

@@ -25,6 +25,37 @@ fn keep_right(c: ptr<function, array<f32, MAX_COEFFS>>, n: u32, t: f32) {
     }
 }
 
+// c := coefficients of p on [a, b] ⊂ [0, 1]. As surfcast_core::bernstein::restrict_in_place:
+// the second parameter is a ratio whose denominator max(b, 1 - a) is at least 1/2.
+fn restrict_to(c: ptr<function, array<f32, MAX_COEFFS>>, n: u32, a: f32, b: f32) {
+    if a == 0.0 && b == 1.0 {
+        return;
+    }
+    if b >= 1.0 - a {
+        keep_left(c, n, b);
+        keep_right(c, n, a / b);
+    } else {
+        keep_right(c, n, a);
+        keep_left(c, n, (b - a) / (1.0 - a));
+    }
+}
+
+// Sign changes in the coefficient sequence, zeros skipped.
+fn sign_variations(c: ptr<function, array<f32, MAX_COEFFS>>, n: u32) -> u32 {
+    var count = 0u;
+    var last = 0.0;
+    for (var i = 0u; i < n; i++) {
+        let x = (*c)[i];
+        if x != 0.0 {
+            if last != 0.0 && (x > 0.0) != (last > 0.0) {
+                count++;
+            }
+            last = x;
+        }
+    }
+    return count;
+}
+
 // p(t) by de Casteljau (a copy is made, the argument is untouched).
 fn bernstein_eval(c: array<f32, MAX_COEFFS>, n: u32, t: f32) -> f32 {
     var b = c;

@@ -6,21 +6,6 @@
 #import shared/bernstein.wgsl
 #import shared/root_search.wgsl
 
-fn sign_variations(c: ptr<function, array<f32, MAX_COEFFS>>, n: u32) -> u32 {
-    var count = 0u;
-    var last = 0.0;
-    for (var i = 0u; i < n; i++) {
-        let x = (*c)[i];
-        if x != 0.0 {
-            if last != 0.0 && (x > 0.0) != (last > 0.0) {
-                count++;
-            }
-            last = x;
-        }
-    }
-    return count;
-}
-
 fn search(ray: RayInput, d: u32) -> RootOut {
     let n = d + 1u;
     if ray.c[0] == 0.0 {

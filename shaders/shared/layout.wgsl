@@ -56,7 +56,8 @@ struct View {
     layers: u32,
     // Shadow rays start this far (world units) off their surface.
     shadow_bias: f32,
-    _pad: u32,
+    // Steps of sign marching.
+    marching_steps: u32,
 }
 
 // One ray's root search (written by the roots kernels, read by shading and the readback).

@@ -192,37 +192,38 @@ fn gallery_scenes_match_an_independent_search() {
 #[test]
 fn root_finders_agree_on_the_gallery() {
     for name in ["torus", "cayley_cubic", "heart", "barth_sextic"] {
-        let mut scenes = RootFinder::ALL.map(|finder| {
+        let mut scenes = RootFinder::EXACT.map(|finder| {
             let mut s = small(name, 48);
             s.render.finder = finder;
             s.render.max_iterations = 1000;
             s
         });
-        let [a, b] = [
-            render_cpu(&scenes[0]).expect("render"),
-            render_cpu(&scenes[1]).expect("render"),
-        ];
         let range = {
             let fr = scenes[0].frustum().expect("valid view");
             fr.z_far - fr.z_near
         };
-        let mut disagreements = 0;
-        for i in 0..a.pixel_count() {
-            match (a.flags[i].hit(), b.flags[i].hit()) {
-                (true, true) => {
-                    let e = f64::from((a.depth[i] - b.depth[i]).abs()) / range;
-                    assert!(e < 1e-6, "{name}: finders differ by {e} at pixel {i}");
+        let a = render_cpu(&scenes[0]).expect("render");
+        for other in &scenes[1..] {
+            let b = render_cpu(other).expect("render");
+            let finder = other.render.finder.name();
+            let mut disagreements = 0;
+            for i in 0..a.pixel_count() {
+                match (a.flags[i].hit(), b.flags[i].hit()) {
+                    (true, true) => {
+                        let e = f64::from((a.depth[i] - b.depth[i]).abs()) / range;
+                        assert!(e < 1e-6, "{name}: {finder} differs by {e} at pixel {i}");
+                    }
+                    (false, false) => {}
+                    _ => disagreements += 1,
                 }
-                (false, false) => {}
-                _ => disagreements += 1,
             }
+            // Rays that graze the surface (a polygon sign change that refinement removes) may
+            // end differently; they are at most a handful of pixels.
+            assert!(
+                disagreements <= 3,
+                "{name}: {finder}: {disagreements} hit/miss disagreements"
+            );
         }
-        // Rays that graze the surface (a polygon sign change that refinement removes) may end
-        // differently; they are at most a handful of pixels.
-        assert!(
-            disagreements <= 3,
-            "{name}: {disagreements} hit/miss disagreements"
-        );
         scenes[0].render.finder = RootFinder::KnotInsertion;
     }
 }

@@ -131,6 +131,9 @@ struct Overrides {
     tolerance: Option<f64>,
     #[arg(long)]
     max_iterations: Option<u32>,
+    /// Steps of `--root-finder sign-marching`.
+    #[arg(long, value_name = "N")]
+    marching_steps: Option<u32>,
     /// Flag singular points (and highlight them); `--no-singularities` turns it off.
     #[arg(long, overrides_with = "no_singularities")]
     singularities: bool,
@@ -176,6 +179,8 @@ impl From<ClipKindArg> for surfcast_core::scene::ClipKind {
 enum FinderArg {
     KnotInsertion,
     BezierSubdivision,
+    Hybrid,
+    SignMarching,
 }
 
 impl From<FinderArg> for RootFinder {
@@ -183,6 +188,8 @@ impl From<FinderArg> for RootFinder {
         match f {
             FinderArg::KnotInsertion => RootFinder::KnotInsertion,
             FinderArg::BezierSubdivision => RootFinder::BezierSubdivision,
+            FinderArg::Hybrid => RootFinder::Hybrid,
+            FinderArg::SignMarching => RootFinder::SignMarching,
         }
     }
 }
@@ -381,6 +388,9 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     }
     if o.max_iterations.is_some() {
         d.render.max_iterations = o.max_iterations;
+    }
+    if o.marching_steps.is_some() {
+        d.render.marching_steps = o.marching_steps;
     }
     if o.singularities || o.no_singularities {
         d.effects.singularities = Some(o.singularities);

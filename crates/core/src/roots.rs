@@ -1,14 +1,20 @@
 //! Smallest root of a univariate Bernstein polynomial on an interval [a, b].
 //!
-//! Two CPU (f64) finders, each the twin of a GPU kernel and each reporting its iteration count:
+//! Four CPU (f64) finders, each the twin of a GPU kernel and each reporting its iteration
+//! count:
 //! - [`knot_insertion`]: Mørken & Reimers, "An unconditionally convergent method for computing
 //!   zeros of splines and polynomials", Math. Comp. 76 (2007), as stated in DESIGN §1.5;
 //! - [`bezier_subdivision`]: the classical method, de Casteljau subdivision at the control
-//!   polygon's first zero (equivalent to inserting that knot d times).
+//!   polygon's first zero (equivalent to inserting that knot d times);
+//! - [`hybrid`]: isolation by the sign-variation count (Descartes' rule of signs in the
+//!   Bernstein basis), finished on an isolating bracket by Illinois regula falsi;
+//! - [`sign_marching`]: the fixed-step baseline most GPU implicit renderers use (Shadertoy
+//!   style): N equal steps, the first sign change, one secant step. Not exact: it misses
+//!   pairs of roots closer than a step.
 //!
-//! Both find a zero only where the control polygon changes sign. A root of even multiplicity
-//! with no sign change nearby (a ray tangent to the surface) is invisible to them, by design of
-//! every sign-based method.
+//! The exact finders find a zero only where the control polygon changes sign. A root of even
+//! multiplicity with no sign change nearby (a ray tangent to the surface) is invisible to
+//! them, by design of every sign-based method.
 
 use serde::{Deserialize, Serialize};
 
@@ -21,15 +27,31 @@ pub enum RootFinder {
     #[default]
     KnotInsertion,
     BezierSubdivision,
+    Hybrid,
+    /// `marching_steps` equal steps (not exact).
+    SignMarching,
 }
 
 impl RootFinder {
-    pub const ALL: [RootFinder; 2] = [RootFinder::KnotInsertion, RootFinder::BezierSubdivision];
+    pub const ALL: [RootFinder; 4] = [
+        RootFinder::KnotInsertion,
+        RootFinder::BezierSubdivision,
+        RootFinder::Hybrid,
+        RootFinder::SignMarching,
+    ];
+    /// The finders that converge to the smallest sign-changing zero at any tolerance.
+    pub const EXACT: [RootFinder; 3] = [
+        RootFinder::KnotInsertion,
+        RootFinder::BezierSubdivision,
+        RootFinder::Hybrid,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             RootFinder::KnotInsertion => "knot_insertion",
             RootFinder::BezierSubdivision => "bezier_subdivision",
+            RootFinder::Hybrid => "hybrid",
+            RootFinder::SignMarching => "sign_marching",
         }
     }
 }
@@ -42,7 +64,12 @@ pub struct RootSettings {
     pub tolerance: f64,
     /// Stop after this many knot insertions (or subdivisions) even if not converged.
     pub max_iterations: u32,
+    /// Steps of [`RootFinder::SignMarching`].
+    pub marching_steps: u32,
 }
+
+/// Default steps of sign marching: a common Shadertoy choice.
+pub const DEFAULT_MARCHING_STEPS: u32 = 64;
 
 impl Default for RootSettings {
     fn default() -> Self {
@@ -50,6 +77,7 @@ impl Default for RootSettings {
             finder: RootFinder::KnotInsertion,
             tolerance: 1e-9,
             max_iterations: 200,
+            marching_steps: DEFAULT_MARCHING_STEPS,
         }
     }
 }
@@ -97,6 +125,8 @@ pub fn smallest_root(
     match settings.finder {
         RootFinder::KnotInsertion => knot_insertion(c, a, b, settings, scratch),
         RootFinder::BezierSubdivision => bezier_subdivision(c, a, b, settings, scratch),
+        RootFinder::Hybrid => hybrid(c, a, b, settings, scratch),
+        RootFinder::SignMarching => sign_marching(c, a, b, settings.marching_steps),
     }
 }
 
@@ -363,6 +393,151 @@ pub fn bezier_subdivision(
     }
 }
 
+/// Most pieces the hybrid finder keeps waiting (its depth-first stack); the GPU kernel holds
+/// as many. Each level halves the piece, so 40 levels reach 2^-40 of the interval.
+pub const HYBRID_STACK: usize = 40;
+
+/// Isolate, then refine: the smallest zero on [a, b] of p(t) = Σ c_i B_i((t - a)/(b - a)).
+///
+/// The number V of sign variations of the Bernstein coefficients bounds the number of zeros
+/// in the interval, and the two differ by an even number (Descartes' rule of signs in the
+/// Bernstein basis). The finder keeps a stack of pieces [lo, hi] and examines the leftmost:
+/// - V = 0: no zero; the piece is dropped;
+/// - V = 1 with c_0 c_d < 0: exactly one simple zero, bracketed by the end values c_0 = p(lo)
+///   and c_d = p(hi). Illinois regula falsi (the retained end's value halved when the same
+///   end is kept twice) converges superlinearly inside the bracket and never leaves it. It
+///   stops when the bracket is narrower than the tolerance or two estimates agree to it;
+/// - V ≥ 2: the piece is split at its midpoint by de Casteljau and both halves are pushed,
+///   the left on top. A piece narrower than the tolerance with V ≥ 2 (a cluster or an even
+///   zero) is reported at its midpoint.
+///
+/// Each piece's coefficients are recomputed from `c` by restriction (O(d²)), so the stack
+/// holds only intervals; the GPU kernel does the same. Iterations count subdivisions and
+/// regula falsi steps.
+pub fn hybrid(
+    c: &[f64],
+    a: f64,
+    b: f64,
+    settings: &RootSettings,
+    scratch: &mut RootScratch,
+) -> RootResult {
+    if let Some(r) = start(c, a, scratch) {
+        return r;
+    }
+    let d = c.len() - 1;
+    let mut stack = [(0.0f64, 1.0f64); HYBRID_STACK];
+    let mut top = 1;
+    let mut iterations = 0;
+    let piece = &mut scratch.coeffs;
+    let to_x = |s: f64| a + s * (b - a);
+    let tol = settings.tolerance / (b - a);
+    while top > 0 {
+        top -= 1;
+        let (lo, hi) = stack[top];
+        piece.clear();
+        piece.extend_from_slice(c);
+        bernstein::restrict_in_place(piece, lo, hi);
+        let v = bernstein::sign_variations(piece);
+        if v == 0 {
+            if piece[d] == 0.0 {
+                return found(to_x(hi), iterations, true);
+            }
+            continue;
+        }
+        if piece[0] == 0.0 {
+            return found(to_x(lo), iterations, true);
+        }
+        if v == 1 && (piece[0] > 0.0) != (piece[d] > 0.0) && piece[d] != 0.0 {
+            let (x, steps, converged) = illinois(
+                piece,
+                lo,
+                hi,
+                tol,
+                settings.max_iterations - iterations.min(settings.max_iterations),
+            );
+            return found(to_x(x), iterations + steps, converged);
+        }
+        if hi - lo < tol {
+            return found(to_x(0.5 * (lo + hi)), iterations, true);
+        }
+        if iterations >= settings.max_iterations || top + 2 > HYBRID_STACK {
+            return found(to_x(lo), iterations, false);
+        }
+        let mid = 0.5 * (lo + hi);
+        stack[top] = (mid, hi);
+        stack[top + 1] = (lo, mid);
+        top += 2;
+        iterations += 1;
+    }
+    RootResult::miss(iterations)
+}
+
+/// Illinois regula falsi for the zero of the Bernstein piece `c` on [lo, hi] (parameters in
+/// [0, 1]), with c_0 = p(lo) and c_d = p(hi) of opposite signs. Returns the estimate, the
+/// steps taken and whether it converged within `cap` steps.
+fn illinois(c: &[f64], lo: f64, hi: f64, tol: f64, cap: u32) -> (f64, u32, bool) {
+    let d = c.len() - 1;
+    let p = |s: f64| bernstein::eval(c, ((s - lo) / (hi - lo)).clamp(0.0, 1.0));
+    let (mut l, mut h) = (lo, hi);
+    let (mut fl, mut fh) = (c[0], c[d]);
+    let mut previous = f64::NAN;
+    let mut side = 0i8;
+    for step in 0..cap {
+        let x = (l - fl * (h - l) / (fh - fl)).clamp(l, h);
+        if (x - previous).abs() < tol || h - l < tol {
+            return (x, step, true);
+        }
+        previous = x;
+        let fx = p(x);
+        if fx == 0.0 {
+            return (x, step + 1, true);
+        }
+        if (fx > 0.0) == (fl > 0.0) {
+            l = x;
+            fl = fx;
+            if side == -1 {
+                fh *= 0.5;
+            }
+            side = -1;
+        } else {
+            h = x;
+            fh = fx;
+            if side == 1 {
+                fl *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    (l - fl * (h - l) / (fh - fl), cap, false)
+}
+
+/// Fixed-step sign marching, the baseline: p sampled at a + k (b - a)/N, k = 0..=N; at the
+/// first sign change (or zero sample) one secant step between the two samples gives the
+/// estimate. Iterations are the steps taken. Zeros closer together than a step, and even
+/// zeros, are missed; the error of a simple zero is O(step²) once the step resolves it.
+pub fn sign_marching(c: &[f64], a: f64, b: f64, steps: u32) -> RootResult {
+    let n = steps.max(1);
+    let mut previous = c[0];
+    if previous == 0.0 {
+        return found(a, 0, true);
+    }
+    let mut s0 = 0.0;
+    for k in 1..=n {
+        let s = f64::from(k) / f64::from(n);
+        let value = bernstein::eval(c, s);
+        if value == 0.0 {
+            return found(a + s * (b - a), k, true);
+        }
+        if (value > 0.0) != (previous > 0.0) {
+            let x = s0 - previous * (s - s0) / (value - previous);
+            return found(a + x * (b - a), k, true);
+        }
+        previous = value;
+        s0 = s;
+    }
+    RootResult::miss(n)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -393,6 +568,7 @@ mod tests {
             finder,
             tolerance: 1e-12,
             max_iterations: 2000,
+            ..Default::default()
         }
     }
 
@@ -413,8 +589,50 @@ mod tests {
     }
 
     #[test]
+    fn sign_marching_is_coarse_and_misses_close_pairs() {
+        // A simple root: found, to O(step²) by the final secant step.
+        let c = planted(&[0.3137, 0.8], &[(0.5, 0.4)], 1.0);
+        let r = sign_marching(&c, 0.0, 1.0, 64);
+        let x = r.root.expect("found");
+        assert!(
+            (x - 0.3137).abs() < 1e-3 && (x - 0.3137).abs() > 1e-12,
+            "{x}"
+        );
+        assert_eq!(r.iterations, 21, "stops at the step past the root");
+        // Two roots 0.004 apart between samples: no sign change between any two samples, so
+        // marching sees nothing while the exact finders find the first.
+        let pair = planted(&[0.5031, 0.5071], &[(0.2, 0.3)], 1.0);
+        assert_eq!(sign_marching(&pair, 0.0, 1.0, 64).root, None);
+        for finder in RootFinder::EXACT {
+            assert_root(finder, &pair, 0.5031, 1e-10, "close pair");
+        }
+        // With steps finer than the gap it is found.
+        let fine = sign_marching(&pair, 0.0, 1.0, 1024).root.expect("resolved");
+        assert!((fine - 0.5031).abs() < 1e-4);
+    }
+
+    #[test]
+    fn hybrid_counts_its_work_and_respects_the_cap() {
+        let c = planted(&[0.2, 0.21, 0.6], &[(0.4, 0.1)], 1.0);
+        let mut scratch = RootScratch::default();
+        let r = hybrid(&c, 0.0, 1.0, &settings(RootFinder::Hybrid), &mut scratch);
+        assert!((r.root.expect("root") - 0.2).abs() < 1e-10 && r.converged);
+        assert!(
+            r.iterations > 3,
+            "isolation needs subdivisions: {}",
+            r.iterations
+        );
+        let capped = RootSettings {
+            max_iterations: 2,
+            ..settings(RootFinder::Hybrid)
+        };
+        let r = hybrid(&c, 0.0, 1.0, &capped, &mut scratch);
+        assert!(!r.converged && r.iterations <= 2);
+    }
+
+    #[test]
     fn planted_roots() {
-        for finder in RootFinder::ALL {
+        for finder in RootFinder::EXACT {
             // Simple roots: the smallest is found to the tolerance (plus rounding ~1e-15).
             assert_root(
                 finder,
@@ -535,11 +753,12 @@ mod tests {
             }
         }
         let z = a + lo * (b - a);
-        for finder in RootFinder::ALL {
+        for finder in RootFinder::EXACT {
             let s = RootSettings {
                 finder,
                 tolerance: 1e-9,
                 max_iterations: 200,
+                ..Default::default()
             };
             let r = smallest_root(&c, a, b, &s, &mut RootScratch::default());
             let x = r.root.expect("root");
@@ -551,7 +770,7 @@ mod tests {
     fn root_on_a_subinterval() {
         // Same polynomial, interval [2, 3]: the root 0.25 in [0, 1] maps to 2.25.
         let c = planted(&[0.25, 0.75], &[], 1.0);
-        for finder in RootFinder::ALL {
+        for finder in RootFinder::EXACT {
             let r = smallest_root(&c, 2.0, 3.0, &settings(finder), &mut RootScratch::default());
             assert!((r.root.expect("root") - 2.25).abs() < 1e-11);
         }
@@ -564,6 +783,7 @@ mod tests {
             finder: RootFinder::KnotInsertion,
             tolerance: 1e-15,
             max_iterations: 2,
+            ..Default::default()
         };
         let r = knot_insertion(&c, 0.0, 1.0, &s, &mut RootScratch::default());
         assert!(!r.converged && r.iterations == 2 && r.root.is_some());
@@ -617,6 +837,7 @@ mod tests {
             finder: RootFinder::KnotInsertion,
             tolerance: 1e-15,
             max_iterations: 500,
+            ..Default::default()
         };
         let mut report = Vec::new();
         for d in [2usize, 3, 4, 6, 8, 12] {

@@ -60,6 +60,8 @@ pub const MAX_IMAGE_PIXELS: u64 = 1 << 26;
 pub const MAX_LIGHTS: usize = 8;
 /// Most surface layers transparency blends per pixel.
 pub const MAX_LAYERS: u32 = 32;
+/// Most steps of sign marching.
+pub const MAX_MARCHING_STEPS: u32 = 1 << 16;
 /// Largest iteration cap accepted.
 pub const MAX_ITERATION_CAP: u32 = 100_000;
 
@@ -160,6 +162,8 @@ pub struct RenderSection {
     pub root_finder: Option<RootFinder>,
     pub tolerance: Option<f64>,
     pub max_iterations: Option<u32>,
+    /// Steps of `root_finder = "sign_marching"`.
+    pub marching_steps: Option<u32>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -361,7 +365,14 @@ impl Scene {
             finder: d.render.root_finder.unwrap_or(defaults.finder),
             tolerance: d.render.tolerance.unwrap_or(defaults.tolerance),
             max_iterations: d.render.max_iterations.unwrap_or(defaults.max_iterations),
+            marching_steps: d.render.marching_steps.unwrap_or(defaults.marching_steps),
         };
+        if !(1..=MAX_MARCHING_STEPS).contains(&render.marching_steps) {
+            return Err(invalid(format!(
+                "render.marching_steps = {}: it must lie in 1..={MAX_MARCHING_STEPS}",
+                render.marching_steps
+            )));
+        }
         if !(render.tolerance > 0.0 && render.tolerance < 1.0) {
             return Err(invalid(format!(
                 "render.tolerance = {}: it must lie in (0, 1)",
@@ -753,6 +764,7 @@ mod tests {
                 root_finder: Some(RootFinder::KnotInsertion),
                 tolerance: Some(1e-9),
                 max_iterations: Some(1),
+                marching_steps: Some(64),
             },
             materials: MaterialSection {
                 front: Some(patch),

@@ -60,6 +60,28 @@ pub fn collocation_matrix(nodes: &[f64]) -> Vec<f64> {
     m
 }
 
+/// Equispaced nodes on [0, 1]: x_p = p / d, p = 0..=d (the classical alternative; for the
+/// accuracy study's comparison).
+pub fn equispaced_nodes(d: usize) -> Vec<f64> {
+    (0..=d).map(|p| p as f64 / d.max(1) as f64).collect()
+}
+
+/// Ω^-1 at arbitrary distinct nodes (row-major), by the same LU and refinement as
+/// [`collocation_inverse`], uncached.
+pub fn collocation_inverse_at(nodes: &[f64]) -> Vec<f64> {
+    let n = nodes.len();
+    let omega = collocation_matrix(nodes);
+    let mut x = invert(&omega, n);
+    refine_inverse(&omega, &mut x, n);
+    x
+}
+
+/// ∞-norm condition number κ(Ω) at arbitrary nodes.
+pub fn condition_at(nodes: &[f64]) -> f64 {
+    let n = nodes.len();
+    norm_inf(&collocation_matrix(nodes), n) * norm_inf(&collocation_inverse_at(nodes), n)
+}
+
 /// ∞-norm condition number κ(Ω) = ‖Ω‖∞ ‖Ω^-1‖∞ at Chebyshev nodes.
 pub fn collocation_condition(d: usize) -> f64 {
     let n = d + 1;
@@ -183,6 +205,75 @@ impl FrustumForm {
             degree: d,
             coefficients: g,
         }
+    }
+
+    /// G by interpolation at the given d + 1 nodes on each axis (any distinct nodes; for the
+    /// accuracy study's node comparison; [`FrustumForm::by_interpolation`] is this at the
+    /// Chebyshev nodes with the cached inverse).
+    pub fn by_interpolation_at(f: &Polynomial, frustum: &Frustum, nodes: &[f64]) -> FrustumForm {
+        let d = f.degree() as usize;
+        let n = d + 1;
+        assert_eq!(nodes.len(), n, "one node per coefficient");
+        let mut samples = vec![0.0; n * n * n];
+        for (p, &u) in nodes.iter().enumerate() {
+            for (q, &v) in nodes.iter().enumerate() {
+                for (r, &w) in nodes.iter().enumerate() {
+                    samples[(p * n + q) * n + r] = f.eval(frustum.map(u, v, w).to_array());
+                }
+            }
+        }
+        let inv = collocation_inverse_at(nodes);
+        let mut g = samples;
+        for axis in 0..3 {
+            g = apply_along_axis(&inv, &g, n, axis);
+        }
+        FrustumForm {
+            degree: d,
+            coefficients: g,
+        }
+    }
+
+    /// G computed entirely in f32 arithmetic (f evaluated in f32 at the Chebyshev nodes, Ω^-1
+    /// rounded to f32, the three products in f32): what a GPU that built G itself in f32 would
+    /// get, to compare with G computed in f64 and rounded to f32.
+    pub fn by_interpolation_in_f32(f: &Polynomial, frustum: &Frustum) -> Vec<f32> {
+        let d = f.degree() as usize;
+        let n = d + 1;
+        let nodes = chebyshev_nodes(d);
+        let eval32 = |q: [f64; 3]| -> f32 {
+            let q = q.map(|x| x as f32);
+            f.terms()
+                .iter()
+                .map(|t| {
+                    let [i, j, k] = t.exponents;
+                    t.coefficient as f32
+                        * q[0].powi(i as i32)
+                        * q[1].powi(j as i32)
+                        * q[2].powi(k as i32)
+                })
+                .sum()
+        };
+        let mut g = vec![0.0f32; n * n * n];
+        for (p, &u) in nodes.iter().enumerate() {
+            for (q, &v) in nodes.iter().enumerate() {
+                for (r, &w) in nodes.iter().enumerate() {
+                    g[(p * n + q) * n + r] = eval32(frustum.map(u, v, w).to_array());
+                }
+            }
+        }
+        let inv: Vec<f32> = collocation_inverse(d).iter().map(|&x| x as f32).collect();
+        for axis in 0..3 {
+            let stride = [n * n, n, 1][axis];
+            let mut out = vec![0.0f32; g.len()];
+            for base in (0..g.len()).filter(|b| (b / stride).is_multiple_of(n)) {
+                for p in 0..n {
+                    out[base + p * stride] =
+                        (0..n).map(|q| inv[p * n + q] * g[base + q * stride]).sum();
+                }
+            }
+            g = out;
+        }
+        g
     }
 
     /// G by symbolic composition in the power basis, independent of the interpolation route.

@@ -115,7 +115,10 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::RayCoefficients, ReadWrite),
             (R::ClipIntervals, ReadWrite),
         ],
-        Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => &[
+        Kernel::RootsKnotInsertion
+        | Kernel::RootsBezierSubdivision
+        | Kernel::RootsHybrid
+        | Kernel::RootsSignMarching => &[
             (R::View, Uniform),
             (R::RayCoefficients, Read),
             (R::ClipIntervals, Read),
@@ -129,7 +132,10 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::ClipIntervals, Read),
             (R::Roots, ReadWrite),
         ],
-        Kernel::ShadowsKnotInsertion | Kernel::ShadowsBezierSubdivision => &[
+        Kernel::ShadowsKnotInsertion
+        | Kernel::ShadowsBezierSubdivision
+        | Kernel::ShadowsHybrid
+        | Kernel::ShadowsSignMarching => &[
             (R::View, Uniform),
             (R::Shading, Uniform),
             (R::Terms, Read),
@@ -137,7 +143,10 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::ShadowBasis, Read),
             (R::ShadowMask, ReadWrite),
         ],
-        Kernel::LayersKnotInsertion | Kernel::LayersBezierSubdivision => &[
+        Kernel::LayersKnotInsertion
+        | Kernel::LayersBezierSubdivision
+        | Kernel::LayersHybrid
+        | Kernel::LayersSignMarching => &[
             (R::View, Uniform),
             (R::Shading, Uniform),
             (R::Terms, Read),

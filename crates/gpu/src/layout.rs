@@ -64,7 +64,8 @@ pub struct View {
     pub layers: u32,
     /// Shadow rays start this far (world units) off their surface.
     pub shadow_bias: f32,
-    pub _pad: u32,
+    /// Steps of sign marching.
+    pub marching_steps: u32,
 }
 
 fn vec4(v: surfcast_core::Vec3, w: f64) -> [f32; 4] {
@@ -113,7 +114,7 @@ impl View {
             clip_kind: frustum.shape.code(),
             layers: 1,
             shadow_bias: (surfcast_core::shadows::SHADOW_BIAS * frustum.clip.radius) as f32,
-            _pad: 0,
+            marching_steps: surfcast_core::roots::DEFAULT_MARCHING_STEPS,
         }
     }
 }

@@ -865,6 +865,7 @@ impl Renderer {
         let view = View {
             max_iterations: settings.max_iterations,
             tolerance: settings.tolerance.max(F32_TOLERANCE_FLOOR) as f32,
+            marching_steps: settings.marching_steps,
             ..frame_view(scene, frustum, form.degree())
         };
         self.single_pass(
@@ -945,6 +946,7 @@ fn frame_view(scene: &Scene, frustum: &Frustum, degree: usize) -> View {
         background: layout::pack_rgba8(shade::to_rgba8(scene.background)),
         singular_rgba: layout::pack_rgba8(shade::to_rgba8(scene.effects.singular_color)),
         layers: scene.effects.layers,
+        marching_steps: scene.render.marching_steps,
         ..View::new(frustum, degree as u32)
     }
 }

@@ -35,6 +35,14 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/shared/bezier_subdivision.wgsl"),
     ),
     (
+        "shared/hybrid.wgsl",
+        include_str!("../../../shaders/shared/hybrid.wgsl"),
+    ),
+    (
+        "shared/sign_marching.wgsl",
+        include_str!("../../../shaders/shared/sign_marching.wgsl"),
+    ),
+    (
         "shared/color.wgsl",
         include_str!("../../../shaders/shared/color.wgsl"),
     ),
@@ -70,6 +78,30 @@ const SOURCES: &[(&str, &str)] = &[
     (
         "roots_bezier_subdivision.wgsl",
         include_str!("../../../shaders/roots_bezier_subdivision.wgsl"),
+    ),
+    (
+        "roots_hybrid.wgsl",
+        include_str!("../../../shaders/roots_hybrid.wgsl"),
+    ),
+    (
+        "roots_sign_marching.wgsl",
+        include_str!("../../../shaders/roots_sign_marching.wgsl"),
+    ),
+    (
+        "shadows_hybrid.wgsl",
+        include_str!("../../../shaders/shadows_hybrid.wgsl"),
+    ),
+    (
+        "shadows_sign_marching.wgsl",
+        include_str!("../../../shaders/shadows_sign_marching.wgsl"),
+    ),
+    (
+        "layers_hybrid.wgsl",
+        include_str!("../../../shaders/layers_hybrid.wgsl"),
+    ),
+    (
+        "layers_sign_marching.wgsl",
+        include_str!("../../../shaders/layers_sign_marching.wgsl"),
     ),
     ("polish.wgsl", include_str!("../../../shaders/polish.wgsl")),
     ("shade.wgsl", include_str!("../../../shaders/shade.wgsl")),
@@ -117,15 +149,21 @@ pub enum Kernel {
     Clip,
     RootsKnotInsertion,
     RootsBezierSubdivision,
+    RootsHybrid,
+    RootsSignMarching,
     /// Needs `SHADER_F64`.
     Polish,
     /// Hard shadows, only when a light casts them, with the scene's root finder.
     ShadowsKnotInsertion,
     ShadowsBezierSubdivision,
+    ShadowsHybrid,
+    ShadowsSignMarching,
     Shade,
     /// Transparency, only when the scene enables it, with the scene's root finder.
     LayersKnotInsertion,
     LayersBezierSubdivision,
+    LayersHybrid,
+    LayersSignMarching,
     /// Only when the scene enables singularities.
     Singular,
     /// Depth cueing, only when the scene enables fog.
@@ -139,18 +177,24 @@ pub enum Kernel {
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 17] = [
+    pub const ALL: [Kernel; 23] = [
         Kernel::ColumnCoefficients,
         Kernel::RayCoefficients,
         Kernel::Clip,
         Kernel::RootsKnotInsertion,
         Kernel::RootsBezierSubdivision,
+        Kernel::RootsHybrid,
+        Kernel::RootsSignMarching,
         Kernel::Polish,
         Kernel::ShadowsKnotInsertion,
         Kernel::ShadowsBezierSubdivision,
+        Kernel::ShadowsHybrid,
+        Kernel::ShadowsSignMarching,
         Kernel::Shade,
         Kernel::LayersKnotInsertion,
         Kernel::LayersBezierSubdivision,
+        Kernel::LayersHybrid,
+        Kernel::LayersSignMarching,
         Kernel::Singular,
         Kernel::Fog,
         Kernel::EdgeDetect,
@@ -164,6 +208,8 @@ impl Kernel {
         match finder {
             surfcast_core::RootFinder::KnotInsertion => Kernel::RootsKnotInsertion,
             surfcast_core::RootFinder::BezierSubdivision => Kernel::RootsBezierSubdivision,
+            surfcast_core::RootFinder::Hybrid => Kernel::RootsHybrid,
+            surfcast_core::RootFinder::SignMarching => Kernel::RootsSignMarching,
         }
     }
 
@@ -172,6 +218,8 @@ impl Kernel {
         match finder {
             surfcast_core::RootFinder::KnotInsertion => Kernel::ShadowsKnotInsertion,
             surfcast_core::RootFinder::BezierSubdivision => Kernel::ShadowsBezierSubdivision,
+            surfcast_core::RootFinder::Hybrid => Kernel::ShadowsHybrid,
+            surfcast_core::RootFinder::SignMarching => Kernel::ShadowsSignMarching,
         }
     }
 
@@ -180,6 +228,8 @@ impl Kernel {
         match finder {
             surfcast_core::RootFinder::KnotInsertion => Kernel::LayersKnotInsertion,
             surfcast_core::RootFinder::BezierSubdivision => Kernel::LayersBezierSubdivision,
+            surfcast_core::RootFinder::Hybrid => Kernel::LayersHybrid,
+            surfcast_core::RootFinder::SignMarching => Kernel::LayersSignMarching,
         }
     }
 
@@ -196,12 +246,18 @@ impl Kernel {
             Kernel::Clip => "clip.wgsl",
             Kernel::RootsKnotInsertion => "roots_knot_insertion.wgsl",
             Kernel::RootsBezierSubdivision => "roots_bezier_subdivision.wgsl",
+            Kernel::RootsHybrid => "roots_hybrid.wgsl",
+            Kernel::RootsSignMarching => "roots_sign_marching.wgsl",
             Kernel::Polish => "polish.wgsl",
             Kernel::ShadowsKnotInsertion => "shadows_knot_insertion.wgsl",
             Kernel::ShadowsBezierSubdivision => "shadows_bezier_subdivision.wgsl",
+            Kernel::ShadowsHybrid => "shadows_hybrid.wgsl",
+            Kernel::ShadowsSignMarching => "shadows_sign_marching.wgsl",
             Kernel::Shade => "shade.wgsl",
             Kernel::LayersKnotInsertion => "layers_knot_insertion.wgsl",
             Kernel::LayersBezierSubdivision => "layers_bezier_subdivision.wgsl",
+            Kernel::LayersHybrid => "layers_hybrid.wgsl",
+            Kernel::LayersSignMarching => "layers_sign_marching.wgsl",
             Kernel::Singular => "singular.wgsl",
             Kernel::Fog => "fog.wgsl",
             Kernel::EdgeDetect => "edges.wgsl",
@@ -217,11 +273,20 @@ impl Kernel {
             Kernel::ColumnCoefficients => "column_coefficients",
             Kernel::RayCoefficients => "ray_coefficients",
             Kernel::Clip => "clip",
-            Kernel::RootsKnotInsertion | Kernel::RootsBezierSubdivision => "roots",
+            Kernel::RootsKnotInsertion
+            | Kernel::RootsBezierSubdivision
+            | Kernel::RootsHybrid
+            | Kernel::RootsSignMarching => "roots",
             Kernel::Polish => "polish",
-            Kernel::ShadowsKnotInsertion | Kernel::ShadowsBezierSubdivision => "shadows",
+            Kernel::ShadowsKnotInsertion
+            | Kernel::ShadowsBezierSubdivision
+            | Kernel::ShadowsHybrid
+            | Kernel::ShadowsSignMarching => "shadows",
             Kernel::Shade => "shade",
-            Kernel::LayersKnotInsertion | Kernel::LayersBezierSubdivision => "transparency",
+            Kernel::LayersKnotInsertion
+            | Kernel::LayersBezierSubdivision
+            | Kernel::LayersHybrid
+            | Kernel::LayersSignMarching => "transparency",
             Kernel::Singular => "singularities",
             Kernel::Fog => "fog",
             Kernel::EdgeDetect | Kernel::EdgeArgs => "edges",

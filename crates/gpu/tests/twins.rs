@@ -197,6 +197,7 @@ fn roots_match_the_cpu_twin() {
                 finder,
                 tolerance: 1e-5,
                 max_iterations: 300,
+                ..Default::default()
             };
             let gpu = r
                 .roots(&s, &fr, &form, &settings, &clipped, &intervals)
@@ -291,6 +292,7 @@ fn roots_edge_cases_match_the_cpu_twin() {
                 finder,
                 tolerance: 1e-6,
                 max_iterations,
+                ..Default::default()
             };
             let gpu = r
                 .roots(&s, &fr, &form, &settings, &coefficients, &intervals)

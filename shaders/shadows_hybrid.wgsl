@@ -1,0 +1,5 @@
+// Shadows pass (shared/shadows.wgsl) with the hybrid root finder.
+
+#import shared/shadows.wgsl
+#import shared/hybrid.wgsl
+

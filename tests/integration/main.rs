@@ -1,6 +1,7 @@
 //! Cross-crate integration tests: the CPU reference renderer against independent geometry,
 //! and the GPU renderer against the CPU reference.
 
+mod accuracy;
 mod antialias;
 mod gpu_vs_cpu;
 mod lighting;

@@ -1,4 +1,4 @@
-//! Command-line interface: `surfcast render`, `surfcast gallery`.
+//! Command-line interface: `surfcast render`, `surfcast gallery`, `surfcast accuracy`.
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -40,6 +40,9 @@ enum Command {
     Render(Box<RenderArgs>),
     /// List the built-in gallery scenes.
     Gallery,
+    /// Sweep the accuracy dials over scenes: time and error of every configuration against a
+    /// high-accuracy reference (results.csv, report.md, plots, heatmaps).
+    Accuracy(crate::accuracy::AccuracyArgs),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -261,6 +264,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
     let result = match cli.command {
         Command::Gallery => list_gallery(&mut out),
         Command::Render(args) => render(*args, &mut out),
+        Command::Accuracy(args) => crate::accuracy::run(args, &mut out),
     };
     match result {
         // `surfcast gallery | head -1`: a closed pipe ends the output, it is not a failure.

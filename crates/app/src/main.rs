@@ -3,6 +3,7 @@
 //! A thin shell over surfcast-core: argument parsing, overrides of scene fields, output and
 //! error reporting. Bad input ends with one line on stderr and exit status 2.
 
+mod accuracy;
 mod cli;
 
 use std::process::ExitCode;

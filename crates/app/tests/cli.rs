@@ -523,3 +523,40 @@ fn explain_lists_the_passes_of_the_scene() {
     assert_eq!(added, ["shadows", "transparency"], "{with}");
     assert_eq!(after.len(), before.len() + 2, "{with}");
 }
+
+/// `surfcast accuracy`, smallest sweep: the CSV, the report, a plot and a heatmap per scene;
+/// an unknown scene is a one-line error.
+#[test]
+fn accuracy_smoke_run_writes_its_outputs() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("acc");
+    let o = surfcast(&[
+        "accuracy",
+        "sphere",
+        "--quick",
+        "--size",
+        "16",
+        "--runs",
+        "1",
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("results.csv")).expect("csv");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with("scene,degree,precision,finder,tolerance"));
+    assert!(lines.len() >= 3, "{csv}");
+    assert!(lines[1..].iter().all(|l| l.starts_with("sphere,2,")));
+    let report = std::fs::read_to_string(out.join("report.md")).expect("report");
+    assert!(report.contains("## Summary") && report.contains("| sphere | 2 |"));
+    assert!(out.join("plots/sphere.png").exists());
+    assert!(out.join("heatmaps/sphere_worst.png").exists());
+    let bad = surfcast(&[
+        "accuracy",
+        "no_such_scene",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert_eq!(stderr(&bad).lines().count(), 1, "{}", stderr(&bad));
+}

@@ -7,6 +7,7 @@
 //! reference that the GPU kernels are compared against, and each of its stages is the CPU twin
 //! of one GPU kernel. [`scene`] reads scene files and the built-in [`gallery`].
 
+pub mod accuracy;
 pub mod bernstein;
 pub mod camera;
 pub mod effects;

@@ -1,0 +1,430 @@
+//! What accuracy costs: the error of a frame against a high-accuracy reference, an
+//! independent cross-check of that reference, and per-pixel images of iterations and error
+//! (the viewer's overlays).
+//!
+//! The reference is the CPU renderer in f64 with knot insertion at [`REFERENCE_TOLERANCE`]
+//! in w and a generous iteration cap. It is checked, ray by ray on a subset, by a method that
+//! shares nothing with it but the camera: f itself (not the Bernstein form, not G) evaluated
+//! in double-double arithmetic along the ray, scanned for its first sign change, and bisected
+//! ([`cross_check`]).
+
+use crate::camera::Frustum;
+use crate::frame::Frame;
+use crate::poly::Polynomial;
+use crate::roots::{RootFinder, RootSettings};
+use crate::scene::Scene;
+
+/// Tolerance in w of the reference renders: near the f64 rounding of w itself.
+pub const REFERENCE_TOLERANCE: f64 = 1e-14;
+
+/// The root settings of the reference: knot insertion, [`REFERENCE_TOLERANCE`], 10 000
+/// iterations.
+pub fn reference_settings() -> RootSettings {
+    RootSettings {
+        finder: RootFinder::KnotInsertion,
+        tolerance: REFERENCE_TOLERANCE,
+        max_iterations: 10_000,
+        ..RootSettings::default()
+    }
+}
+
+/// The scene with the reference's root settings.
+pub fn reference_scene(scene: &Scene) -> Scene {
+    Scene {
+        render: reference_settings(),
+        ..scene.clone()
+    }
+}
+
+/// How a frame differs from a reference frame of the same view.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ErrorStats {
+    /// Pixels hit by exactly one of the two, in % of all pixels.
+    pub mask_percent: f64,
+    /// |ΔZ| / (z_far − z_near) over the pixels both hit: median, 99th percentile, maximum.
+    pub depth_p50: f64,
+    pub depth_p99: f64,
+    pub depth_max: f64,
+    /// Root-finder iterations of the frame over its searched rays: mean and 99th percentile.
+    pub iterations_mean: f64,
+    pub iterations_p99: u32,
+}
+
+fn percentile<T: Copy + PartialOrd>(sorted: &[T], q: f64) -> Option<T> {
+    if sorted.is_empty() {
+        return None;
+    }
+    let i = ((sorted.len() - 1) as f64 * q).round() as usize;
+    Some(sorted[i.min(sorted.len() - 1)])
+}
+
+/// Per-pixel depth error |ΔZ| / (z_far − z_near) where both frames hit, else `None`.
+pub fn depth_errors(frame: &Frame, reference: &Frame, frustum: &Frustum) -> Vec<Option<f64>> {
+    let span = frustum.z_far - frustum.z_near;
+    (0..frame.pixel_count())
+        .map(|i| {
+            (frame.flags[i].hit() && reference.flags[i].hit())
+                .then(|| (f64::from(frame.depth[i]) - f64::from(reference.depth[i])).abs() / span)
+        })
+        .collect()
+}
+
+/// The error of `frame` against `reference` (same view).
+pub fn compare(frame: &Frame, reference: &Frame, frustum: &Frustum) -> ErrorStats {
+    let n = frame.pixel_count();
+    let mismatches = (0..n)
+        .filter(|&i| frame.flags[i].hit() != reference.flags[i].hit())
+        .count();
+    let mut errors: Vec<f64> = depth_errors(frame, reference, frustum)
+        .into_iter()
+        .flatten()
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    let mut iterations: Vec<u32> = frame
+        .iterations
+        .iter()
+        .copied()
+        .filter(|&k| k > 0)
+        .collect();
+    iterations.sort_unstable();
+    let stats = frame.stats;
+    ErrorStats {
+        mask_percent: 100.0 * mismatches as f64 / n as f64,
+        depth_p50: percentile(&errors, 0.5).unwrap_or(0.0),
+        depth_p99: percentile(&errors, 0.99).unwrap_or(0.0),
+        depth_max: errors.last().copied().unwrap_or(0.0),
+        iterations_mean: stats.mean(),
+        iterations_p99: percentile(&iterations, 0.99).unwrap_or(0),
+    }
+}
+
+/// A double-double number hi + lo, |lo| ≤ ulp(hi)/2: about 106 bits (Dekker 1971, Knuth's
+/// TwoSum and an FMA-based TwoProduct).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Dd {
+    hi: f64,
+    lo: f64,
+}
+
+impl Dd {
+    const ZERO: Dd = Dd { hi: 0.0, lo: 0.0 };
+
+    fn from(x: f64) -> Dd {
+        Dd { hi: x, lo: 0.0 }
+    }
+
+    fn two_sum(a: f64, b: f64) -> Dd {
+        let s = a + b;
+        let bb = s - a;
+        Dd {
+            hi: s,
+            lo: (a - (s - bb)) + (b - bb),
+        }
+    }
+
+    fn add(self, o: Dd) -> Dd {
+        let s = Dd::two_sum(self.hi, o.hi);
+        let t = Dd::two_sum(self.lo, o.lo);
+        let v = Dd::two_sum(s.hi, s.lo + t.hi);
+        Dd::two_sum(v.hi, v.lo + t.lo)
+    }
+
+    fn mul(self, o: Dd) -> Dd {
+        let p = self.hi * o.hi;
+        let e = self.hi.mul_add(o.hi, -p);
+        Dd::two_sum(p, e + (self.hi * o.lo + self.lo * o.hi))
+    }
+
+    fn signum(self) -> f64 {
+        if self.hi != 0.0 {
+            self.hi.signum()
+        } else {
+            self.lo.signum() * f64::from(u8::from(self.lo != 0.0))
+        }
+    }
+}
+
+/// sign f(L(u, v, w)) with L and f evaluated in double-double from the f64 camera.
+fn sign_along_ray(f: &Polynomial, frustum: &Frustum, u: f64, v: f64, w: f64) -> f64 {
+    let d = frustum.direction(u, v).to_array();
+    let e = frustum.eye.to_array();
+    let depth =
+        Dd::from(frustum.z_near).add(Dd::from(w).mul(Dd::from(frustum.z_far - frustum.z_near)));
+    let q: [Dd; 3] = [0, 1, 2].map(|k| Dd::from(e[k]).add(depth.mul(Dd::from(d[k]))));
+    let mut sum = Dd::ZERO;
+    for t in f.terms() {
+        let mut m = Dd::from(t.coefficient);
+        for (axis, &p) in t.exponents.iter().enumerate() {
+            for _ in 0..p {
+                m = m.mul(q[axis]);
+            }
+        }
+        sum = sum.add(m);
+    }
+    sum.signum()
+}
+
+/// The independent root of one ray: the first sign change of f (double-double) among
+/// `samples` + 1 equally spaced points of the clip interval, bisected to 1e-15 in w.
+pub fn independent_root(
+    f: &Polynomial,
+    frustum: &Frustum,
+    u: f64,
+    v: f64,
+    samples: usize,
+) -> Option<f64> {
+    let (a, b) = frustum.clip_interval(u, v)?;
+    let sign = |w: f64| sign_along_ray(f, frustum, u, v, w);
+    let mut lo = a;
+    let mut s_lo = sign(a);
+    if s_lo == 0.0 {
+        return Some(a);
+    }
+    for i in 1..=samples {
+        let w = a + (b - a) * i as f64 / samples as f64;
+        let s = sign(w);
+        if s == 0.0 {
+            return Some(w);
+        }
+        if s != s_lo {
+            let mut hi = w;
+            while hi - lo > 1e-15 {
+                let mid = 0.5 * (lo + hi);
+                let sm = sign(mid);
+                if sm == 0.0 {
+                    return Some(mid);
+                }
+                if sm == s_lo {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            return Some(0.5 * (lo + hi));
+        }
+        lo = w;
+        s_lo = s;
+    }
+    None
+}
+
+/// How the reference compares with [`independent_root`] on a subset of rays.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CrossCheck {
+    pub rays: usize,
+    /// Rays where both find a root, and the largest |Δw| among them.
+    pub both_hit: usize,
+    pub max_dw: f64,
+    /// Rays where both find none.
+    pub both_miss: usize,
+    /// Rays where the scan found no sign change but the reference has a root, and f
+    /// (double-double) does change sign within ±1e-12 of it, with no sign change at the scan's
+    /// samples before it: roots closer together than a sample step, which the scan cannot
+    /// separate but the reference's root is confirmed to be the first.
+    pub confirmed_by_bracket: usize,
+    /// Rays where the two disagree otherwise (tangent rays).
+    pub disagree: usize,
+}
+
+/// The reference's root of the ray of (u, v) in f64 (the frame stores depth in f32, which
+/// alone costs up to about 6e-8 of the depth range).
+pub fn reference_root(
+    form: &crate::vff::FrustumForm,
+    frustum: &Frustum,
+    u: f64,
+    v: f64,
+) -> Option<f64> {
+    let (a, b) = frustum.clip_interval(u, v)?;
+    let mut c = crate::ray::ray_coefficients_direct(form, u, v);
+    crate::ray::restrict_to_clip(&mut c, a, b);
+    let mut scratch = crate::roots::RootScratch::default();
+    crate::roots::smallest_root(&c, a, b, &reference_settings(), &mut scratch).root
+}
+
+/// Compares the reference's f64 roots ([`reference_root`]) with [`independent_root`] (4096
+/// samples per ray) on every `stride`-th pixel in each direction.
+pub fn cross_check(scene: &Scene, stride: u32) -> CrossCheck {
+    let Ok(frustum) = scene.frustum() else {
+        return CrossCheck::default();
+    };
+    let form = crate::vff::FrustumForm::by_interpolation(&scene.polynomial, &frustum);
+    let mut out = CrossCheck::default();
+    for r in (0..frustum.height).step_by(stride as usize) {
+        for p in (0..frustum.width).step_by(stride as usize) {
+            let (u, v) = (frustum.u_of_column(p), frustum.v_of_row(r));
+            if frustum.clip_interval(u, v).is_none() {
+                continue;
+            }
+            out.rays += 1;
+            let ours = reference_root(&form, &frustum, u, v);
+            match (
+                ours,
+                independent_root(&scene.polynomial, &frustum, u, v, 4096),
+            ) {
+                (Some(a), Some(b)) => {
+                    out.both_hit += 1;
+                    out.max_dw = out.max_dw.max((a - b).abs());
+                }
+                (None, None) => out.both_miss += 1,
+                (Some(w), None) => {
+                    let sign = |x: f64| sign_along_ray(&scene.polynomial, &frustum, u, v, x);
+                    let (lo, hi) = (sign(w - 1e-12), sign(w + 1e-12));
+                    if lo != 0.0 && hi != 0.0 && lo != hi {
+                        out.confirmed_by_bracket += 1;
+                    } else {
+                        out.disagree += 1;
+                    }
+                }
+                (None, Some(_)) => out.disagree += 1,
+            }
+        }
+    }
+    out
+}
+
+/// A colour map for t in [0, 1]: dark blue → cyan → yellow → white, readable on screen.
+fn heat(t: f64) -> [u8; 4] {
+    let t = t.clamp(0.0, 1.0);
+    let stops = [
+        [20.0, 20.0, 80.0],
+        [30.0, 150.0, 200.0],
+        [250.0, 220.0, 60.0],
+        [255.0, 255.0, 255.0],
+    ];
+    let x = t * 3.0;
+    let k = (x.floor() as usize).min(2);
+    let f = x - k as f64;
+    let c = [0, 1, 2].map(|j| (stops[k][j] * (1.0 - f) + stops[k + 1][j] * f).round() as u8);
+    [c[0], c[1], c[2], 255]
+}
+
+/// Per-pixel root-finder iterations as an RGBA8 image: black where nothing was searched, else
+/// the heat map of iterations / max(iterations).
+pub fn iteration_image(frame: &Frame) -> Vec<u8> {
+    let max = frame.iterations.iter().copied().max().unwrap_or(0).max(1);
+    frame
+        .iterations
+        .iter()
+        .flat_map(|&k| {
+            if k == 0 {
+                [0, 0, 0, 255]
+            } else {
+                heat(f64::from(k) / f64::from(max))
+            }
+        })
+        .collect()
+}
+
+/// Per-pixel error against a reference as an RGBA8 image: magenta where the hit masks differ,
+/// black where neither hits, else the heat map of log10(|ΔZ|/(z_far − z_near)) from 1e-8
+/// (dark) to 1e-2 (white).
+pub fn error_image(frame: &Frame, reference: &Frame, frustum: &Frustum) -> Vec<u8> {
+    depth_errors(frame, reference, frustum)
+        .into_iter()
+        .enumerate()
+        .flat_map(|(i, e)| match e {
+            Some(e) => heat((e.max(1e-8).log10() + 8.0) / 6.0),
+            None if frame.flags[i].hit() != reference.flags[i].hit() => [255, 0, 255, 255],
+            None => [0, 0, 0, 255],
+        })
+        .collect()
+}
+
+/// max |G rounded from f64 − G computed in f32| / max |g_ijk|: what computing the view frustum
+/// form on the GPU in f32 would cost against computing it in f64 and rounding.
+pub fn form_f32_difference(f: &Polynomial, frustum: &Frustum) -> f64 {
+    let g64 = crate::vff::FrustumForm::by_interpolation(f, frustum);
+    let g32 = crate::vff::FrustumForm::by_interpolation_in_f32(f, frustum);
+    let scale = g64.max_abs();
+    if scale == 0.0 {
+        return 0.0;
+    }
+    g64.coefficients()
+        .iter()
+        .zip(&g32)
+        .map(|(&a, &b)| (f64::from(a as f32) - f64::from(b)).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+/// Chebyshev against equispaced interpolation nodes for the view frustum form of degree d:
+/// the condition numbers κ∞(Ω) and the errors max|G − G_power| / max|G_power| against the
+/// independent power-basis composition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NodeStudy {
+    pub chebyshev_condition: f64,
+    pub equispaced_condition: f64,
+    pub chebyshev_error: f64,
+    pub equispaced_error: f64,
+}
+
+pub fn node_study(f: &Polynomial, frustum: &Frustum) -> NodeStudy {
+    use crate::vff::{FrustumForm, chebyshev_nodes, condition_at, equispaced_nodes};
+    let d = f.degree() as usize;
+    let exact = FrustumForm::by_power_composition(f, frustum);
+    let scale = exact.max_abs().max(f64::MIN_POSITIVE);
+    let error = |g: &FrustumForm| {
+        g.coefficients()
+            .iter()
+            .zip(exact.coefficients())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+            / scale
+    };
+    let (cheb, equi) = (chebyshev_nodes(d), equispaced_nodes(d));
+    NodeStudy {
+        chebyshev_condition: condition_at(&cheb),
+        equispaced_condition: condition_at(&equi),
+        chebyshev_error: error(&FrustumForm::by_interpolation_at(f, frustum, &cheb)),
+        equispaced_error: error(&FrustumForm::by_interpolation_at(f, frustum, &equi)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gallery;
+
+    #[test]
+    fn double_double_keeps_what_f64_loses() {
+        // (1 + 2^-60) - 1 is lost in f64, kept in double-double.
+        let x = Dd::from(1.0).add(Dd::from(2f64.powi(-60)));
+        let y = x.add(Dd::from(-1.0));
+        assert_eq!(y.hi, 2f64.powi(-60));
+        let p = Dd::from(1.0 + 2f64.powi(-30)).mul(Dd::from(1.0 - 2f64.powi(-30)));
+        assert_eq!(p.add(Dd::from(-1.0)).hi, -(2f64.powi(-60)));
+    }
+
+    /// The reference agrees with the independent double-double scan on every sampled ray of
+    /// three gallery scenes where both find a root, to 1e-9 in w.
+    #[test]
+    fn reference_agrees_with_the_independent_root() {
+        for name in ["torus", "cayley_cubic", "barth_sextic"] {
+            let mut d = gallery::description(name).expect("gallery");
+            d.image.width = Some(40);
+            d.image.height = Some(40);
+            let s = reference_scene(&Scene::new(d, name).expect("valid"));
+            let check = cross_check(&s, 4);
+            assert!(check.both_hit > 10, "{name}: {check:?}");
+            assert!(check.max_dw < 1e-9, "{name}: {check:?}");
+            assert!(check.disagree * 20 <= check.rays, "{name}: {check:?}");
+        }
+    }
+
+    #[test]
+    fn chebyshev_nodes_condition_better_than_equispaced() {
+        let s = gallery::scene("chmutov_octic").expect("gallery");
+        let fr = s.frustum().expect("view");
+        let study = node_study(&s.polynomial, &fr);
+        assert!(
+            study.chebyshev_condition < study.equispaced_condition,
+            "{study:?}"
+        );
+        assert!(study.chebyshev_error < 1e-10, "{study:?}");
+        // Computing G in f32 loses far more than rounding the f64 G (at most 2^-24 of each
+        // coefficient): for the Chmutov octic about 1.6e-3 of max|g| (cancellation in Ω^-1
+        // products and f's terms), which is why G stays on the CPU in f64.
+        let f32_gap = form_f32_difference(&s.polynomial, &fr);
+        assert!(f32_gap > 1e-6 && f32_gap < 1e-1, "{f32_gap}");
+    }
+}

@@ -19,8 +19,24 @@ fn illinois(c: array<f32, MAX_COEFFS>, n: u32, lo: f32, hi: f32, tol: f32, cap: 
     var side = 0;
     for (var step = 0u; step < cap; step++) {
         let x = clamp(l - fl * (h - l) / (fh - fl), l, h);
-        if abs(x - previous) < tol || h - l < tol {
+        if h - l < tol {
             return vec3<f32>(x, f32(step), 1.0);
+        }
+        // Agreement of successive estimates counts only with a sign change within ±tol.
+        if abs(x - previous) < tol {
+            let a = max(x - tol, l);
+            let b = min(x + tol, h);
+            var fa = fl;
+            if a != l {
+                fa = bernstein_eval(c, n, clamp((a - lo) / (hi - lo), 0.0, 1.0));
+            }
+            var fb = fh;
+            if b != h {
+                fb = bernstein_eval(c, n, clamp((b - lo) / (hi - lo), 0.0, 1.0));
+            }
+            if fa == 0.0 || fb == 0.0 || opposite(fa, fb) {
+                return vec3<f32>(x, f32(step), 1.0);
+            }
         }
         previous = x;
         let fx = bernstein_eval(c, n, clamp((x - lo) / (hi - lo), 0.0, 1.0));

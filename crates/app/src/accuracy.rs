@@ -322,6 +322,9 @@ pub fn run(args: AccuracyArgs, out: &mut impl Write) -> anyhow::Result<()> {
         let scene = Scene::new(d, &name)?;
         let frustum = scene.frustum()?;
         bar.set_message(format!("{name}: reference"));
+        if bar.is_hidden() {
+            writeln!(out, "  {name} (degree {})", scene.degree())?;
+        }
         let reference = render_cpu(&accuracy::reference_scene(&scene))?;
         facts.push(SceneFacts {
             name: name.clone(),
@@ -364,10 +367,12 @@ pub fn run(args: AccuracyArgs, out: &mut impl Write) -> anyhow::Result<()> {
             image.rgba = accuracy::error_image(&frame, &reference, &frustum);
             let path = args.out.join("heatmaps").join(format!("{name}_worst.png"));
             image.write_png(&path)?;
-            bar.println(format!(
-                "{name}: worst configuration {what} → {}",
-                path.display()
-            ));
+            let line = format!("{name}: worst configuration {what} → {}", path.display());
+            if bar.is_hidden() {
+                writeln!(out, "    {line}")?;
+            } else {
+                bar.println(line);
+            }
         }
     }
     bar.finish_and_clear();
@@ -425,9 +430,9 @@ fn report(rows: &[Row], facts: &[SceneFacts], adapter: &str, size: u32, runs: u3
     let _ = writeln!(s, "## Summary: Pareto-optimal configurations per scene\n");
     let _ = writeln!(
         s,
-        "| scene | d | fastest with depth p99 ≤ 1e-4 and mask ≤ 0.5% | ms | most accurate | ms | error | Pareto front (fast → accurate) |"
+        "| scene | d | fastest with depth p99 ≤ 1e-4 and mask ≤ 0.5% | ms | most accurate | ms | error | Pareto front (fast → accurate) | Pareto front of the GPU configurations |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
     for f in facts {
         let scene_rows: Vec<&Row> = rows.iter().filter(|r| r.scene == f.name).collect();
         if scene_rows.is_empty() {
@@ -442,16 +447,28 @@ fn report(rows: &[Row], facts: &[SceneFacts], adapter: &str, size: u32, runs: u3
             .iter()
             .min_by(|a, b| a.error().total_cmp(&b.error()))
             .expect("non-empty");
-        let front: Vec<String> = pareto(&scene_rows)
-            .into_iter()
-            .map(|i| {
-                let r = scene_rows[i];
-                format!("{} ({:.1} ms, {:.1e})", label(r), r.median_ms, r.error())
-            })
+        let front_of = |rows: &[&Row]| -> String {
+            let list: Vec<String> = pareto(rows)
+                .into_iter()
+                .map(|i| {
+                    let r = rows[i];
+                    format!("{} ({:.1} ms, {:.1e})", label(r), r.median_ms, r.error())
+                })
+                .collect();
+            if list.is_empty() {
+                "—".into()
+            } else {
+                list.join("; ")
+            }
+        };
+        let gpu_rows: Vec<&Row> = scene_rows
+            .iter()
+            .copied()
+            .filter(|r| r.config.precision != Precision::CpuF64)
             .collect();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.1} | {:.1e} | {} |",
+            "| {} | {} | {} | {} | {} | {:.1} | {:.1e} | {} | {} |",
             f.name,
             f.degree,
             good.map_or("none".into(), |r| label(r)),
@@ -459,7 +476,8 @@ fn report(rows: &[Row], facts: &[SceneFacts], adapter: &str, size: u32, runs: u3
             label(best),
             best.median_ms,
             best.error(),
-            front.join("; ")
+            front_of(&scene_rows),
+            front_of(&gpu_rows)
         );
     }
     let _ = writeln!(s, "\n## How far the reference is trusted\n");
@@ -575,9 +593,16 @@ fn plot(path: &Path, name: &str, rows: &[&Row]) -> anyhow::Result<()> {
             chart
                 .configure_mesh()
                 .x_desc("median frame time, ms")
-                .y_desc("depth p99 + mask fraction")
+                .y_desc("depth p99 + mask fraction (0 plotted at 1e-9)")
                 .y_label_formatter(&|y| format!("{y:.0e}"))
-                .x_label_formatter(&|x| format!("{x:.3}"))
+                .x_labels(6)
+                .x_label_formatter(&|x| {
+                    if *x >= 10.0 {
+                        format!("{x:.0}")
+                    } else {
+                        format!("{x:.1}")
+                    }
+                })
                 .label_style(("sans-serif", 14))
                 .draw()?;
             let mut methods: Vec<String> = rows.iter().map(|r| r.config.method()).collect();

@@ -406,7 +406,8 @@ pub const HYBRID_STACK: usize = 40;
 /// - V = 1 with c_0 c_d < 0: exactly one simple zero, bracketed by the end values c_0 = p(lo)
 ///   and c_d = p(hi). Illinois regula falsi (the retained end's value halved when the same
 ///   end is kept twice) converges superlinearly inside the bracket and never leaves it. It
-///   stops when the bracket is narrower than the tolerance or two estimates agree to it;
+///   stops when the bracket is narrower than the tolerance, or when two estimates agree to it
+///   and p changes sign within the tolerance of the estimate;
 /// - V ≥ 2: the piece is split at its midpoint by de Casteljau and both halves are pushed,
 ///   the left on top. A piece narrower than the tolerance with V ≥ 2 (a cluster or an even
 ///   zero) is reported at its midpoint.
@@ -484,8 +485,20 @@ fn illinois(c: &[f64], lo: f64, hi: f64, tol: f64, cap: u32) -> (f64, u32, bool)
     let mut side = 0i8;
     for step in 0..cap {
         let x = (l - fl * (h - l) / (fh - fl)).clamp(l, h);
-        if (x - previous).abs() < tol || h - l < tol {
+        if h - l < tol {
             return (x, step, true);
+        }
+        // Successive estimates can agree while one end of the bracket lags far behind, so
+        // agreement counts only with a sign change within ±tol of x.
+        if (x - previous).abs() < tol {
+            let (a, b) = ((x - tol).max(l), (x + tol).min(h));
+            let (fa, fb) = (
+                if a == l { fl } else { p(a) },
+                if b == h { fh } else { p(b) },
+            );
+            if fa == 0.0 || fb == 0.0 || opposite(fa, fb) {
+                return (x, step, true);
+            }
         }
         previous = x;
         let fx = p(x);

@@ -137,6 +137,10 @@ struct Overrides {
     /// Steps of `--root-finder sign-marching`.
     #[arg(long, value_name = "N")]
     marching_steps: Option<u32>,
+    /// Precision of the GPU's roots: f32, or f32 polished in f64 (the default, where the
+    /// device has SHADER_F64).
+    #[arg(long, value_enum)]
+    gpu_precision: Option<PrecisionArg>,
     /// Flag singular points (and highlight them); `--no-singularities` turns it off.
     #[arg(long, overrides_with = "no_singularities")]
     singularities: bool,
@@ -159,6 +163,12 @@ struct Overrides {
     antialias: bool,
     #[arg(long, hide = true)]
     no_antialias: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum PrecisionArg {
+    F32,
+    F64Polish,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -396,6 +406,12 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     if o.marching_steps.is_some() {
         d.render.marching_steps = o.marching_steps;
     }
+    if let Some(p) = o.gpu_precision {
+        d.render.gpu_precision = Some(match p {
+            PrecisionArg::F32 => surfcast_core::scene::GpuPrecision::F32,
+            PrecisionArg::F64Polish => surfcast_core::scene::GpuPrecision::F64Polish,
+        });
+    }
     if o.singularities || o.no_singularities {
         d.effects.singularities = Some(o.singularities);
     }
@@ -452,6 +468,7 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         RanOn::Gpu {
             adapter,
             timestamps,
+            polished,
         } => {
             let used = r.tolerance.max(surfcast_gpu::F32_TOLERANCE_FLOOR);
             let tolerance = if used > r.tolerance {
@@ -464,7 +481,8 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
             } else {
                 " (wall clock)"
             };
-            (format!("gpu (f32) {adapter}"), tolerance, clock)
+            let precision = if *polished { "f32, f64 polish" } else { "f32" };
+            (format!("gpu ({precision}) {adapter}"), tolerance, clock)
         }
     };
     writeln!(
@@ -514,7 +532,12 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
 /// Where a frame was rendered.
 enum RanOn {
     Cpu,
-    Gpu { adapter: String, timestamps: bool },
+    Gpu {
+        adapter: String,
+        timestamps: bool,
+        /// The f64 polish ran.
+        polished: bool,
+    },
 }
 
 /// Renders on the GPU; without any adapter, warns once and renders on the CPU instead. Any
@@ -574,11 +597,13 @@ fn render_gpu(
         }
     }
     let frame = renderer.render(scene).context("GPU render")?;
+    let polished = frame.timings.iter().any(|t| t.stage == "polish");
     Ok((
         frame,
         RanOn::Gpu {
             adapter: context.adapter_description(),
             timestamps: context.has_timestamps(),
+            polished,
         },
     ))
 }

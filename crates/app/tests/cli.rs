@@ -379,9 +379,9 @@ fn png_difference(a: &Path, b: &Path, levels: u8) -> f64 {
 /// package hold the depth and mask figures).
 #[test]
 fn gpu_is_the_default_backend_and_draws_the_cpu_picture() {
-    if surfcast_gpu::testing::context_or_skip("gpu_is_the_default_backend").is_none() {
+    let Some(ctx) = surfcast_gpu::testing::context_or_skip("gpu_is_the_default_backend") else {
         return;
-    }
+    };
     let dir = tempfile::tempdir().expect("tempdir");
     let (gpu, cpu) = (dir.path().join("gpu.png"), dir.path().join("cpu.png"));
     let common = [
@@ -395,7 +395,28 @@ fn gpu_is_the_default_backend_and_draws_the_cpu_picture() {
     let o = surfcast(&[&common[..], &[gpu.to_str().expect("utf-8")]].concat());
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(out.contains(" on gpu (f32) "), "{out}");
+    let label = if ctx.has_f64() {
+        " on gpu (f32, f64 polish) "
+    } else {
+        " on gpu (f32) "
+    };
+    assert!(out.contains(label), "{out}");
+    let o = surfcast(&[
+        "render",
+        "--gallery",
+        "sphere",
+        "--size",
+        "16x16",
+        "--gpu-precision",
+        "f32",
+        "-o",
+        dir.path().join("f32.png").to_str().expect("utf-8"),
+    ]);
+    let f32_only = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        f32_only.contains(" on gpu (f32) ") && !f32_only.contains("polish "),
+        "{f32_only}"
+    );
     assert!(
         out.contains("roots") && out.contains("shade"),
         "pass times: {out}"

@@ -164,6 +164,20 @@ pub struct RenderSection {
     pub max_iterations: Option<u32>,
     /// Steps of `root_finder = "sign_marching"`.
     pub marching_steps: Option<u32>,
+    /// Precision of the GPU's roots (the CPU renderer is f64 throughout).
+    pub gpu_precision: Option<GpuPrecision>,
+}
+
+/// `[render] gpu_precision`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GpuPrecision {
+    /// Roots in f32 only.
+    F32,
+    /// Roots in f32, then Newton steps in f64 on f itself, where the device has
+    /// `SHADER_F64` (elsewhere the same as f32).
+    #[default]
+    F64Polish,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -239,6 +253,7 @@ pub struct Scene {
     /// The top row's colour of a vertical background gradient.
     pub background_top: Option<[f64; 3]>,
     pub render: RootSettings,
+    pub gpu_precision: GpuPrecision,
     pub front: Material,
     pub back: Material,
     pub lights: Vec<Light>,
@@ -492,6 +507,7 @@ impl Scene {
             origin: origin.to_string(),
             clip_shape,
             background_top: d.image.background_top,
+            gpu_precision: d.render.gpu_precision.unwrap_or_default(),
             effects,
             polynomial,
             camera,
@@ -765,6 +781,7 @@ mod tests {
                 tolerance: Some(1e-9),
                 max_iterations: Some(1),
                 marching_steps: Some(64),
+                gpu_precision: Some(GpuPrecision::F32),
             },
             materials: MaterialSection {
                 front: Some(patch),

@@ -201,9 +201,13 @@ impl Renderer {
         self.options
     }
 
-    /// The passes a frame of `scene` runs on this device, in order (see [`graph::plan`]).
+    /// The passes a frame of `scene` runs on this device, in order (see [`graph::plan`]): the
+    /// polish where this renderer and the scene's `gpu_precision` ask for it and the device
+    /// has f64.
     pub fn plan(&self, scene: &Scene) -> Vec<Pass> {
-        graph::plan(scene, self.polishes())
+        let polish =
+            self.polishes() && scene.gpu_precision == surfcast_core::scene::GpuPrecision::F64Polish;
+        graph::plan(scene, polish)
     }
 
     /// Whether frames get the f64 polishing pass (asked for, and the device has f64).

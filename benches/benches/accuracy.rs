@@ -68,11 +68,11 @@ fn accuracy(c: &mut Criterion) {
         Ok(ctx) => {
             let f32_only = RendererOptions {
                 polish: false,
-                ..RendererOptions::default()
+                ..RendererOptions::gpu_only()
             };
             let mut list = vec![("gpu_f32", Renderer::new(&ctx, f32_only).expect("shaders"))];
             if ctx.has_f64() {
-                let polished = Renderer::new(&ctx, RendererOptions::default()).expect("shaders");
+                let polished = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders");
                 list.push(("gpu_f64_polish", polished));
             }
             list

@@ -48,7 +48,7 @@ fn effects(c: &mut Criterion) {
         }
     };
     eprintln!("effects: adapter {}", context.adapter_description());
-    let renderer = Renderer::new(&context, RendererOptions::default()).expect("shaders");
+    let renderer = Renderer::new(&context, RendererOptions::gpu_only()).expect("shaders");
     let mut frames = c.benchmark_group("effects");
     frames
         .sample_size(10)
@@ -114,7 +114,7 @@ fn barth_effects(c: &mut Criterion) {
         eprintln!("barth_effects: no GPU; nothing to measure");
         return;
     };
-    let renderer = Renderer::new(&context, RendererOptions::default()).expect("shaders");
+    let renderer = Renderer::new(&context, RendererOptions::gpu_only()).expect("shaders");
     let shadows = |d: &mut surfcast_core::scene::SceneDescription| {
         d.lights = surfcast_core::shade::Light::defaults();
         for l in &mut d.lights {
@@ -206,7 +206,7 @@ fn barth_reuse(c: &mut Criterion) {
         eprintln!("barth_reuse: no GPU; nothing to measure");
         return;
     };
-    let renderer = Renderer::new(&context, RendererOptions::default()).expect("shaders");
+    let renderer = Renderer::new(&context, RendererOptions::gpu_only()).expect("shaders");
     let mut group = c.benchmark_group("barth_reuse");
     group
         .sample_size(10)

@@ -39,7 +39,7 @@ fn gpu_frame(c: &mut Criterion) {
         }
     };
     eprintln!("gpu_frame: adapter {}", context.adapter_description());
-    let specialised = Renderer::new(&context, RendererOptions::default()).expect("shaders");
+    let specialised = Renderer::new(&context, RendererOptions::gpu_only()).expect("shaders");
     let runtime_degree = Renderer::new(
         &context,
         RendererOptions {

@@ -46,7 +46,7 @@ fn tighter_tolerance_never_raises_the_error() {
     let ctx = testing::context_or_skip("tighter_tolerance_never_raises_the_error");
     let plain = RendererOptions {
         polish: false,
-        ..RendererOptions::default()
+        ..RendererOptions::gpu_only()
     };
     let renderer = ctx
         .as_ref()
@@ -108,7 +108,7 @@ fn f64_beats_f32_on_a_thin_shell() {
         &ctx,
         RendererOptions {
             polish: false,
-            ..RendererOptions::default()
+            ..RendererOptions::gpu_only()
         },
     )
     .expect("shaders compile");
@@ -121,7 +121,7 @@ fn f64_beats_f32_on_a_thin_shell() {
     println!("thin shell: cpu f64 {f64_cpu:?}\n            gpu f32 {f32_gpu:?}");
     assert!(f32_gpu.mask_percent > 5.0, "{f32_gpu:?}");
     if ctx.has_f64() {
-        let polished = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+        let polished = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
         let coarse = with(&s, settings(RootFinder::KnotInsertion, 1e-3));
         let before = errors(&s, &plain.render(&coarse).expect("gpu"));
         let after = errors(&s, &polished.render(&coarse).expect("gpu"));
@@ -171,7 +171,7 @@ fn marching_misses_thin_features_that_knot_insertion_finds() {
     else {
         return;
     };
-    let r = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let r = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     let gpu_marching = missed(&r.render(&with(&s, marching)).expect("gpu"));
     let gpu_knots = missed(
         &r.render(&with(&s, settings(RootFinder::KnotInsertion, 1e-6)))

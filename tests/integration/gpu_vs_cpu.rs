@@ -56,7 +56,7 @@ fn gpu_frames_match_the_cpu_reference_on_the_gallery() {
     else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     println!(
         "adapter: {}; f64 polishing: {}",
         ctx.adapter_description(),
@@ -111,7 +111,7 @@ fn singular_flags_match_the_cpu() {
     let Some(ctx) = testing::context_or_skip("singular_flags_match_the_cpu") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     let flagged = |f: &Frame| -> Vec<(i64, i64)> {
         (0..f.pixel_count())
             .filter(|&i| f.flags[i].has(surfcast_core::PixelFlags::SINGULAR))
@@ -176,7 +176,7 @@ fn gpu_antialiasing_halves_the_edge_error() {
     let Some(ctx) = testing::context_or_skip("gpu_antialiasing_halves_the_edge_error") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     for name in ["sphere", "torus", "barth_sextic"] {
         let plain_scene = scene_with_antialias(name, 128, false);
         let plain = renderer.render(&plain_scene).expect("gpu");
@@ -222,7 +222,7 @@ fn frames_record_the_planned_passes() {
     let Some(ctx) = testing::context_or_skip("frames_record_the_planned_passes") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     for (singularities, antialias) in [(false, false), (true, true)] {
         let mut scene = gallery::scene("kummer_quartic").expect("scene");
         scene.width = 32;
@@ -251,7 +251,7 @@ fn fog_matches_the_cpu_twin() {
     let Some(ctx) = testing::context_or_skip("fog_matches_the_cpu_twin") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     let mut scene = gallery::scene("tangle_cube").expect("scene");
     scene.width = 96;
     scene.height = 96;

@@ -93,7 +93,7 @@ fn gpu_shadows_and_point_lights_match_the_cpu() {
     let Some(ctx) = testing::context_or_skip("gpu_shadows_and_point_lights_match_the_cpu") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     let torus = r#"
 [surface]
 equation = "(x^2+y^2+z^2+0.84)^2 - 4*(x^2+y^2)"
@@ -261,7 +261,7 @@ transparency = true
     let Some(ctx) = testing::context_or_skip("transparency_blends_layers_and_gpu_matches") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     let gpu = renderer.render(&s).expect("gpu");
     assert!(gpu.timings.iter().any(|t| t.stage == "transparency"));
     let hits = count(&cpu, PixelFlags::HIT);
@@ -328,7 +328,7 @@ height = 64
     let Some(ctx) = testing::context_or_skip("clip_box_and_no_clipping") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     for (name, s, cpu) in [
         ("box", boxed.clone(), cpu),
         ("none", plane("none"), unclipped),
@@ -364,7 +364,7 @@ fn background_gradient() {
     let Some(ctx) = testing::context_or_skip("background_gradient") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     let gpu = renderer.render(&s).expect("gpu");
     for i in 0..cpu.pixel_count() {
         if !cpu.flags[i].hit() && !gpu.flags[i].hit() {
@@ -392,7 +392,7 @@ fn effect_examples_run_their_effects() {
     let ctx = testing::context_or_skip("effect_examples_run_their_effects");
     let renderer = ctx
         .as_ref()
-        .map(|c| Renderer::new(c, RendererOptions::default()).expect("shaders compile"));
+        .map(|c| Renderer::new(c, RendererOptions::gpu_only()).expect("shaders compile"));
     for (name, stage) in expected {
         let mut d = surfcast_core::gallery::description(name).expect("gallery");
         d.image.width = Some(40);

@@ -4,6 +4,7 @@
 mod accuracy;
 mod antialias;
 mod gpu_vs_cpu;
+mod hard_cases;
 mod lighting;
 mod reference;
 mod reuse;

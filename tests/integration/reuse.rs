@@ -71,7 +71,7 @@ fn changes_rerun_only_the_passes_after_them() {
     let Some(ctx) = testing::context_or_skip("changes_rerun_only_the_passes_after_them") else {
         return;
     };
-    let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile");
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     let geometry = if renderer.polishes() {
         vec![
             "column_coefficients",

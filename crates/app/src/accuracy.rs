@@ -281,12 +281,12 @@ pub fn run(args: AccuracyArgs, out: &mut impl Write) -> anyhow::Result<()> {
             Ok(ctx) => {
                 let plain = RendererOptions {
                     polish: false,
-                    ..RendererOptions::default()
+                    ..RendererOptions::gpu_only()
                 };
                 let f32_only = Renderer::new(&ctx, plain)?;
                 let polished = ctx
                     .has_f64()
-                    .then(|| Renderer::new(&ctx, RendererOptions::default()))
+                    .then(|| Renderer::new(&ctx, RendererOptions::gpu_only()))
                     .transpose()?;
                 ([Some(f32_only), polished], ctx.adapter_description())
             }

@@ -495,6 +495,13 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         r.finder.name(),
         r.max_iterations
     )?;
+    if let Some(remedy) = &frame.remedy {
+        writeln!(
+            out,
+            "  {} ({} of {} sampled rays ambiguous in f32)",
+            remedy.action, remedy.ambiguous_rays, remedy.sampled_rays
+        )?;
+    }
     let s = &frame.stats;
     writeln!(
         out,
@@ -597,6 +604,10 @@ fn render_gpu(
         }
     }
     let frame = renderer.render(scene).context("GPU render")?;
+    if frame.remedy.is_some() {
+        // The renderer chose the f64 CPU path for this view; the remedy line says why.
+        return Ok((frame, RanOn::Cpu));
+    }
     let polished = frame.timings.iter().any(|t| t.stage == "polish");
     Ok((
         frame,

@@ -380,6 +380,119 @@ pub fn node_study(f: &Polynomial, frustum: &Frustum) -> NodeStudy {
     }
 }
 
+/// How a view's rays fare in f32, estimated on a sample of them from G in f64.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct F32Risk {
+    pub sampled_rays: usize,
+    /// Sampled rays whose hit or miss the f32 rounding of their coefficients can flip, or
+    /// whose first root it moves beyond the polish's search radius (no polish can repair
+    /// these).
+    pub hit_ambiguous: usize,
+    /// Sampled rays whose first root that rounding moves by more than [`F32_ROOT_SLACK`] in w
+    /// (the f64 polish repairs these).
+    pub depth_ambiguous: usize,
+}
+
+/// A root whose f32 position is uncertain by more than this (in w) counts as ambiguous: the
+/// GPU's depth bound (1e-4 of the depth range).
+pub const F32_ROOT_SLACK: f64 = 1e-4;
+
+/// Share of ambiguous sampled rays above which a view needs f64: 1%, twice the GPU's hit-mask
+/// bound of 0.5%, because the estimate is pessimistic (on the gallery at 128² it calls 0.54%
+/// of the Chmutov octic's rays ambiguous where the GPU's f32 mask differs on 0.04%, and 2.7%
+/// of the Barth decic's where it differs on 0.93%).
+pub const F32_AMBIGUOUS_SHARE: f64 = 0.01;
+
+/// Samples per side of the ray grid of [`f32_risk`].
+pub const RISK_GRID: u32 = 24;
+
+impl F32Risk {
+    /// Whether f32 falls short for the view: more than [`F32_AMBIGUOUS_SHARE`] of the sampled
+    /// rays have an ambiguous hit, or, without an f64 polish (`polished` false), an ambiguous
+    /// depth.
+    pub fn needs_f64(&self, polished: bool) -> bool {
+        let limit = F32_AMBIGUOUS_SHARE * self.sampled_rays as f64;
+        self.hit_ambiguous as f64 > limit || (!polished && self.depth_ambiguous as f64 > limit)
+    }
+}
+
+/// The f32 rounding of a ray's coefficients, in units of ε32 · (max_k Σ_ij |g_ijk| B_i B_j +
+/// |c_k|): the worst the twin tests measured for the ray-coefficient passes (about 2.1).
+pub const F32_NOISE_ULPS: f64 = 2.0;
+
+/// A per-frame conditioning estimate from G, by perturbation: on a [`RISK_GRID`]² grid of
+/// rays, the f64 ray polynomial on its clip interval is searched as it is and with each
+/// coefficient moved by the rounding the GPU's f32 passes add, δ_k = [`F32_NOISE_ULPS`] ε32
+/// (max_k Σ_ij |g_ijk| B_i(u) B_j(v) + |c_k|), with two sign patterns (alternating, and a
+/// fixed pseudo-random one). A ray's hit is ambiguous when a perturbed search disagrees on
+/// hit or miss; its depth, when one moves the first root by more than [`F32_ROOT_SLACK`]. Cost: 3 f64 searches and
+/// two (d + 1)³ coefficient evaluations per sampled ray, about a millisecond at degree 6.
+pub fn f32_risk(form: &crate::vff::FrustumForm, frustum: &Frustum) -> F32Risk {
+    use crate::{ray, roots};
+    let eps32 = f64::from(f32::EPSILON);
+    let mut out = F32Risk::default();
+    let Some(size) = crate::vff::FrustumForm::from_coefficients(
+        form.degree(),
+        form.coefficients().iter().map(|g| g.abs()).collect(),
+    ) else {
+        return out;
+    };
+    let mut scratch = roots::RootScratch::default();
+    let settings = RootSettings {
+        tolerance: 1e-12,
+        ..RootSettings::default()
+    };
+    for i in 0..RISK_GRID {
+        for j in 0..RISK_GRID {
+            let u = (f64::from(i) + 0.5) / f64::from(RISK_GRID);
+            let v = (f64::from(j) + 0.5) / f64::from(RISK_GRID);
+            let Some((a, b)) = frustum.clip_interval(u, v) else {
+                continue;
+            };
+            out.sampled_rays += 1;
+            let raw = ray::ray_coefficients_direct(form, u, v);
+            let scale = ray::ray_coefficients_direct(&size, u, v)
+                .into_iter()
+                .fold(0.0, f64::max);
+            let search = |c: &[f64], scratch: &mut roots::RootScratch| {
+                let mut c = c.to_vec();
+                ray::restrict_to_clip(&mut c, a, b);
+                roots::smallest_root(&c, a, b, &settings, scratch).root
+            };
+            let exact = search(&raw, &mut scratch);
+            let (mut hit, mut depth) = (false, false);
+            for pattern in 0..2u64 {
+                let perturbed: Vec<f64> = raw
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &c)| {
+                        let sign = if pattern == 0 {
+                            if k % 2 == 0 { 1.0 } else { -1.0 }
+                        } else {
+                            let h = (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 63;
+                            if h == 0 { 1.0 } else { -1.0 }
+                        };
+                        c + sign * F32_NOISE_ULPS * eps32 * (scale + c.abs())
+                    })
+                    .collect();
+                match (exact, search(&perturbed, &mut scratch)) {
+                    // Beyond the polish's reach the f32 root is a different root: as bad as
+                    // a wrong hit.
+                    (Some(x), Some(y)) if (x - y).abs() > crate::render::POLISH_RADIUS => {
+                        hit = true
+                    }
+                    (Some(x), Some(y)) => depth |= (x - y).abs() > F32_ROOT_SLACK,
+                    (None, None) => {}
+                    _ => hit = true,
+                }
+            }
+            out.hit_ambiguous += usize::from(hit);
+            out.depth_ambiguous += usize::from(depth);
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -409,6 +522,42 @@ mod tests {
             assert!(check.max_dw < 1e-9, "{name}: {check:?}");
             assert!(check.disagree * 20 <= check.rays, "{name}: {check:?}");
         }
+    }
+
+    #[test]
+    fn the_risk_estimate_flags_a_thin_shell_and_not_a_torus() {
+        let shell = |delta: f64| {
+            let d = crate::scene::SceneDescription::from_toml(
+                &format!("[surface]\nequation = \"(x^2+y^2+z^2-1)*(x^2+y^2+z^2-{})\"\n[camera]\neye = [0, 0, 3]\n[clip]\nradius = 1.2\n[image]\nwidth = 32\nheight = 32\n", (1.0 + delta) * (1.0 + delta)),
+                "shell",
+            )
+            .expect("toml");
+            Scene::new(d, "shell").expect("valid")
+        };
+        let risk = |s: &Scene| {
+            let fr = s.frustum().expect("view");
+            f32_risk(
+                &crate::vff::FrustumForm::by_interpolation(&s.polynomial, &fr),
+                &fr,
+            )
+        };
+        for name in gallery::names() {
+            let r = risk(&gallery::scene(name).expect("gallery"));
+            println!("{name}: {r:?}");
+        }
+        for delta in [1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
+            println!("shell {delta:e}: {:?}", risk(&shell(delta)));
+        }
+        for name in ["torus", "barth_sextic", "cayley_cubic", "chmutov_octic"] {
+            let r = risk(&gallery::scene(name).expect("gallery"));
+            assert!(!r.needs_f64(true), "{name}: {r:?}");
+        }
+        // The Barth decic, where the GPU's f32 mask differs on 0.93% of the pixels, is flagged.
+        assert!(risk(&gallery::scene("barth_decic").expect("gallery")).needs_f64(true));
+        let thin = risk(&shell(1e-5));
+        assert!(thin.needs_f64(true), "{thin:?}");
+        let thick = risk(&shell(1e-1));
+        assert!(!thick.needs_f64(true), "{thick:?}");
     }
 
     #[test]

@@ -85,6 +85,19 @@ pub struct Frame {
     pub stats: IterationStats,
     /// Pixels the antialiasing pass worked on (0 when it did not run).
     pub edge_pixels: u64,
+    /// Set when the renderer found f32 insufficient for this view and rendered it another
+    /// way (see `surfcast_core::accuracy::f32_risk`).
+    pub remedy: Option<Remedy>,
+}
+
+/// What a renderer did about a view that f32 cannot resolve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Remedy {
+    /// Sampled rays whose f32 result the estimate calls ambiguous, of those sampled.
+    pub ambiguous_rays: usize,
+    pub sampled_rays: usize,
+    /// What was done instead, e.g. "roots in f64 on the CPU".
+    pub action: &'static str,
 }
 
 /// Why a frame could not be written. The target file is then untouched.
@@ -114,6 +127,7 @@ impl Frame {
             timings: Vec::new(),
             stats: IterationStats::default(),
             edge_pixels: 0,
+            remedy: None,
         }
     }
 

@@ -26,7 +26,7 @@ pub mod vec3;
 pub mod vff;
 
 pub use camera::{Camera, ClipShape, ClipSphere, Frustum, ViewError};
-pub use frame::{Frame, PixelFlags, StageTiming};
+pub use frame::{Frame, PixelFlags, Remedy, StageTiming};
 pub use parse::{ParseError, parse_equation};
 pub use poly::{MAX_DEGREE, Polynomial};
 pub use render::render_cpu;

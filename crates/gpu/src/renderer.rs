@@ -48,6 +48,9 @@ pub struct RendererOptions {
     /// Refine each f32 root by Newton steps in f64 (the `polish` pass), on devices with
     /// `SHADER_F64`; elsewhere the option has no effect.
     pub polish: bool,
+    /// Estimate per frame whether f32 can resolve the view (`accuracy::f32_risk`), and render
+    /// the frames it cannot with the f64 CPU renderer instead; the frame's `remedy` says so.
+    pub auto_f64: bool,
 }
 
 impl Default for RendererOptions {
@@ -56,6 +59,18 @@ impl Default for RendererOptions {
             specialize_degree: true,
             max_tile_pixels: None,
             polish: true,
+            auto_f64: true,
+        }
+    }
+}
+
+impl RendererOptions {
+    /// The defaults, but every frame on the GPU (no automatic f64 fallback): for tests and
+    /// benchmarks that measure the GPU itself.
+    pub fn gpu_only() -> RendererOptions {
+        RendererOptions {
+            auto_f64: false,
+            ..RendererOptions::default()
         }
     }
 }
@@ -260,11 +275,59 @@ impl Renderer {
     }
 
     /// Renders `scene`: the view frustum form on the CPU (f64), everything per pixel on the GPU.
+    ///
+    /// With [`RendererOptions::auto_f64`], a view that f32 cannot resolve (see
+    /// `surfcast_core::accuracy::f32_risk`) is rendered by the f64 CPU renderer instead, and
+    /// the frame's `remedy` records it; the estimate's time is the `f32_risk` stage.
     pub fn render(&self, scene: &Scene) -> Result<Frame, GpuError> {
         let frustum = scene.frustum()?;
         let t = Instant::now();
         let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
         let vff_seconds = t.elapsed().as_secs_f64();
+        if self.options.auto_f64 {
+            let t = Instant::now();
+            let risk = surfcast_core::accuracy::f32_risk(&form, &frustum);
+            let risk_seconds = t.elapsed().as_secs_f64();
+            let polished = self.polishes()
+                && scene.gpu_precision == surfcast_core::scene::GpuPrecision::F64Polish;
+            if risk.needs_f64(polished) {
+                let mut frame = surfcast_core::render_cpu(scene)?;
+                let limit = surfcast_core::accuracy::F32_AMBIGUOUS_SHARE * risk.sampled_rays as f64;
+                frame.remedy = Some(surfcast_core::Remedy {
+                    ambiguous_rays: if risk.hit_ambiguous as f64 > limit {
+                        risk.hit_ambiguous
+                    } else {
+                        risk.depth_ambiguous
+                    },
+                    sampled_rays: risk.sampled_rays,
+                    action: "f32 cannot resolve this view: rendered in f64 on the CPU",
+                });
+                frame.timings.insert(
+                    0,
+                    StageTiming {
+                        stage: "f32_risk",
+                        seconds: risk_seconds,
+                    },
+                );
+                return Ok(frame);
+            }
+            let mut frame = self.render_with_form(scene, &frustum, &form)?;
+            frame.timings.insert(
+                0,
+                StageTiming {
+                    stage: "f32_risk",
+                    seconds: risk_seconds,
+                },
+            );
+            frame.timings.insert(
+                0,
+                StageTiming {
+                    stage: "frustum_form",
+                    seconds: vff_seconds,
+                },
+            );
+            return Ok(frame);
+        }
         let mut frame = self.render_with_form(scene, &frustum, &form)?;
         frame.timings.insert(
             0,

@@ -22,7 +22,7 @@ fn scene(name: &str, width: u32, height: u32) -> Scene {
 
 fn renderer(test: &str) -> Option<Renderer> {
     let ctx = testing::context_or_skip(test)?;
-    Some(Renderer::new(&ctx, RendererOptions::default()).expect("shaders compile"))
+    Some(Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile"))
 }
 
 fn form_of(scene: &Scene) -> (Frustum, FrustumForm) {
@@ -411,7 +411,7 @@ fn tiles_and_specialisation_do_not_change_the_frame() {
         return;
     };
     let s = scene("barth_sextic", 50, 37);
-    let whole = Renderer::new(&ctx, RendererOptions::default())
+    let whole = Renderer::new(&ctx, RendererOptions::gpu_only())
         .expect("shaders")
         .render(&s)
         .expect("render");

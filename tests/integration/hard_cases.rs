@@ -6,7 +6,7 @@
 //! frame: no NaN anywhere and finite depth and unit normals on hits; no isolated speckle (a
 //! pixel whose hit status differs from all 8 neighbours where the reference has none);
 //! iterations within the cap; hit-mask disagreement and depth error within the case's bounds;
-//! and the same frame for f and c·f (c = 1e-6, 1e6). `cargo test -p surfcast-tests hard --
+//! and the same frame for f and c·f (c = 1e-8, 1e8). `cargo test -p surfcast-tests hard --
 //! --nocapture` prints the table of docs/hard-cases.md.
 
 use std::time::Instant;
@@ -262,7 +262,7 @@ fn cases() -> Vec<Case> {
             "far",
         ),
         // Expanded, f has terms of size 1e12 that cancel to O(1) near the surface, so f64
-        // keeps about 4 digits of f there: scaling f by 1e-6 changes the rounding of G and
+        // keeps about 4 digits of f there: scaling f by 1e-8 changes the rounding of G and
         // moves depth by p99 8e-4 (measured). The bound says what f64 reaches; the remedy
         // (evaluating f in coordinates centred on the clip sphere) is not implemented.
         Bounds {
@@ -460,7 +460,7 @@ fn hard_cases_stay_within_their_bounds() {
         within(name, "cpu", &e_cpu, case.cpu);
         // c·f: the same picture to within the case's bounds (rounding of G differs, so at high
         // degree roots move within the conditioning).
-        for c in [1e-6, 1e6] {
+        for c in [1e-8, 1e8] {
             let mut scaled = s.clone();
             scaled.polynomial = scaled.polynomial.scaled(c);
             let f = render_cpu(&scaled).expect("cpu");

@@ -79,20 +79,19 @@ pub fn composite(
 ) -> [u8; 4] {
     let mut color = [0.0; 3];
     let mut transmittance = 1.0;
-    let mut c = c.to_vec();
-    let (mut a, b) = interval;
-    let mut w = first;
-    let mut count = 0;
-    while let Some(x) = w {
-        let (hit, linear) = surface_color(
-            scene,
-            frustum,
-            lights,
-            u,
-            v,
-            x,
-            if count == 0 { shadowed } else { 0 },
-        );
+    // The GPU stops searching once the transmittance is negligible; the twin finds all the
+    // layers and stops shading at the same point, which gives the same colour.
+    let found = layer_roots(
+        c,
+        interval,
+        first,
+        scene.effects.layers,
+        &scene.render,
+        scratch,
+    );
+    for (k, &x) in found.iter().enumerate() {
+        let shadowed = if k == 0 { shadowed } else { 0 };
+        let (hit, linear) = surface_color(scene, frustum, lights, u, v, x, shadowed);
         let alpha = if hit.back {
             scene.back.alpha
         } else {
@@ -102,17 +101,9 @@ pub fn composite(
             color[k] += transmittance * alpha * linear[k];
         }
         transmittance *= 1.0 - alpha;
-        count += 1;
-        if count >= scene.effects.layers || transmittance < MIN_TRANSMITTANCE {
+        if transmittance < MIN_TRANSMITTANCE {
             break;
         }
-        let next = x + LAYER_GAP;
-        if next >= b {
-            break;
-        }
-        bernstein::keep_right_in_place(&mut c, (next - a) / (b - a));
-        a = next;
-        w = roots::smallest_root(&c, a, b, &scene.render, scratch).root;
     }
     let bg = shade::srgb_to_linear(background);
     for k in 0..3 {

@@ -284,10 +284,11 @@ impl Renderer {
         let t = Instant::now();
         let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
         let vff_seconds = t.elapsed().as_secs_f64();
+        let mut risk_seconds = None;
         if self.options.auto_f64 {
             let t = Instant::now();
             let risk = surfcast_core::accuracy::f32_risk(&form, &frustum);
-            let risk_seconds = t.elapsed().as_secs_f64();
+            risk_seconds = Some(t.elapsed().as_secs_f64());
             let polished = self.polishes()
                 && scene.gpu_precision == surfcast_core::scene::GpuPrecision::F64Polish;
             if risk.needs_f64(polished) {
@@ -302,40 +303,27 @@ impl Renderer {
                     sampled_rays: risk.sampled_rays,
                     action: "f32 cannot resolve this view: rendered in f64 on the CPU",
                 });
-                frame.timings.insert(
-                    0,
-                    StageTiming {
-                        stage: "f32_risk",
-                        seconds: risk_seconds,
-                    },
-                );
+                // The CPU frame records its own frustum form.
+                let stage = StageTiming {
+                    stage: "f32_risk",
+                    seconds: risk_seconds.unwrap_or_default(),
+                };
+                frame.timings.insert(0, stage);
                 return Ok(frame);
             }
-            let mut frame = self.render_with_form(scene, &frustum, &form)?;
-            frame.timings.insert(
-                0,
-                StageTiming {
-                    stage: "f32_risk",
-                    seconds: risk_seconds,
-                },
-            );
-            frame.timings.insert(
-                0,
-                StageTiming {
-                    stage: "frustum_form",
-                    seconds: vff_seconds,
-                },
-            );
-            return Ok(frame);
         }
         let mut frame = self.render_with_form(scene, &frustum, &form)?;
-        frame.timings.insert(
-            0,
-            StageTiming {
-                stage: "frustum_form",
-                seconds: vff_seconds,
-            },
-        );
+        let mut first = vec![StageTiming {
+            stage: "frustum_form",
+            seconds: vff_seconds,
+        }];
+        if let Some(seconds) = risk_seconds {
+            first.push(StageTiming {
+                stage: "f32_risk",
+                seconds,
+            });
+        }
+        frame.timings.splice(0..0, first);
         Ok(frame)
     }
 

@@ -253,7 +253,7 @@ fn cases() -> Vec<Case> {
     let torus = "(x^2+y^2+z^2+0.84)^2-4*(x^2+y^2)";
     add(
         "torus_far_away",
-        "placement: translated by (1000, 0, 0), the camera following (cancellation in f)",
+        "placement: translated by (1000, 0, 0), the camera following",
         scene_from(
             &small(
                 "((x-1000)^2+y^2+z^2+0.84)^2-4*((x-1000)^2+y^2)",
@@ -261,18 +261,12 @@ fn cases() -> Vec<Case> {
             ),
             "far",
         ),
-        // Expanded, f has terms of size 1e12 that cancel to O(1) near the surface, so f64
-        // keeps about 4 digits of f there: scaling f by 1e-8 changes the rounding of G and
-        // moves depth by p99 8e-4 (measured). The bound says what f64 reaches; the remedy
-        // (evaluating f in coordinates centred on the clip sphere) is not implemented.
-        Bounds {
-            mask: 0.5,
-            depth_p99: 2e-3,
-        },
-        Bounds {
-            mask: 1.0,
-            depth_p99: 2e-3,
-        },
+        // Expanded about the world origin, f would have terms of 1e12 that cancel to O(1)
+        // near the surface (f64 kept about 4 digits, depth p99 8e-4 under scaling, and the
+        // f64 polish made GPU depth worse, p99 4.3e-4). Scenes are expanded about the bounding
+        // sphere's centre, so this case meets the default bounds.
+        CPU,
+        GPU,
     );
     add(
         "zoom_on_a_node",

@@ -306,7 +306,7 @@ height = 64
             if cpu.flags[i].hit() {
                 hits += 1;
                 let z = f64::from(cpu.depth[i]);
-                let q = fr.eye + fr.direction(u, v) * z;
+                let q = fr.world_origin + fr.eye + fr.direction(u, v) * z;
                 let outside = (q.x.abs() - 1.0)
                     .max(q.y.abs() - 1.0)
                     .max(q.z - 0.5)

@@ -93,6 +93,10 @@ pub struct Frustum {
     /// The bounding sphere that gives z_near and z_far (and clips, for [`ClipShape::Sphere`]).
     pub clip: ClipSphere,
     pub shape: ClipShape,
+    /// Where this frustum's coordinates have their origin, in world coordinates: points of
+    /// the frustum map are world points minus this (a scene works about its bounding
+    /// sphere's centre; see `Scene::frustum`).
+    pub world_origin: Vec3,
 }
 
 impl Frustum {
@@ -149,6 +153,7 @@ impl Frustum {
             z_far,
             clip: *clip,
             shape: ClipShape::Sphere,
+            world_origin: Vec3::ZERO,
         })
     }
 

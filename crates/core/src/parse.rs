@@ -48,6 +48,18 @@ pub fn parse_equation(
     text: &str,
     parameters: &HashMap<String, f64>,
 ) -> Result<Polynomial, ParseError> {
+    parse_equation_about(text, parameters, [0.0; 3])
+}
+
+/// As [`parse_equation`], expanded about `origin`: the result is g(X) = f(origin + X), with
+/// each variable replaced by origin + X *before* expansion. Far from the world origin this
+/// keeps the digits that expanding f itself loses: ((x − 1000)² + …)² expanded has terms of
+/// 1e12 that cancel to O(1) near the surface, while about (1000, 0, 0) x − 1000 is exactly X.
+pub fn parse_equation_about(
+    text: &str,
+    parameters: &HashMap<String, f64>,
+    origin: [f64; 3],
+) -> Result<Polynomial, ParseError> {
     let tokens = tokenize(text)?;
     let mut parser = Parser {
         tokens: &tokens,
@@ -55,6 +67,7 @@ pub fn parse_equation(
         parameters,
         depth: 0,
         end: text.len(),
+        origin,
     };
     let lhs = parser.sum()?;
     let value = if parser.eat(&Tok::Equals) {
@@ -214,11 +227,16 @@ impl Value {
         }
     }
 
-    fn variable(axis: usize, name: char, offset: usize) -> Value {
+    /// origin + X along `axis`.
+    fn variable(axis: usize, name: char, offset: usize, origin: f64) -> Value {
         let mut e = [0; 3];
         e[axis] = 1;
+        let mut poly = BTreeMap::from([(e, 1.0)]);
+        if origin != 0.0 {
+            poly.insert([0, 0, 0], origin);
+        }
         Value {
-            poly: BTreeMap::from([(e, 1.0)]),
+            poly,
             degree: 1,
             first_variable: Some((name, offset)),
         }
@@ -300,6 +318,8 @@ struct Parser<'a> {
     parameters: &'a HashMap<String, f64>,
     depth: usize,
     end: usize,
+    /// The variables stand for origin + X.
+    origin: [f64; 3],
 }
 
 impl Parser<'_> {
@@ -456,9 +476,9 @@ impl Parser<'_> {
 
     fn name(&mut self, name: &str, at: usize) -> Result<Value, ParseError> {
         match name {
-            "x" => return Ok(Value::variable(0, 'x', at)),
-            "y" => return Ok(Value::variable(1, 'y', at)),
-            "z" => return Ok(Value::variable(2, 'z', at)),
+            "x" => return Ok(Value::variable(0, 'x', at, self.origin[0])),
+            "y" => return Ok(Value::variable(1, 'y', at, self.origin[1])),
+            "z" => return Ok(Value::variable(2, 'z', at, self.origin[2])),
             "pi" => return Ok(Value::constant(std::f64::consts::PI)),
             _ => {}
         }
@@ -515,6 +535,18 @@ fn degree_message(degree: f64) -> String {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn expanding_about_the_surface_keeps_the_digits() {
+        let none = HashMap::new();
+        let far = "((x-1000)^2+y^2+z^2+0.84)^2-4*((x-1000)^2+y^2)";
+        let near = "(x^2+y^2+z^2+0.84)^2-4*(x^2+y^2)";
+        let about = parse_equation_about(far, &none, [1000.0, 0.0, 0.0]).expect("parses");
+        assert_eq!(about, parse_equation(near, &none).expect("parses"));
+        // Expanded about the world origin the same surface has terms of 1e12.
+        let world = parse_equation(far, &none).expect("parses");
+        assert!(world.max_abs_coefficient() > 1e11);
+    }
     use super::*;
     use proptest::prelude::*;
 

@@ -46,7 +46,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::camera::{Camera, ClipShape, ClipSphere, Frustum, ViewError};
 use crate::effects::{Effects, EffectsSection};
-use crate::parse::{ParseError, parse_equation};
+use crate::parse::{ParseError, parse_equation_about};
 use crate::poly::Polynomial;
 use crate::roots::{RootFinder, RootSettings};
 use crate::shade::{Light, Material, linear_to_srgb, srgb_to_linear};
@@ -242,6 +242,8 @@ pub struct Scene {
     /// Where the scene came from (a path, `gallery:NAME` or `command line`), for messages.
     pub origin: String,
     pub description: SceneDescription,
+    /// f expanded about the bounding sphere's centre c: g(X) = f(c + X), the polynomial every
+    /// stage evaluates, in the coordinates of [`Scene::frustum`] (world minus c).
     pub polynomial: Polynomial,
     pub camera: Camera,
     /// The bounding sphere: near and far planes, and the clip region for a sphere.
@@ -330,14 +332,13 @@ impl Scene {
                 return Err(invalid(format!("parameter name '{name}' is reserved")));
             }
         }
-        let polynomial = parse_equation(&d.surface.equation, &params).map_err(|source| {
-            SceneError::Equation {
+        let (clip, clip_shape) = clip_region(&d.clip).map_err(invalid)?;
+        // f is expanded about the bounding sphere's centre, where it is drawn.
+        let polynomial = parse_equation_about(&d.surface.equation, &params, clip.center.to_array())
+            .map_err(|source| SceneError::Equation {
                 origin: origin.to_string(),
                 source,
-            }
-        })?;
-
-        let (clip, clip_shape) = clip_region(&d.clip).map_err(invalid)?;
+            })?;
         let target = d.camera.target.map_or(clip.center, Vec3::from_array);
         let eye = d.camera.eye.map_or_else(
             || target + Vec3::new(0.0, 0.0, 3.0 * clip.radius),
@@ -536,9 +537,30 @@ impl Scene {
 
     /// The view's frustum. [`Scene::new`] has checked it, so this fails only if the public
     /// fields were changed since.
+    ///
+    /// Its coordinates are world coordinates less the bounding sphere's centre c (its
+    /// `world_origin`), the frame [`Scene::polynomial`] is expanded in; depth, normals and
+    /// the picture do not depend on the frame.
     pub fn frustum(&self) -> Result<Frustum, ViewError> {
-        let mut frustum = Frustum::new(&self.camera, &self.clip, self.width, self.height)?;
-        frustum.shape = self.clip_shape;
+        let c = self.clip.center;
+        let camera = Camera {
+            eye: self.camera.eye - c,
+            target: self.camera.target - c,
+            ..self.camera
+        };
+        let clip = ClipSphere {
+            center: Vec3::ZERO,
+            ..self.clip
+        };
+        let mut frustum = Frustum::new(&camera, &clip, self.width, self.height)?;
+        frustum.shape = match self.clip_shape {
+            ClipShape::Box { min, max } => ClipShape::Box {
+                min: min - c,
+                max: max - c,
+            },
+            other => other,
+        };
+        frustum.world_origin = c;
         Ok(frustum)
     }
 

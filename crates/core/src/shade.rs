@@ -107,7 +107,8 @@ impl Light {
         ]
     }
 
-    /// The light in world space with linear-light radiance.
+    /// The light in the frustum's coordinates (world coordinates less the frustum's
+    /// `world_origin`) with linear-light radiance.
     ///
     /// Camera space has axes (right, up, towards the eye) and its origin at the eye, so a
     /// camera-space position (a, b, c) is e + a right + b up − c fwd.
@@ -120,7 +121,7 @@ impl Light {
         let source = match (self.position, self.direction) {
             (Some(p), _) => LightSource::Point(match self.space {
                 LightSpace::Camera => frustum.eye + to_world(p),
-                LightSpace::World => to_world(p),
+                LightSpace::World => to_world(p) - frustum.world_origin,
             }),
             (None, d) => LightSource::Directional(
                 to_world(d.unwrap_or([0.0, 0.0, 1.0]))

@@ -1,4 +1,5 @@
-//! Command-line interface: `surfcast render`, `surfcast gallery`, `surfcast accuracy`.
+//! Command-line interface: `surfcast render`, `surfcast view`, `surfcast gallery`,
+//! `surfcast accuracy`.
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -40,6 +41,8 @@ enum Command {
     Render(Box<RenderArgs>),
     /// List the built-in gallery scenes.
     Gallery,
+    /// Open the viewer window on a scene (the same scene options as `render`).
+    View(Box<RenderArgs>),
     /// Sweep the accuracy dials over scenes: time and error of every configuration against a
     /// high-accuracy reference (results.csv, report.md, plots, heatmaps).
     Accuracy(crate::accuracy::AccuracyArgs),
@@ -275,6 +278,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
         Command::Gallery => list_gallery(&mut out),
         Command::Render(args) => render(*args, &mut out),
         Command::Accuracy(args) => crate::accuracy::run(args, &mut out),
+        Command::View(args) => view(*args),
     };
     match result {
         // `surfcast gallery | head -1`: a closed pipe ends the output, it is not a failure.
@@ -428,6 +432,15 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
         d.effects.singular_color = o.singular_color;
     }
     Ok(Scene::new(d, &origin)?)
+}
+
+fn view(args: RenderArgs) -> anyhow::Result<()> {
+    if args.output.is_some() || args.exr.is_some() {
+        bail!("view shows the scene in a window; export from the viewer or use `surfcast render`");
+    }
+    let scene = load_scene(&args)?;
+    surfcast_viewer::run(scene.description.clone(), &scene.origin)
+        .map_err(|e| anyhow::anyhow!("viewer: {e}"))
 }
 
 fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {

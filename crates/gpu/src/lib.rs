@@ -19,12 +19,14 @@
 mod context;
 pub mod graph;
 pub mod layout;
+mod present;
 mod renderer;
 mod reuse;
 pub mod shaders;
 pub mod testing;
 
 pub use context::Context;
+pub use present::TEXTURE_WIDTH_ALIGNMENT;
 pub use renderer::{F32_TOLERANCE_FLOOR, Renderer, RendererOptions, ShadeOutput};
 pub use reuse::FrameCache;
 

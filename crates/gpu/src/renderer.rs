@@ -171,9 +171,15 @@ impl PassTimes {
 
     /// Appends the passes' times to the frame's timings, in the order they first ran.
     pub(crate) fn record(self, frame: &mut Frame) {
-        for (stage, seconds) in self.0 {
-            frame.timings.push(StageTiming { stage, seconds });
-        }
+        frame.timings.extend(self.into_timings());
+    }
+
+    /// The passes' times, in the order they first ran.
+    pub(crate) fn into_timings(self) -> Vec<StageTiming> {
+        self.0
+            .into_iter()
+            .map(|(stage, seconds)| StageTiming { stage, seconds })
+            .collect()
     }
 }
 

@@ -438,9 +438,30 @@ fn view(args: RenderArgs) -> anyhow::Result<()> {
     if args.output.is_some() || args.exr.is_some() {
         bail!("view shows the scene in a window; export from the viewer or use `surfcast render`");
     }
-    let scene = load_scene(&args)?;
-    surfcast_viewer::run(scene.description.clone(), &scene.origin)
-        .map_err(|e| anyhow::anyhow!("viewer: {e}"))
+    let nothing_given = args.scene.is_none()
+        && args.gallery.is_none()
+        && args.overrides.equation.is_none()
+        && args.overrides.equation_file.is_none();
+    // Without a scene, the last session's (autosaved on every change), else the Barth sextic.
+    let (description, origin) =
+        match surfcast_viewer::autosave_path().filter(|p| nothing_given && p.exists()) {
+            Some(path) => match SceneDescription::from_file(&path) {
+                Ok(d) => (d, path.display().to_string()),
+                Err(_) => (
+                    gallery::description("barth_sextic")?,
+                    "gallery:barth_sextic".into(),
+                ),
+            },
+            None if nothing_given => (
+                gallery::description("barth_sextic")?,
+                "gallery:barth_sextic".into(),
+            ),
+            None => {
+                let scene = load_scene(&args)?;
+                (scene.description.clone(), scene.origin.clone())
+            }
+        };
+    surfcast_viewer::run(description, &origin).map_err(|e| anyhow::anyhow!("viewer: {e}"))
 }
 
 fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {

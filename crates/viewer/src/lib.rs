@@ -14,7 +14,8 @@ use surfcast_gpu::{Context, Renderer, RendererOptions, TEXTURE_WIDTH_ALIGNMENT};
 
 pub use orbit::Orbit;
 
-/// Opens the viewer window on `description`.
+/// Opens the viewer window on `description`; the scene is autosaved to [`autosave_path`] on
+/// every valid change.
 pub fn run(description: SceneDescription, origin: &str) -> Result<(), eframe::Error> {
     let origin = origin.to_string();
     let options = eframe::NativeOptions {
@@ -26,7 +27,13 @@ pub fn run(description: SceneDescription, origin: &str) -> Result<(), eframe::Er
     eframe::run_native(
         "surfcast",
         options,
-        Box::new(move |cc| Ok(Box::new(ViewerApp::new(cc, description, &origin)))),
+        Box::new(move |cc| {
+            let app = ViewerApp::new(cc, description, &origin);
+            Ok(Box::new(match autosave_path() {
+                Some(path) => app.with_autosave(path),
+                None => app,
+            }))
+        }),
     )
 }
 
@@ -64,6 +71,18 @@ pub struct ViewerApp {
     /// Passes of the last render, in order.
     passes: Vec<&'static str>,
     renders: u64,
+    /// Share of the window's pixels rendered (1 = full resolution).
+    resolution_scale: f32,
+    /// The image is being dragged: render at reduced resolution until it stops.
+    interacting: bool,
+    /// Where the scene is saved on every valid change, so that a crash loses nothing.
+    autosave: Option<std::path::PathBuf>,
+    /// The path of the file panel (open, save, export).
+    path: String,
+    export_size: [u32; 2],
+    /// The last file action's outcome.
+    status: Option<String>,
+    show_help: bool,
 }
 
 impl ViewerApp {
@@ -103,12 +122,89 @@ impl ViewerApp {
             timings: Vec::new(),
             passes: Vec::new(),
             renders: 0,
+            resolution_scale: 1.0,
+            interacting: false,
+            autosave: None,
+            path: "scene.toml".into(),
+            export_size: [1024, 1024],
+            status: None,
+            show_help: false,
         };
         app.rebuild();
         if let Some(s) = &app.scene {
             app.orbit = Orbit::from_camera(&s.camera);
         }
         app
+    }
+
+    /// Saves the scene to `path` on every valid change from now on.
+    pub fn with_autosave(mut self, path: std::path::PathBuf) -> Self {
+        self.set_autosave(path);
+        self
+    }
+
+    /// As [`ViewerApp::with_autosave`], on an app already running.
+    pub fn set_autosave(&mut self, path: std::path::PathBuf) {
+        self.autosave = Some(path);
+        self.save_autosave();
+    }
+
+    fn save_autosave(&self) {
+        if let Some(path) = &self.autosave {
+            if let Some(dir) = path.parent() {
+                let _ = std::fs::create_dir_all(dir);
+            }
+            // Best effort: the session goes on if the state directory is not writable.
+            let _ = write_atomic(path, self.description.to_toml().as_bytes());
+        }
+    }
+
+    /// Writes the scene as TOML to `path` (a temporary file renamed over it).
+    pub fn save_scene(&mut self, path: &std::path::Path) -> Result<(), String> {
+        write_atomic(path, self.description.to_toml().as_bytes())
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+
+    /// Replaces the scene with the one in `path`.
+    pub fn open_scene(&mut self, path: &std::path::Path) -> Result<(), String> {
+        let d = SceneDescription::from_file(path).map_err(|e| e.to_string())?;
+        Scene::new(d.clone(), &path.display().to_string()).map_err(|e| e.to_string())?;
+        self.origin = path.display().to_string();
+        self.equation = d.surface.equation.clone();
+        self.description = d;
+        self.rebuild();
+        if let Some(s) = &self.scene {
+            self.orbit = Orbit::from_camera(&s.camera);
+        }
+        Ok(())
+    }
+
+    /// Renders the current view at `size` and writes it as PNG (and EXR if the path ends in
+    /// .exr), complete or not at all.
+    pub fn export(&mut self, path: &std::path::Path, size: [u32; 2]) -> Result<(), String> {
+        let Ok(gpu) = &self.gpu else {
+            return Err("no GPU renderer".into());
+        };
+        let Some(scene) = &self.scene else {
+            return Err("no valid scene".into());
+        };
+        let mut d = scene.description.clone();
+        d.image.width = Some(size[0]);
+        d.image.height = Some(size[1]);
+        let sized = Scene::new(d, &self.origin).map_err(|e| e.to_string())?;
+        let frame = gpu
+            .renderer
+            .render(&sized)
+            .map_err(|e| format!("export: {e}"))?;
+        let is_exr = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+        if is_exr {
+            frame.write_exr(path)
+        } else {
+            frame.write_png(path)
+        }
+        .map_err(|e| e.to_string())
     }
 
     /// The error shown for the current edit, if any.
@@ -141,6 +237,7 @@ impl ViewerApp {
                     self.scene = Some(scene);
                     self.error = None;
                     self.dirty = true;
+                    self.save_autosave();
                     return;
                 }
                 Err(e) => {
@@ -232,8 +329,98 @@ impl ViewerApp {
         }
     }
 
+    /// Replaces the scene with a gallery scene and frames it.
+    pub fn open_gallery(&mut self, name: &str) {
+        let Ok(d) = surfcast_core::gallery::description(name) else {
+            self.error = Some(format!("no gallery scene {name}"));
+            return;
+        };
+        self.origin = format!("gallery:{name}");
+        self.equation = d.surface.equation.clone();
+        self.description = d;
+        self.rebuild();
+        if let Some(s) = &self.scene {
+            self.orbit = Orbit::from_camera(&s.camera);
+        }
+    }
+
+    fn gallery(&mut self, ui: &mut egui::Ui) {
+        let current = self
+            .description
+            .surface
+            .name
+            .clone()
+            .unwrap_or_else(|| "(own scene)".into());
+        let mut chosen = None;
+        egui::ComboBox::from_label("Gallery")
+            .selected_text(current.as_str())
+            .show_ui(ui, |ui| {
+                for name in
+                    surfcast_core::gallery::names().chain(surfcast_core::gallery::effect_names())
+                {
+                    let note = surfcast_core::gallery::description(name)
+                        .ok()
+                        .and_then(|d| d.surface.note)
+                        .unwrap_or_default();
+                    if ui
+                        .selectable_label(current == name, name)
+                        .on_hover_text(note)
+                        .clicked()
+                    {
+                        chosen = Some(name);
+                    }
+                }
+            });
+        if let Some(name) = chosen {
+            self.open_gallery(name);
+        }
+        if let Some(note) = &self.description.surface.note {
+            ui.small(note.as_str());
+        }
+    }
+
+    fn settings(&mut self, ui: &mut egui::Ui) -> bool {
+        use surfcast_core::RootFinder;
+        let r = &mut self.description.render;
+        let mut finder = r.root_finder.unwrap_or_default();
+        let mut changed = false;
+        egui::ComboBox::from_label("Root finder")
+            .selected_text(finder.name())
+            .show_ui(ui, |ui| {
+                for f in RootFinder::ALL {
+                    changed |= ui.selectable_value(&mut finder, f, f.name()).changed();
+                }
+            });
+        r.root_finder = Some(finder);
+        let mut exponent = -(r.tolerance.unwrap_or(1e-9).log10()) as f32;
+        if ui
+            .add(egui::Slider::new(&mut exponent, 2.0..=12.0).text("tolerance 10^-x"))
+            .changed()
+        {
+            r.tolerance = Some(10f64.powf(-f64::from(exponent)));
+            changed = true;
+        }
+        let mut cap = r.max_iterations.unwrap_or(200);
+        if ui
+            .add(egui::Slider::new(&mut cap, 1..=1000).text("iteration cap"))
+            .changed()
+        {
+            r.max_iterations = Some(cap);
+            changed = true;
+        }
+        if ui
+            .add(egui::Slider::new(&mut self.resolution_scale, 0.25..=1.0).text("resolution"))
+            .changed()
+        {
+            self.dirty = true;
+        }
+        changed
+    }
+
     fn controls(&mut self, ui: &mut egui::Ui) {
         ui.heading("surfcast");
+        self.gallery(ui);
+        ui.separator();
         let label = ui.label("Equation");
         let edit = ui.add(
             egui::TextEdit::multiline(&mut self.equation)
@@ -263,6 +450,9 @@ impl ViewerApp {
             }
         }
         ui.separator();
+        ui.label("Render");
+        changed |= self.settings(ui);
+        ui.separator();
         ui.label("Effects");
         let e = &mut self.description.effects;
         for (label, slot) in [
@@ -277,16 +467,102 @@ impl ViewerApp {
                 changed = true;
             }
         }
-        if ui.button("Reset view").clicked() {
-            self.description.camera = Default::default();
-            changed = true;
-            self.rebuild();
-            if let Some(s) = &self.scene {
-                self.orbit = Orbit::from_camera(&s.camera);
-            }
+        ui.separator();
+        self.files(ui);
+        ui.separator();
+        if ui.button("Reset view (R)").clicked() {
+            self.reset_view();
         }
         if changed {
             self.rebuild();
+        }
+    }
+
+    fn files(&mut self, ui: &mut egui::Ui) {
+        let label = ui.label("File path");
+        ui.text_edit_singleline(&mut self.path)
+            .labelled_by(label.id);
+        ui.horizontal(|ui| {
+            let path = std::path::PathBuf::from(&self.path);
+            if ui.button("Open").clicked() {
+                self.status = Some(match self.open_scene(&path) {
+                    Ok(()) => format!("opened {}", path.display()),
+                    Err(e) => e,
+                });
+            }
+            if ui.button("Save (Ctrl+S)").clicked() {
+                self.status = Some(match self.save_scene(&path) {
+                    Ok(()) => format!("saved {}", path.display()),
+                    Err(e) => e,
+                });
+            }
+        });
+        ui.horizontal_wrapped(|ui| {
+            let w = ui.label("Export width");
+            ui.add(egui::DragValue::new(&mut self.export_size[0]).range(2..=8192))
+                .labelled_by(w.id);
+            let h = ui.label("height");
+            ui.add(egui::DragValue::new(&mut self.export_size[1]).range(2..=8192))
+                .labelled_by(h.id);
+            if ui.button("Export (Ctrl+E)").clicked() {
+                self.export_to_path();
+            }
+        });
+        ui.small("Export writes PNG, or EXR for a path ending in .exr.");
+        if let Some(s) = &self.status {
+            ui.small(s.as_str());
+        }
+    }
+
+    /// Back to the scene's default camera (the clip sphere framed from +z).
+    fn reset_view(&mut self) {
+        self.description.camera = Default::default();
+        self.rebuild();
+        if let Some(s) = &self.scene {
+            self.orbit = Orbit::from_camera(&s.camera);
+        }
+    }
+
+    fn export_to_path(&mut self) {
+        let mut path = std::path::PathBuf::from(&self.path);
+        let is_image = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("exr"));
+        if !is_image {
+            path.set_extension("png");
+        }
+        self.status = Some(match self.export(&path, self.export_size) {
+            Ok(()) => format!("exported {}", path.display()),
+            Err(e) => e,
+        });
+    }
+
+    /// Shortcuts that act whenever no text field has the keyboard.
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        let typing = ctx.memory(|m| m.focused().is_some());
+        let (save, export, reset, help) = ctx.input(|i| {
+            (
+                i.modifiers.command && i.key_pressed(egui::Key::S),
+                i.modifiers.command && i.key_pressed(egui::Key::E),
+                !typing && i.key_pressed(egui::Key::R),
+                i.key_pressed(egui::Key::F1),
+            )
+        });
+        if save {
+            let path = std::path::PathBuf::from(&self.path);
+            self.status = Some(match self.save_scene(&path) {
+                Ok(()) => format!("saved {}", path.display()),
+                Err(e) => e,
+            });
+        }
+        if export {
+            self.export_to_path();
+        }
+        if reset {
+            self.reset_view();
+        }
+        if help {
+            self.show_help = !self.show_help;
         }
     }
 
@@ -309,6 +585,25 @@ impl ViewerApp {
     }
 }
 
+/// Writes `bytes` to `path` through a temporary file in the same directory, so the file is
+/// complete or untouched.
+fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension("partial");
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path)
+}
+
+/// Where the viewer keeps the last session's scene: `$XDG_STATE_HOME/surfcast/last-scene.toml`
+/// or `~/.local/state/surfcast/last-scene.toml`.
+pub fn autosave_path() -> Option<std::path::PathBuf> {
+    let base = std::env::var_os("XDG_STATE_HOME")
+        .map(std::path::PathBuf::from)
+        .or_else(|| {
+            std::env::var_os("HOME").map(|h| std::path::PathBuf::from(h).join(".local/state"))
+        })?;
+    Some(base.join("surfcast").join("last-scene.toml"))
+}
+
 impl std::fmt::Debug for ViewerApp {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ViewerApp")
@@ -329,6 +624,23 @@ fn unknown_name(message: &str) -> Option<String> {
 
 impl eframe::App for ViewerApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.shortcuts(ui.ctx());
+        let mut show_help = self.show_help;
+        egui::Window::new("Shortcuts")
+            .open(&mut show_help)
+            .show(ui.ctx(), |ui| {
+                for (keys, what) in [
+                    ("drag", "orbit"),
+                    ("wheel", "zoom (camera distance)"),
+                    ("R", "reset the view"),
+                    ("Ctrl+S", "save the scene to the file path"),
+                    ("Ctrl+E", "export PNG (or EXR) at the export size"),
+                    ("F1", "this help"),
+                ] {
+                    ui.label(format!("{keys}: {what}"));
+                }
+            });
+        self.show_help = show_help;
         egui::Panel::left("controls")
             .default_size(300.0)
             .show(ui, |ui| self.controls(ui));
@@ -336,21 +648,30 @@ impl eframe::App for ViewerApp {
         egui::CentralPanel::default().show(ui, |ui| {
             let available = ui.available_size();
             let ppp = ui.pixels_per_point();
+            // Half resolution while dragging, refined when the mouse stops.
+            let scale = self.resolution_scale * if self.interacting { 0.5 } else { 1.0 };
+            let pixels = available * ppp * scale;
             // Texture copies need widths in multiples of 64 pixels.
-            let width = ((available.x * ppp) as u32 / TEXTURE_WIDTH_ALIGNMENT).max(1)
-                * TEXTURE_WIDTH_ALIGNMENT;
-            let height = ((available.y * ppp) as u32).max(2);
+            let width =
+                (pixels.x as u32 / TEXTURE_WIDTH_ALIGNMENT).max(1) * TEXTURE_WIDTH_ALIGNMENT;
+            let height = (pixels.y as u32).max(2);
             self.render([width, height]);
             let Ok(gpu) = &self.gpu else {
                 ui.label("The GPU renderer is not available.");
                 return;
             };
             let Some(target) = &gpu.target else { return };
-            let size = egui::vec2(target.size[0] as f32 / ppp, target.size[1] as f32 / ppp);
+            let shown = ppp * scale;
+            let size = egui::vec2(target.size[0] as f32 / shown, target.size[1] as f32 / shown);
             let response = ui.add(
                 egui::Image::new(egui::load::SizedTexture::new(target.id, size))
                     .sense(egui::Sense::drag()),
             );
+            let was_interacting = self.interacting;
+            self.interacting = response.dragged();
+            if was_interacting && !self.interacting {
+                self.dirty = true;
+            }
             let drag = response.drag_delta();
             let scroll = if response.hovered() {
                 ui.input(|i| i.smooth_scroll_delta.y)

@@ -89,3 +89,61 @@ fn toggling_an_effect_changes_the_passes() {
         h.state().passes()
     );
 }
+
+#[test]
+fn choosing_a_gallery_scene_renders_it() {
+    let Some(mut h) = harness("choosing_a_gallery_scene_renders_it") else {
+        return;
+    };
+    h.run();
+    let renders = h.state().renders();
+    h.get_by_label("Gallery").click();
+    h.run();
+    h.get_by_label("cayley_cubic").click();
+    h.run();
+    assert_eq!(h.state().scene().map(|s| s.degree()), Some(3));
+    assert!(h.state().renders() > renders);
+}
+
+#[test]
+fn save_open_export_and_autosave() {
+    let Some(mut h) = harness("save_open_export_and_autosave") else {
+        return;
+    };
+    h.run();
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scene = dir.path().join("torus.toml");
+    h.state_mut().save_scene(&scene).expect("saves");
+    let saved = surfcast_core::scene::SceneDescription::from_file(&scene).expect("parses");
+    assert!(saved.surface.equation.contains("0.84"));
+    // Open another scene file, then export it.
+    let sphere = dir.path().join("sphere.toml");
+    std::fs::write(&sphere, "[surface]\nequation = \"x^2+y^2+z^2-1\"\n").expect("writes");
+    h.state_mut().open_scene(&sphere).expect("opens");
+    h.run();
+    assert_eq!(h.state().scene().map(|s| s.degree()), Some(2));
+    let png = dir.path().join("sphere.png");
+    h.state_mut().export(&png, [96, 64]).expect("exports");
+    let image = image_size(&png);
+    assert_eq!(image, (96, 64));
+    // Autosave: every valid change is written; the file always parses.
+    let autosave = dir.path().join("state").join("last-scene.toml");
+    h.state_mut().set_autosave(autosave.clone());
+    h.get_by_label("Equation").focus();
+    h.run();
+    h.get_by_label("Equation").type_text("+y");
+    h.run();
+    let last = surfcast_core::scene::SceneDescription::from_file(&autosave).expect("autosaved");
+    assert!(
+        last.surface.equation.ends_with("+y"),
+        "{}",
+        last.surface.equation
+    );
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn image_size(path: &std::path::Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).expect("png");
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    (be(16), be(20))
+}

@@ -58,6 +58,11 @@ struct View {
     shadow_bias: f32,
     // Steps of sign marching.
     marching_steps: u32,
+    // What the image shows (surfcast_core::frame::ViewMode::code); 0 the shaded surface.
+    view_mode: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // One ray's root search (written by the roots kernels, read by shading and the readback).

@@ -292,3 +292,52 @@ fn fog_matches_the_cpu_twin() {
     assert!(close * 100 >= hits * 99, "{close} of {hits}");
     assert!(moved * 2 >= hits, "fog changed only {moved} of {hits}");
 }
+
+/// The view-mode pass against its CPU twin applied to the GPU frame's own AOVs: depth,
+/// normals, iterations and flags pictures agree within 1 level per channel (f32 against f64
+/// arithmetic on the same inputs) on every pixel.
+#[test]
+fn view_modes_match_the_cpu_twin() {
+    use surfcast_core::frame::{ViewMode, apply_view_mode};
+    let Some(ctx) = testing::context_or_skip("view_modes_match_the_cpu_twin") else {
+        return;
+    };
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
+    let mut d = gallery::description("kummer_quartic").expect("gallery");
+    d.image.width = Some(48);
+    d.image.height = Some(40);
+    d.effects.singularities = Some(true);
+    let base = surfcast_core::Scene::new(d.clone(), "kummer").expect("valid");
+    let shaded = renderer.render(&base).expect("gpu");
+    let fr = base.frustum().expect("view");
+    for mode in [
+        ViewMode::Depth,
+        ViewMode::Normals,
+        ViewMode::Iterations,
+        ViewMode::Flags,
+    ] {
+        let mut dm = d.clone();
+        dm.image.mode = Some(mode);
+        let s = surfcast_core::Scene::new(dm, "kummer").expect("valid");
+        let gpu = renderer.render(&s).expect("gpu");
+        assert!(
+            gpu.timings.iter().any(|t| t.stage == "view_mode"),
+            "{mode:?}"
+        );
+        let mut twin = shaded.clone();
+        apply_view_mode(
+            &mut twin,
+            mode,
+            (fr.z_near, fr.z_far),
+            s.render.max_iterations,
+        );
+        let worst = gpu
+            .rgba
+            .iter()
+            .zip(&twin.rgba)
+            .map(|(a, b)| a.abs_diff(*b))
+            .max()
+            .unwrap_or(0);
+        assert!(worst <= 1, "{mode:?}: {worst} levels");
+    }
+}

@@ -113,6 +113,9 @@ struct Overrides {
     back_color: Option<[f64; 3]>,
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     background: Option<[f64; 3]>,
+    /// What the image shows: the shaded surface, or depth, normals, iterations or flags.
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
     /// Top row's colour of a vertical background gradient down to --background.
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     background_top: Option<[f64; 3]>,
@@ -166,6 +169,15 @@ struct Overrides {
     antialias: bool,
     #[arg(long, hide = true)]
     no_antialias: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum ModeArg {
+    Shaded,
+    Depth,
+    Normals,
+    Iterations,
+    Flags,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -372,6 +384,16 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     set(&mut d.clip.center, o.clip_center);
     set(&mut d.image.background, o.background);
     set(&mut d.image.background_top, o.background_top);
+    if let Some(m) = o.mode {
+        use surfcast_core::frame::ViewMode;
+        d.image.mode = Some(match m {
+            ModeArg::Shaded => ViewMode::Shaded,
+            ModeArg::Depth => ViewMode::Depth,
+            ModeArg::Normals => ViewMode::Normals,
+            ModeArg::Iterations => ViewMode::Iterations,
+            ModeArg::Flags => ViewMode::Flags,
+        });
+    }
     if let Some(k) = o.clip_kind {
         d.clip.kind = Some(k.into());
     }

@@ -283,6 +283,10 @@ pub fn cross_check(scene: &Scene, stride: u32) -> CrossCheck {
 }
 
 /// A colour map for t in [0, 1]: dark blue → cyan → yellow → white, readable on screen.
+pub fn heat_color(t: f64) -> [u8; 4] {
+    heat(t)
+}
+
 fn heat(t: f64) -> [u8; 4] {
     let t = t.clamp(0.0, 1.0);
     let stops = [

@@ -31,6 +31,114 @@ impl PixelFlags {
     }
 }
 
+/// What the image shows: the shaded surface, or one of the numbers behind it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViewMode {
+    #[default]
+    Shaded,
+    /// Forward depth: white at the near plane, black at the far plane.
+    Depth,
+    /// The unit normal n as the colour (n + 1)/2.
+    Normals,
+    /// Root-finder iterations, log2(1 + k)/log2(1 + cap) on a heat map.
+    Iterations,
+    /// Flags: grey hits, blue back sides, yellow edges, magenta singular points, dimmed
+    /// shadowed pixels.
+    Flags,
+}
+
+impl ViewMode {
+    pub const ALL: [ViewMode; 5] = [
+        ViewMode::Shaded,
+        ViewMode::Depth,
+        ViewMode::Normals,
+        ViewMode::Iterations,
+        ViewMode::Flags,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewMode::Shaded => "shaded",
+            ViewMode::Depth => "depth",
+            ViewMode::Normals => "normals",
+            ViewMode::Iterations => "iterations",
+            ViewMode::Flags => "flags",
+        }
+    }
+
+    /// The shader code (`View.view_mode`).
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+}
+
+/// The view-mode pass's twin: the colour of pixel `i` of `frame` in `mode` (not for
+/// [`ViewMode::Shaded`], which keeps the image). Misses are black.
+pub fn view_mode_color(
+    frame: &Frame,
+    i: usize,
+    mode: ViewMode,
+    (z_near, z_far): (f64, f64),
+    cap: u32,
+) -> [u8; 4] {
+    let f = frame.flags[i];
+    let q = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    let shown = f.hit()
+        || f.has(PixelFlags::SINGULAR)
+        || (mode == ViewMode::Iterations && frame.iterations[i] > 0);
+    if !shown {
+        return [0, 0, 0, 255];
+    }
+    match mode {
+        ViewMode::Shaded => [
+            frame.rgba[4 * i],
+            frame.rgba[4 * i + 1],
+            frame.rgba[4 * i + 2],
+            255,
+        ],
+        ViewMode::Depth => {
+            let t = 1.0 - (f64::from(frame.depth[i]) - z_near) / (z_far - z_near);
+            [q(t), q(t), q(t), 255]
+        }
+        ViewMode::Normals => {
+            let n = frame.normal[i].map(|x| 0.5 * (f64::from(x) + 1.0));
+            [q(n[0]), q(n[1]), q(n[2]), 255]
+        }
+        ViewMode::Iterations => {
+            let t = f64::from(frame.iterations[i] + 1).log2() / f64::from(cap + 1).log2();
+            let c = crate::accuracy::heat_color(t);
+            [c[0], c[1], c[2], 255]
+        }
+        ViewMode::Flags => {
+            let mut c = if f.has(PixelFlags::SINGULAR) {
+                [230.0, 40.0, 160.0]
+            } else if f.has(PixelFlags::EDGE) {
+                [240.0, 210.0, 40.0]
+            } else if f.back() {
+                [70.0, 110.0, 220.0]
+            } else {
+                [200.0, 200.0, 200.0]
+            };
+            if f.has(PixelFlags::SHADOWED) {
+                c = c.map(|x| x * 0.5);
+            }
+            [c[0] as u8, c[1] as u8, c[2] as u8, 255]
+        }
+    }
+}
+
+/// Replaces the image of `frame` by its `mode` view (the CPU twin of `view_mode.wgsl`).
+pub fn apply_view_mode(frame: &mut Frame, mode: ViewMode, depth_range: (f64, f64), cap: u32) {
+    if mode == ViewMode::Shaded {
+        return;
+    }
+    for i in 0..frame.pixel_count() {
+        let c = view_mode_color(frame, i, mode, depth_range, cap);
+        frame.rgba[4 * i..4 * i + 4].copy_from_slice(&c);
+    }
+}
+
 /// How long one stage took.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StageTiming {

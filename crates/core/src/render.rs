@@ -76,6 +76,19 @@ pub fn render_cpu(scene: &Scene) -> Result<Frame, ViewError> {
             seconds: t.elapsed().as_secs_f64(),
         });
     }
+    if scene.view_mode != crate::frame::ViewMode::Shaded {
+        let t = Instant::now();
+        crate::frame::apply_view_mode(
+            &mut frame,
+            scene.view_mode,
+            (frustum.z_near, frustum.z_far),
+            scene.render.max_iterations,
+        );
+        frame.timings.push(StageTiming {
+            stage: "view_mode",
+            seconds: t.elapsed().as_secs_f64(),
+        });
+    }
     frame.timings.insert(
         0,
         StageTiming {

@@ -154,6 +154,8 @@ pub struct ImageSection {
     pub background: Option<[f64; 3]>,
     /// A vertical gradient: the top row's colour, blended to `background` in linear light.
     pub background_top: Option<[f64; 3]>,
+    /// What the image shows: "shaded" (default), "depth", "normals", "iterations", "flags".
+    pub mode: Option<crate::frame::ViewMode>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -256,6 +258,8 @@ pub struct Scene {
     pub background_top: Option<[f64; 3]>,
     pub render: RootSettings,
     pub gpu_precision: GpuPrecision,
+    /// What the image shows.
+    pub view_mode: crate::frame::ViewMode,
     pub front: Material,
     pub back: Material,
     pub lights: Vec<Light>,
@@ -509,6 +513,7 @@ impl Scene {
             clip_shape,
             background_top: d.image.background_top,
             gpu_precision: d.render.gpu_precision.unwrap_or_default(),
+            view_mode: d.image.mode.unwrap_or_default(),
             effects,
             polynomial,
             camera,
@@ -797,6 +802,7 @@ mod tests {
                 height: Some(2),
                 background: Some([1.0; 3]),
                 background_top: Some([1.0; 3]),
+                mode: Some(crate::frame::ViewMode::Depth),
             },
             render: RenderSection {
                 root_finder: Some(RootFinder::KnotInsertion),

@@ -9,6 +9,7 @@
 use std::fmt;
 
 use surfcast_core::ClipShape;
+use surfcast_core::frame::ViewMode;
 use surfcast_core::scene::Scene;
 
 use crate::shaders::Kernel;
@@ -202,6 +203,14 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::EdgeList, Read),
             (R::BlendedEdges, ReadWrite),
         ],
+        Kernel::ViewMode => &[
+            (R::View, Uniform),
+            (R::Roots, Read),
+            (R::Depth, Read),
+            (R::Normals, Read),
+            (R::Flags, Read),
+            (R::Image, ReadWrite),
+        ],
         Kernel::AntialiasResolve => &[
             (R::EdgeCount, Read),
             (R::EdgeList, Read),
@@ -374,6 +383,13 @@ pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
                 format!("{:?}", e.crease_cos),
             ));
         }
+    }
+    if scene.view_mode != ViewMode::Shaded {
+        passes.push(Pass::new(
+            Kernel::ViewMode,
+            "image.mode shows a number behind the picture",
+            format!("{:?}", scene.view_mode),
+        ));
     }
     passes
 }

@@ -66,6 +66,9 @@ pub struct View {
     pub shadow_bias: f32,
     /// Steps of sign marching.
     pub marching_steps: u32,
+    /// What the image shows ([`surfcast_core::frame::ViewMode::code`]).
+    pub view_mode: u32,
+    pub _pad: [u32; 3],
 }
 
 fn vec4(v: surfcast_core::Vec3, w: f64) -> [f32; 4] {
@@ -115,6 +118,8 @@ impl View {
             layers: 1,
             shadow_bias: (surfcast_core::shadows::SHADOW_BIAS * frustum.clip.radius) as f32,
             marching_steps: surfcast_core::roots::DEFAULT_MARCHING_STEPS,
+            view_mode: 0,
+            _pad: [0; 3],
         }
     }
 }

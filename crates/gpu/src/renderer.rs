@@ -1008,6 +1008,7 @@ fn frame_view(scene: &Scene, frustum: &Frustum, degree: usize) -> View {
         singular_rgba: layout::pack_rgba8(shade::to_rgba8(scene.effects.singular_color)),
         layers: scene.effects.layers,
         marching_steps: scene.render.marching_steps,
+        view_mode: scene.view_mode.code(),
         ..View::new(frustum, degree as u32)
     }
 }

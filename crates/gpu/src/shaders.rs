@@ -136,6 +136,10 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/antialias.wgsl"),
     ),
     (
+        "view_mode.wgsl",
+        include_str!("../../../shaders/view_mode.wgsl"),
+    ),
+    (
         "antialias_resolve.wgsl",
         include_str!("../../../shaders/antialias_resolve.wgsl"),
     ),
@@ -174,10 +178,12 @@ pub enum Kernel {
     EdgeArgs,
     Antialias,
     AntialiasResolve,
+    /// Depth, normals, iterations or flags as the image, only when the scene asks for them.
+    ViewMode,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 23] = [
+    pub const ALL: [Kernel; 24] = [
         Kernel::ColumnCoefficients,
         Kernel::RayCoefficients,
         Kernel::Clip,
@@ -201,6 +207,7 @@ impl Kernel {
         Kernel::EdgeArgs,
         Kernel::Antialias,
         Kernel::AntialiasResolve,
+        Kernel::ViewMode,
     ];
 
     /// The roots kernel of a finder.
@@ -264,6 +271,7 @@ impl Kernel {
             Kernel::EdgeArgs => "edge_args.wgsl",
             Kernel::Antialias => "antialias.wgsl",
             Kernel::AntialiasResolve => "antialias_resolve.wgsl",
+            Kernel::ViewMode => "view_mode.wgsl",
         }
     }
 
@@ -291,6 +299,7 @@ impl Kernel {
             Kernel::Fog => "fog",
             Kernel::EdgeDetect | Kernel::EdgeArgs => "edges",
             Kernel::Antialias | Kernel::AntialiasResolve => "antialias",
+            Kernel::ViewMode => "view_mode",
         }
     }
 

@@ -408,6 +408,15 @@ impl ViewerApp {
             r.max_iterations = Some(cap);
             changed = true;
         }
+        let mut mode = self.description.image.mode.unwrap_or_default();
+        egui::ComboBox::from_label("View")
+            .selected_text(mode.name())
+            .show_ui(ui, |ui| {
+                for m in surfcast_core::frame::ViewMode::ALL {
+                    changed |= ui.selectable_value(&mut mode, m, m.name()).changed();
+                }
+            });
+        self.description.image.mode = Some(mode);
         if ui
             .add(egui::Slider::new(&mut self.resolution_scale, 0.25..=1.0).text("resolution"))
             .changed()

@@ -147,3 +147,21 @@ fn image_size(path: &std::path::Path) -> (u32, u32) {
     let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
     (be(16), be(20))
 }
+
+#[test]
+fn a_view_mode_adds_its_pass() {
+    let Some(mut h) = harness("a_view_mode_adds_its_pass") else {
+        return;
+    };
+    h.run();
+    assert!(!h.state().passes().contains(&"view_mode"));
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("normals").click();
+    h.run();
+    assert!(
+        h.state().passes().contains(&"view_mode"),
+        "{:?}",
+        h.state().passes()
+    );
+}

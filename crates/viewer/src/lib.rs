@@ -63,6 +63,8 @@ pub struct ViewerApp {
     error: Option<String>,
     scene: Option<Scene>,
     orbit: Orbit,
+    /// The camera the orbit turns (the scene's when the orbit was last reset).
+    base_camera: Option<surfcast_core::Camera>,
     gpu: Result<Gpu, String>,
     /// The scene changed since the last render.
     dirty: bool,
@@ -117,6 +119,7 @@ impl ViewerApp {
             error: None,
             scene: None,
             orbit: Orbit::default(),
+            base_camera: None,
             gpu,
             dirty: true,
             timings: Vec::new(),
@@ -131,9 +134,7 @@ impl ViewerApp {
             show_help: false,
         };
         app.rebuild();
-        if let Some(s) = &app.scene {
-            app.orbit = Orbit::from_camera(&s.camera);
-        }
+        app.frame_orbit();
         app
     }
 
@@ -173,9 +174,7 @@ impl ViewerApp {
         self.equation = d.surface.equation.clone();
         self.description = d;
         self.rebuild();
-        if let Some(s) = &self.scene {
-            self.orbit = Orbit::from_camera(&s.camera);
-        }
+        self.frame_orbit();
         Ok(())
     }
 
@@ -254,10 +253,13 @@ impl ViewerApp {
     }
 
     fn set_camera_from_orbit(&mut self) {
-        let Some(scene) = &self.scene else { return };
-        let eye = self.orbit.eye(&scene.camera);
+        let Some(base) = &self.base_camera else {
+            return;
+        };
+        let (eye, target) = self.orbit.eye_and_target(base);
         self.description.camera.eye = Some(eye.to_array());
-        self.description.camera.target = Some(scene.camera.target.to_array());
+        self.description.camera.target = Some(target.to_array());
+        let Some(scene) = &self.scene else { return };
         self.description.camera.up = Some(scene.camera.up.to_array());
         self.description.camera.fov_y_deg = Some(scene.camera.fov_y_deg);
         self.rebuild();
@@ -339,9 +341,7 @@ impl ViewerApp {
         self.equation = d.surface.equation.clone();
         self.description = d;
         self.rebuild();
-        if let Some(s) = &self.scene {
-            self.orbit = Orbit::from_camera(&s.camera);
-        }
+        self.frame_orbit();
     }
 
     fn gallery(&mut self, ui: &mut egui::Ui) {
@@ -476,6 +476,7 @@ impl ViewerApp {
                 changed = true;
             }
         }
+        changed |= self.scene_settings(ui);
         ui.separator();
         self.files(ui);
         ui.separator();
@@ -523,13 +524,92 @@ impl ViewerApp {
         }
     }
 
+    /// Shadows, clip shape and materials.
+    fn scene_settings(&mut self, ui: &mut egui::Ui) -> bool {
+        use surfcast_core::scene::ClipKind;
+        let mut changed = false;
+        let d = &mut self.description;
+        let mut shadows = !d.lights.is_empty() && d.lights.iter().all(|l| l.shadows);
+        if ui.checkbox(&mut shadows, "Shadows").changed() {
+            if d.lights.is_empty() {
+                d.lights = surfcast_core::shade::Light::defaults();
+            }
+            for l in &mut d.lights {
+                l.shadows = shadows;
+            }
+            changed = true;
+        }
+        let kind = d.clip.kind.unwrap_or_default();
+        let mut clip_none = kind == ClipKind::None;
+        if kind != ClipKind::Box && ui.checkbox(&mut clip_none, "No clipping").changed() {
+            d.clip.kind = Some(if clip_none {
+                ClipKind::None
+            } else {
+                ClipKind::Sphere
+            });
+            changed = true;
+        }
+        if kind != ClipKind::Box {
+            let mut radius = d.clip.radius.unwrap_or(2.0);
+            if ui
+                .add(
+                    egui::Slider::new(&mut radius, 0.1..=20.0)
+                        .logarithmic(true)
+                        .text("clip radius"),
+                )
+                .changed()
+            {
+                d.clip.radius = Some(radius);
+                changed = true;
+            }
+        }
+        for (label, side, default) in [
+            (
+                "Front",
+                &mut d.materials.front,
+                surfcast_core::shade::Material::DEFAULT_FRONT,
+            ),
+            (
+                "Back",
+                &mut d.materials.back,
+                surfcast_core::shade::Material::DEFAULT_BACK,
+            ),
+        ] {
+            ui.horizontal(|ui| {
+                let patch = side.get_or_insert_default();
+                let c = patch.color.unwrap_or(default.color);
+                let mut rgb = [c[0] as f32, c[1] as f32, c[2] as f32];
+                ui.label(label);
+                if ui.color_edit_button_rgb(&mut rgb).changed() {
+                    patch.color = Some(rgb.map(f64::from));
+                    changed = true;
+                }
+                let mut alpha = patch.alpha.unwrap_or(default.alpha) as f32;
+                if ui
+                    .add(egui::Slider::new(&mut alpha, 0.0..=1.0).text("alpha"))
+                    .changed()
+                {
+                    patch.alpha = Some(f64::from(alpha));
+                    changed = true;
+                }
+            });
+        }
+        changed
+    }
+
+    /// Starts the orbit from the shown scene's camera.
+    fn frame_orbit(&mut self) {
+        if let Some(s) = &self.scene {
+            self.orbit = Orbit::from_camera(&s.camera);
+            self.base_camera = Some(s.camera);
+        }
+    }
+
     /// Back to the scene's default camera (the clip sphere framed from +z).
     fn reset_view(&mut self) {
         self.description.camera = Default::default();
         self.rebuild();
-        if let Some(s) = &self.scene {
-            self.orbit = Orbit::from_camera(&s.camera);
-        }
+        self.frame_orbit();
     }
 
     fn export_to_path(&mut self) {
@@ -688,7 +768,12 @@ impl eframe::App for ViewerApp {
                 0.0
             };
             if drag != egui::Vec2::ZERO || scroll != 0.0 {
-                self.orbit.drag(drag.x, drag.y);
+                if response.dragged_by(egui::PointerButton::Primary) || drag == egui::Vec2::ZERO {
+                    self.orbit.drag(drag.x, drag.y);
+                } else {
+                    // Secondary or middle drag pans: the target moves in the view plane.
+                    self.orbit.pan(drag.x, drag.y, size.y);
+                }
                 self.orbit.zoom(scroll);
                 self.set_camera_from_orbit();
             }

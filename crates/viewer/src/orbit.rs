@@ -12,6 +12,11 @@ pub struct Orbit {
     pub distance: f64,
     /// The starting eye direction and distance, so that yaw = pitch = 0 is the scene's view.
     base: Option<(Vec3, f64)>,
+    /// Pan: the target's offset in the view plane, as fractions of the view height at the
+    /// target (right, up).
+    pub pan: (f64, f64),
+    /// The camera's vertical field of view (for panning by screen fractions).
+    fov_y_deg: f64,
 }
 
 impl Default for Orbit {
@@ -21,6 +26,8 @@ impl Default for Orbit {
             pitch: 0.0,
             distance: 1.0,
             base: None,
+            pan: (0.0, 0.0),
+            fov_y_deg: 40.0,
         }
     }
 }
@@ -33,6 +40,7 @@ impl Orbit {
         let offset = camera.eye - camera.target;
         Orbit {
             base: offset.try_normalize().map(|d| (d, offset.length())),
+            fov_y_deg: camera.fov_y_deg,
             ..Orbit::default()
         }
     }
@@ -43,15 +51,23 @@ impl Orbit {
         self.pitch = (self.pitch + f64::from(dy) * DRAG_RADIANS).clamp(-1.5, 1.5);
     }
 
+    /// Pans by a drag of (dx, dy) points on an image `height` points high: the point under
+    /// the pointer stays under it at the target's depth.
+    pub fn pan(&mut self, dx: f32, dy: f32, height: f32) {
+        let h = f64::from(height.max(1.0));
+        self.pan.0 -= f64::from(dx) / h;
+        self.pan.1 += f64::from(dy) / h;
+    }
+
     /// Moves the eye in (positive) or out by a wheel delta in points.
     pub fn zoom(&mut self, scroll: f32) {
         self.distance = (self.distance * (-f64::from(scroll) * 0.002).exp()).clamp(0.05, 50.0);
     }
 
-    /// The eye for `camera`'s target and up vector.
-    pub fn eye(&self, camera: &Camera) -> Vec3 {
+    /// The eye and target for `camera`'s target and up vector.
+    pub fn eye_and_target(&self, camera: &Camera) -> (Vec3, Vec3) {
         let Some((dir, dist)) = self.base else {
-            return camera.eye;
+            return (camera.eye, camera.target);
         };
         let up = camera
             .up
@@ -68,7 +84,22 @@ impl Orbit {
             .try_normalize()
             .unwrap_or(Vec3::new(1.0, 0.0, 0.0));
         let tilted = rotate(turned, side, self.pitch);
-        camera.target + tilted * (dist * self.distance)
+        let distance = dist * self.distance;
+        // The view height at the target's depth.
+        let height = 2.0 * distance * (self.fov_y_deg.to_radians() / 2.0).tan();
+        let right = tilted.cross(up).try_normalize().unwrap_or(side) * -1.0;
+        let view_up = right.cross(-tilted).try_normalize().unwrap_or(up);
+        let target = camera.target + (right * self.pan.0 + view_up * self.pan.1) * height;
+        (target + tilted * distance, target)
+    }
+
+    /// The eye for `camera`'s target and up vector (without pan).
+    pub fn eye(&self, camera: &Camera) -> Vec3 {
+        let pan = Orbit {
+            pan: (0.0, 0.0),
+            ..*self
+        };
+        pan.eye_and_target(camera).0
     }
 }
 
@@ -94,5 +125,28 @@ mod tests {
         );
         orbit.zoom(500.0);
         assert!(orbit.eye(&camera).length() < 5.0);
+    }
+
+    #[test]
+    fn panning_moves_eye_and_target_together_across_the_view() {
+        let camera = Camera {
+            eye: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::new(0.0, 1.0, 0.0),
+            fov_y_deg: 40.0,
+        };
+        let mut orbit = Orbit::from_camera(&camera);
+        orbit.pan(-100.0, 0.0, 400.0);
+        let (eye, target) = orbit.eye_and_target(&camera);
+        // A quarter of the view height (2·5·tan 20° ≈ 3.64) to the right.
+        assert!(
+            (target.x - 0.25 * 3.6397).abs() < 1e-3 && target.y.abs() < 1e-12,
+            "{target:?}"
+        );
+        assert!(((eye - target).length() - 5.0).abs() < 1e-12);
+        assert!(
+            (eye - target).x.abs() < 1e-12,
+            "the view direction is unchanged"
+        );
     }
 }

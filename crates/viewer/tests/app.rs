@@ -165,3 +165,19 @@ fn a_view_mode_adds_its_pass() {
         h.state().passes()
     );
 }
+
+#[test]
+fn the_shadows_toggle_adds_the_shadows_pass() {
+    let Some(mut h) = harness("the_shadows_toggle_adds_the_shadows_pass") else {
+        return;
+    };
+    h.run();
+    assert!(!h.state().passes().contains(&"shadows"));
+    h.get_by_label("Shadows").click();
+    h.run();
+    assert!(
+        h.state().passes().contains(&"shadows"),
+        "{:?}",
+        h.state().passes()
+    );
+}

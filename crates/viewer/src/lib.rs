@@ -577,11 +577,12 @@ impl ViewerApp {
         ] {
             ui.horizontal(|ui| {
                 let patch = side.get_or_insert_default();
+                // Scene colours are sRGB in [0, 1], as egui's sRGB picker shows them.
                 let c = patch.color.unwrap_or(default.color);
-                let mut rgb = [c[0] as f32, c[1] as f32, c[2] as f32];
+                let mut srgb = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
                 ui.label(label);
-                if ui.color_edit_button_rgb(&mut rgb).changed() {
-                    patch.color = Some(rgb.map(f64::from));
+                if ui.color_edit_button_srgb(&mut srgb).changed() {
+                    patch.color = Some(srgb.map(|x| f64::from(x) / 255.0));
                     changed = true;
                 }
                 let mut alpha = patch.alpha.unwrap_or(default.alpha) as f32;

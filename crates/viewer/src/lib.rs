@@ -77,6 +77,8 @@ pub struct ViewerApp {
     resolution_scale: f32,
     /// The image is being dragged: render at reduced resolution until it stops.
     interacting: bool,
+    /// The wheel changes the clip sphere's radius (as in SURFER) instead of the distance.
+    wheel_zooms_clip: bool,
     /// Where the scene is saved on every valid change, so that a crash loses nothing.
     autosave: Option<std::path::PathBuf>,
     /// The path of the file panel (open, save, export).
@@ -127,6 +129,7 @@ impl ViewerApp {
             renders: 0,
             resolution_scale: 1.0,
             interacting: false,
+            wheel_zooms_clip: false,
             autosave: None,
             path: "scene.toml".into(),
             export_size: [1024, 1024],
@@ -417,6 +420,7 @@ impl ViewerApp {
                 }
             });
         self.description.image.mode = Some(mode);
+        ui.checkbox(&mut self.wheel_zooms_clip, "Wheel zooms the clip radius");
         if ui
             .add(egui::Slider::new(&mut self.resolution_scale, 0.25..=1.0).text("resolution"))
             .changed()
@@ -733,7 +737,9 @@ impl eframe::App for ViewerApp {
         self.show_help = show_help;
         egui::Panel::left("controls")
             .default_size(300.0)
-            .show(ui, |ui| self.controls(ui));
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
+            });
         egui::Panel::bottom("stats").show(ui, |ui| self.stats(ui));
         egui::CentralPanel::default().show(ui, |ui| {
             let available = ui.available_size();
@@ -775,7 +781,13 @@ impl eframe::App for ViewerApp {
                     // Secondary or middle drag pans: the target moves in the view plane.
                     self.orbit.pan(drag.x, drag.y, size.y);
                 }
-                self.orbit.zoom(scroll);
+                let boxed = self.description.clip.kind == Some(surfcast_core::scene::ClipKind::Box);
+                if self.wheel_zooms_clip && scroll != 0.0 && !boxed {
+                    let r = self.description.clip.radius.unwrap_or(2.0);
+                    self.description.clip.radius = Some(r * (-f64::from(scroll) * 0.002).exp());
+                } else {
+                    self.orbit.zoom(scroll);
+                }
                 self.set_camera_from_orbit();
             }
         });

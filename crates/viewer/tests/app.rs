@@ -9,7 +9,7 @@ fn harness(name: &str) -> Option<Harness<'static, ViewerApp>> {
     surfcast_gpu::testing::context_or_skip(name)?;
     let description = gallery::description("torus").expect("gallery");
     let harness = Harness::builder()
-        .with_size(egui::vec2(640.0, 400.0))
+        .with_size(egui::vec2(720.0, 900.0))
         .wgpu()
         .build_eframe(move |cc| ViewerApp::new(cc, description.clone(), "gallery:torus"));
     Some(harness)

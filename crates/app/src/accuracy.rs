@@ -201,13 +201,9 @@ fn load(name: &str) -> anyhow::Result<(String, SceneDescription)> {
     Ok((stem, d))
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory, so the file is
-/// complete or untouched.
+/// Writes `bytes` to `path`, complete or not at all.
 fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension("partial");
-    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(())
+    Ok(surfcast_core::frame::write_bytes_atomically(path, bytes)?)
 }
 
 fn median(mut xs: Vec<f64>) -> f64 {

@@ -284,10 +284,6 @@ pub fn cross_check(scene: &Scene, stride: u32) -> CrossCheck {
 
 /// A colour map for t in [0, 1]: dark blue → cyan → yellow → white, readable on screen.
 pub fn heat_color(t: f64) -> [u8; 4] {
-    heat(t)
-}
-
-fn heat(t: f64) -> [u8; 4] {
     let t = t.clamp(0.0, 1.0);
     let stops = [
         [20.0, 20.0, 80.0],
@@ -313,7 +309,7 @@ pub fn iteration_image(frame: &Frame) -> Vec<u8> {
             if k == 0 {
                 [0, 0, 0, 255]
             } else {
-                heat(f64::from(k) / f64::from(max))
+                heat_color(f64::from(k) / f64::from(max))
             }
         })
         .collect()
@@ -327,7 +323,7 @@ pub fn error_image(frame: &Frame, reference: &Frame, frustum: &Frustum) -> Vec<u
         .into_iter()
         .enumerate()
         .flat_map(|(i, e)| match e {
-            Some(e) => heat((e.max(1e-8).log10() + 8.0) / 6.0),
+            Some(e) => heat_color((e.max(1e-8).log10() + 8.0) / 6.0),
             None if frame.flags[i].hit() != reference.flags[i].hit() => [255, 0, 255, 255],
             None => [0, 0, 0, 255],
         })

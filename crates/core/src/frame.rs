@@ -307,6 +307,13 @@ impl Frame {
     }
 }
 
+/// Writes `bytes` to `path` through a temporary file beside it (see [`write_atomically`]):
+/// the file is complete or untouched.
+pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    use std::io::Write as _;
+    write_atomically(path, |out| out.write_all(bytes).map_err(|e| e.to_string()))
+}
+
 /// Writes through `write` into a temporary file beside `path`, then renames it over `path`, so
 /// `path` is either the complete new file or untouched.
 fn write_atomically(

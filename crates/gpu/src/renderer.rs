@@ -174,6 +174,19 @@ impl PassTimes {
         frame.timings.extend(self.into_timings());
     }
 
+    /// Appends upload, the passes' times and readback to the frame's timings.
+    pub(crate) fn record_frame(self, frame: &mut Frame, upload: f64, readback: f64) {
+        frame.timings.push(StageTiming {
+            stage: "upload",
+            seconds: upload,
+        });
+        self.record(frame);
+        frame.timings.push(StageTiming {
+            stage: "readback",
+            seconds: readback,
+        });
+    }
+
     /// The passes' times, in the order they first ran.
     pub(crate) fn into_timings(self) -> Vec<StageTiming> {
         self.0
@@ -417,15 +430,7 @@ impl Renderer {
                 edges += self.read_tile(&buffers, &mut frame, row_offset, rows)?;
                 readback += t.elapsed().as_secs_f64();
             }
-            frame.timings.push(StageTiming {
-                stage: "upload",
-                seconds: upload,
-            });
-            times.record(&mut frame);
-            frame.timings.push(StageTiming {
-                stage: "readback",
-                seconds: readback,
-            });
+            times.record_frame(&mut frame, upload, readback);
             frame.edge_pixels = if scene.effects.antialias { edges } else { 0 };
             Ok(())
         })?;

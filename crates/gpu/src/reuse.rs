@@ -153,15 +153,7 @@ impl Renderer {
                     seconds,
                 });
             }
-            frame.timings.push(StageTiming {
-                stage: "upload",
-                seconds: upload,
-            });
-            times.record(&mut frame);
-            frame.timings.push(StageTiming {
-                stage: "readback",
-                seconds: readback,
-            });
+            times.record_frame(&mut frame, upload, readback);
             frame.edge_pixels = if scene.effects.antialias { edges } else { 0 };
             Ok(())
         });

@@ -159,13 +159,16 @@ impl ViewerApp {
                 let _ = std::fs::create_dir_all(dir);
             }
             // Best effort: the session goes on if the state directory is not writable.
-            let _ = write_atomic(path, self.description.to_toml().as_bytes());
+            let _ = surfcast_core::frame::write_bytes_atomically(
+                path,
+                self.description.to_toml().as_bytes(),
+            );
         }
     }
 
     /// Writes the scene as TOML to `path` (a temporary file renamed over it).
     pub fn save_scene(&mut self, path: &std::path::Path) -> Result<(), String> {
-        write_atomic(path, self.description.to_toml().as_bytes())
+        surfcast_core::frame::write_bytes_atomically(path, self.description.to_toml().as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))
     }
 
@@ -677,14 +680,6 @@ impl ViewerApp {
             ui.label(format!("ms: {}", passes.join(", ")));
         });
     }
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same directory, so the file is
-/// complete or untouched.
-fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension("partial");
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
 }
 
 /// Where the viewer keeps the last session's scene: `$XDG_STATE_HOME/surfcast/last-scene.toml`

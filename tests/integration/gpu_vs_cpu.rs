@@ -341,3 +341,47 @@ fn view_modes_match_the_cpu_twin() {
         assert!(worst <= 1, "{mode:?}: {worst} levels");
     }
 }
+
+/// A frame drawn into a texture reports the same iteration statistics (reduced on the GPU by
+/// `iteration_stats.wgsl`) as the frame read back (counted on the CPU from the root records)
+/// — exactly, as both count the same records.
+#[test]
+fn texture_frames_reduce_the_iteration_statistics_on_the_gpu() {
+    let Some(ctx) =
+        testing::context_or_skip("texture_frames_reduce_the_iteration_statistics_on_the_gpu")
+    else {
+        return;
+    };
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
+    for name in ["barth_sextic", "kummer_quartic"] {
+        let mut d = gallery::description(name).expect("gallery");
+        d.image.width = Some(128);
+        d.image.height = Some(72);
+        let scene = surfcast_core::Scene::new(d, name).expect("valid");
+        let frame = renderer.render(&scene).expect("gpu");
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("test target"),
+            size: wgpu::Extent3d {
+                width: 128,
+                height: 72,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let drawn = renderer
+            .render_to_texture(&scene, &texture)
+            .expect("texture frame");
+        assert!(
+            frame.stats.rays_searched > 1000,
+            "{name}: {:?}",
+            frame.stats
+        );
+        assert_eq!(drawn.stats, frame.stats, "{name}");
+        assert!(drawn.timings.iter().any(|t| t.stage == "iteration_stats"));
+    }
+}

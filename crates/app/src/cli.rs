@@ -90,7 +90,7 @@ struct Overrides {
     /// Set a parameter of the equation (repeatable).
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
     params: Vec<(String, f64)>,
-    /// Image size.
+    /// Image size (for `view`: the window's size).
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<(u32, u32)>,
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
@@ -483,7 +483,8 @@ fn view(args: RenderArgs) -> anyhow::Result<()> {
                 (scene.description.clone(), scene.origin.clone())
             }
         };
-    surfcast_viewer::run(description, &origin).map_err(|e| anyhow::anyhow!("viewer: {e}"))
+    let window = args.overrides.size.map(|(w, h)| [w as f32, h as f32]);
+    surfcast_viewer::run(description, &origin, window).map_err(|e| anyhow::anyhow!("viewer: {e}"))
 }
 
 fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {

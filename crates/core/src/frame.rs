@@ -158,6 +158,15 @@ pub struct IterationStats {
 }
 
 impl IterationStats {
+    /// Counts one searched ray (the twin of `iteration_stats.wgsl`).
+    pub fn add(&mut self, iterations: u32, hit: bool, converged: bool) {
+        self.rays_searched += 1;
+        self.hits += u64::from(hit);
+        self.not_converged += u64::from(!converged);
+        self.total_iterations += u64::from(iterations);
+        self.max_iterations = self.max_iterations.max(iterations);
+    }
+
     pub fn mean(&self) -> f64 {
         if self.rays_searched == 0 {
             0.0

@@ -339,17 +339,13 @@ fn shade_band(
                     let s = searches[p];
                     iterations[p] = s.iterations;
                     if s.searched {
-                        stats.rays_searched += 1;
-                        stats.total_iterations += u64::from(s.iterations);
-                        stats.max_iterations = stats.max_iterations.max(s.iterations);
-                        stats.not_converged += u64::from(!s.converged);
+                        stats.add(s.iterations, s.w.is_some(), s.converged);
                     }
                     if s.singular {
                         flags[p].0 |= PixelFlags::SINGULAR;
                         rgba[4 * p..4 * p + 4].copy_from_slice(&singular_rgba);
                     }
                     let Some(w) = s.w else { continue };
-                    stats.hits += 1;
                     let u = frustum.u_of_column(p as u32);
                     let hit = shade_hit(scene, frustum, lights, u, v, w, s.shadowed);
                     depth[p] = hit.depth as f32;

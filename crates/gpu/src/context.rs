@@ -68,21 +68,8 @@ impl Context {
                 describe(&info)
             )));
         }
-        let supported = adapter.limits();
-        let limits = wgpu::Limits {
-            max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
-            max_buffer_size: supported.max_buffer_size,
-            ..wgpu::Limits::default()
-        };
         let (device, queue) = adapter
-            .request_device(&wgpu::DeviceDescriptor {
-                label: Some("surfcast device"),
-                required_features: adapter.features() & wanted_features(),
-                required_limits: limits,
-                experimental_features: wgpu::ExperimentalFeatures::disabled(),
-                memory_hints: wgpu::MemoryHints::Performance,
-                trace: wgpu::Trace::Off,
-            })
+            .request_device(&Context::device_descriptor(&adapter))
             .await
             .map_err(|e| GpuError::Device(e.to_string()))?;
         let uncaptured = Arc::new(Mutex::new(Vec::new()));
@@ -100,6 +87,26 @@ impl Context {
             info,
             uncaptured,
         })
+    }
+
+    /// What the renderer asks of `adapter`: the features it uses where the adapter has them
+    /// (f64 polish, pass timestamps) and the adapter's own storage-buffer limits, so that large
+    /// images need fewer tiles. Apps that create the device themselves pass this (the viewer
+    /// gives it to egui's `WgpuSetupCreateNew::device_descriptor`).
+    pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
+        let supported = adapter.limits();
+        wgpu::DeviceDescriptor {
+            label: Some("surfcast device"),
+            required_features: adapter.features() & wanted_features(),
+            required_limits: wgpu::Limits {
+                max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
+                max_buffer_size: supported.max_buffer_size,
+                ..wgpu::Limits::default()
+            },
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }
     }
 
     /// Wraps a device created elsewhere. Timestamps are used only if the device was created

@@ -51,6 +51,8 @@ pub enum Resource {
     ShadowMask,
     /// Packed sRGB background of each image row (solid or gradient).
     Background,
+    /// Searched rays, hits, capped searches, iteration total (lo, hi) and maximum.
+    IterationStats,
 }
 
 impl fmt::Display for Resource {
@@ -79,6 +81,7 @@ impl fmt::Display for Resource {
             Resource::ShadowBasis => "shadow_basis",
             Resource::ShadowMask => "shadow_mask",
             Resource::Background => "background",
+            Resource::IterationStats => "iteration_stats",
         };
         f.write_str(name)
     }
@@ -211,6 +214,11 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::Flags, Read),
             (R::Image, ReadWrite),
         ],
+        Kernel::IterationStats => &[
+            (R::View, Uniform),
+            (R::Roots, Read),
+            (R::IterationStats, ReadWrite),
+        ],
         Kernel::AntialiasResolve => &[
             (R::EdgeCount, Read),
             (R::EdgeList, Read),
@@ -272,6 +280,7 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
             | (Kernel::Singular, R::Image | R::Flags)
             | (Kernel::Fog, R::Image)
             | (Kernel::EdgeDetect, R::EdgeCount)
+            | (Kernel::IterationStats, R::IterationStats)
             | (Kernel::AntialiasResolve, R::Image)
     )
 }

@@ -1,11 +1,12 @@
 //! Rendering into a texture on the renderer's device, for apps that show the image directly
 //! (the viewer): the passes run as for [`Renderer::render`], then the image buffer is copied
 //! into the texture on the GPU. Nothing of the image is read back; only the pass timestamps
-//! are.
+//! and the iteration statistics (24 bytes, reduced on the GPU by `iteration_stats.wgsl`) are.
+//! A view that f32 cannot resolve is rendered in f64 on the CPU, as by `render`, and uploaded.
 
 use std::time::Instant;
 
-use surfcast_core::frame::StageTiming;
+use surfcast_core::frame::{IterationStats, StageTiming};
 use surfcast_core::scene::Scene;
 use surfcast_core::vff::FrustumForm;
 
@@ -17,16 +18,29 @@ use crate::shaders::Kernel;
 /// rows must be multiples of 256 bytes, 64 RGBA8 pixels.
 pub const TEXTURE_WIDTH_ALIGNMENT: u32 = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT / 4;
 
+/// What [`Renderer::render_to_texture`] reports of a frame it drew into a texture.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct TextureFrame {
+    /// Stage timings: the frustum form on the CPU, then the passes that ran.
+    pub timings: Vec<StageTiming>,
+    /// The root finder's statistics over the searched rays, as [`surfcast_core::Frame::stats`].
+    pub stats: IterationStats,
+    /// Set when f32 could not resolve the view and the frame was rendered in f64 on the CPU
+    /// (with [`crate::RendererOptions::auto_f64`]) and uploaded.
+    pub remedy: Option<surfcast_core::Remedy>,
+}
+
 impl Renderer {
     /// Renders `scene` into `target`, a 2D RGBA8 texture (sRGB or not: the bytes are sRGB)
     /// of the scene's size with `COPY_DST` usage, created on this renderer's device. The width
     /// must be a multiple of [`TEXTURE_WIDTH_ALIGNMENT`] and the image must fit one tile.
-    /// Returns the stage timings.
+    /// Returns the stage timings and the iteration statistics.
     pub fn render_to_texture(
         &self,
         scene: &Scene,
         target: &wgpu::Texture,
-    ) -> Result<Vec<StageTiming>, GpuError> {
+    ) -> Result<TextureFrame, GpuError> {
         let frustum = scene.frustum()?;
         let (width, height) = (frustum.width, frustum.height);
         if !width.is_multiple_of(TEXTURE_WIDTH_ALIGNMENT)
@@ -45,6 +59,31 @@ impl Renderer {
             stage: "frustum_form",
             seconds: t.elapsed().as_secs_f64(),
         }];
+        let (risk_seconds, fallback) = self.f64_fallback(scene, &form, &frustum)?;
+        if let Some(frame) = fallback {
+            // f32 cannot resolve the view: the f64 CPU frame is uploaded instead.
+            self.context().queue.write_texture(
+                target.as_image_copy(),
+                &frame.rgba,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * width),
+                    rows_per_image: Some(height),
+                },
+                target.size(),
+            );
+            return Ok(TextureFrame {
+                timings: frame.timings,
+                stats: frame.stats,
+                remedy: frame.remedy,
+            });
+        }
+        if let Some(seconds) = risk_seconds {
+            timings.push(StageTiming {
+                stage: "f32_risk",
+                seconds,
+            });
+        }
         let degree = form.degree();
         if self.tile_rows(width, height, degree) < height {
             return Err(GpuError::ImageTooLarge(format!(
@@ -53,11 +92,22 @@ impl Renderer {
         }
         let (view, shading) = self.uniforms(scene, &frustum, &form);
         let mut times = PassTimes::default();
+        let mut stats = IterationStats::default();
         self.scoped(|| {
             let buffers = self.buffers(scene, &frustum, &form, &view, &shading, height);
             let plan = self.plan(scene);
-            let kernels: Vec<Kernel> = plan.iter().map(|p| p.kernel).collect();
+            let mut kernels: Vec<Kernel> = plan.iter().map(|p| p.kernel).collect();
+            kernels.push(Kernel::IterationStats);
             self.run(&kernels, &buffers, &view, degree, &mut times)?;
+            let totals: Vec<u32> =
+                self.read(buffers.get(crate::graph::Resource::IterationStats), 6)?;
+            stats = IterationStats {
+                rays_searched: u64::from(totals[0]),
+                hits: u64::from(totals[1]),
+                not_converged: u64::from(totals[2]),
+                total_iterations: u64::from(totals[3]) | (u64::from(totals[4]) << 32),
+                max_iterations: totals[5],
+            };
             let device = &self.context().device;
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("image to texture"),
@@ -82,6 +132,10 @@ impl Renderer {
             Ok(())
         })?;
         timings.extend(times.into_timings());
-        Ok(timings)
+        Ok(TextureFrame {
+            timings,
+            stats,
+            remedy: None,
+        })
     }
 }

@@ -51,6 +51,9 @@ pub struct RendererOptions {
     /// Estimate per frame whether f32 can resolve the view (`accuracy::f32_risk`), and render
     /// the frames it cannot with the f64 CPU renderer instead; the frame's `remedy` says so.
     pub auto_f64: bool,
+    /// Time the passes with GPU timestamp queries where the device has them; otherwise (or
+    /// where this is false) each pass is its own submission, timed on the wall clock.
+    pub gpu_timestamps: bool,
 }
 
 impl Default for RendererOptions {
@@ -60,6 +63,7 @@ impl Default for RendererOptions {
             max_tile_pixels: None,
             polish: true,
             auto_f64: true,
+            gpu_timestamps: true,
         }
     }
 }
@@ -125,6 +129,7 @@ pub(crate) struct Buffers {
     shadow_basis: wgpu::Buffer,
     shadow_mask: wgpu::Buffer,
     background: wgpu::Buffer,
+    iteration_stats: wgpu::Buffer,
 }
 
 impl Buffers {
@@ -153,6 +158,7 @@ impl Buffers {
             Resource::ShadowBasis => &self.shadow_basis,
             Resource::ShadowMask => &self.shadow_mask,
             Resource::Background => &self.background,
+            Resource::IterationStats => &self.iteration_stats,
         }
     }
 }
@@ -303,33 +309,9 @@ impl Renderer {
         let t = Instant::now();
         let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
         let vff_seconds = t.elapsed().as_secs_f64();
-        let mut risk_seconds = None;
-        if self.options.auto_f64 {
-            let t = Instant::now();
-            let risk = surfcast_core::accuracy::f32_risk(&form, &frustum);
-            risk_seconds = Some(t.elapsed().as_secs_f64());
-            let polished = self.polishes()
-                && scene.gpu_precision == surfcast_core::scene::GpuPrecision::F64Polish;
-            if risk.needs_f64(polished) {
-                let mut frame = surfcast_core::render_cpu(scene)?;
-                let limit = surfcast_core::accuracy::F32_AMBIGUOUS_SHARE * risk.sampled_rays as f64;
-                frame.remedy = Some(surfcast_core::Remedy {
-                    ambiguous_rays: if risk.hit_ambiguous as f64 > limit {
-                        risk.hit_ambiguous
-                    } else {
-                        risk.depth_ambiguous
-                    },
-                    sampled_rays: risk.sampled_rays,
-                    action: "f32 cannot resolve this view: rendered in f64 on the CPU",
-                });
-                // The CPU frame records its own frustum form.
-                let stage = StageTiming {
-                    stage: "f32_risk",
-                    seconds: risk_seconds.unwrap_or_default(),
-                };
-                frame.timings.insert(0, stage);
-                return Ok(frame);
-            }
+        let (risk_seconds, fallback) = self.f64_fallback(scene, &form, &frustum)?;
+        if let Some(frame) = fallback {
+            return Ok(frame);
         }
         let mut frame = self.render_with_form(scene, &frustum, &form)?;
         let mut first = vec![StageTiming {
@@ -344,6 +326,48 @@ impl Renderer {
         }
         frame.timings.splice(0..0, first);
         Ok(frame)
+    }
+
+    /// With [`RendererOptions::auto_f64`]: the time the f32 risk estimate took and, where f32
+    /// cannot resolve the view, the frame rendered in f64 on the CPU instead (its `remedy`
+    /// says so, its first stage is `f32_risk`).
+    pub(crate) fn f64_fallback(
+        &self,
+        scene: &Scene,
+        form: &FrustumForm,
+        frustum: &Frustum,
+    ) -> Result<(Option<f64>, Option<Frame>), GpuError> {
+        if !self.options.auto_f64 {
+            return Ok((None, None));
+        }
+        let t = Instant::now();
+        let risk = surfcast_core::accuracy::f32_risk(form, frustum);
+        let risk_seconds = t.elapsed().as_secs_f64();
+        let polished =
+            self.polishes() && scene.gpu_precision == surfcast_core::scene::GpuPrecision::F64Polish;
+        if !risk.needs_f64(polished) {
+            return Ok((Some(risk_seconds), None));
+        }
+        let mut frame = surfcast_core::render_cpu(scene)?;
+        let limit = surfcast_core::accuracy::F32_AMBIGUOUS_SHARE * risk.sampled_rays as f64;
+        frame.remedy = Some(surfcast_core::Remedy {
+            ambiguous_rays: if risk.hit_ambiguous as f64 > limit {
+                risk.hit_ambiguous
+            } else {
+                risk.depth_ambiguous
+            },
+            sampled_rays: risk.sampled_rays,
+            action: "f32 cannot resolve this view: rendered in f64 on the CPU",
+        });
+        // The CPU frame records its own frustum form.
+        frame.timings.insert(
+            0,
+            StageTiming {
+                stage: "f32_risk",
+                seconds: risk_seconds,
+            },
+        );
+        Ok((Some(risk_seconds), Some(frame)))
     }
 
     /// Rows per tile for an image of `width` columns and ray degree `degree`.
@@ -605,6 +629,7 @@ impl Renderer {
             // Zero (no light blocked) unless the shadows pass writes it.
             shadow_mask: self.storage("shadow mask", 4 * pixels),
             background: self.init("background rows", &background, STORAGE),
+            iteration_stats: self.storage("iteration statistics", 24),
             edge_args: self.context.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("edge dispatch"),
                 size: 16,
@@ -668,6 +693,10 @@ impl Renderer {
         if kernels.contains(&Kernel::EdgeDetect) {
             ctx.queue.write_buffer(&buffers.edge_count, 0, &[0; 4]);
         }
+        if kernels.contains(&Kernel::IterationStats) {
+            ctx.queue
+                .write_buffer(&buffers.iteration_stats, 0, &[0; 24]);
+        }
         let encode = |encoder: &mut wgpu::CommandEncoder,
                       kernel: Kernel,
                       timestamps: Option<(&wgpu::QuerySet, u32)>| {
@@ -696,7 +725,7 @@ impl Renderer {
                 }
             }
         };
-        if ctx.has_timestamps() {
+        if ctx.has_timestamps() && self.options.gpu_timestamps {
             let count = 2 * kernels.len() as u32;
             let query_set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("pass timestamps"),
@@ -754,7 +783,11 @@ impl Renderer {
     }
 
     /// Copies the first `count` elements of `buffer` back to the host.
-    fn read<T: Pod>(&self, buffer: &wgpu::Buffer, count: usize) -> Result<Vec<T>, GpuError> {
+    pub(crate) fn read<T: Pod>(
+        &self,
+        buffer: &wgpu::Buffer,
+        count: usize,
+    ) -> Result<Vec<T>, GpuError> {
         let bytes = (count * std::mem::size_of::<T>()) as u64;
         let mut out = Vec::new();
         self.read_with(&[(buffer, bytes)], |b| {
@@ -822,11 +855,7 @@ impl Renderer {
 fn stats(roots: &[RootOut]) -> IterationStats {
     let mut s = IterationStats::default();
     for r in roots.iter().filter(|r| r.searched()) {
-        s.rays_searched += 1;
-        s.hits += u64::from(r.hit());
-        s.not_converged += u64::from(!r.converged());
-        s.total_iterations += u64::from(r.iterations);
-        s.max_iterations = s.max_iterations.max(r.iterations);
+        s.add(r.iterations, r.hit(), r.converged());
     }
     s
 }

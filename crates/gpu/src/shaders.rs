@@ -140,6 +140,10 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/view_mode.wgsl"),
     ),
     (
+        "iteration_stats.wgsl",
+        include_str!("../../../shaders/iteration_stats.wgsl"),
+    ),
+    (
         "antialias_resolve.wgsl",
         include_str!("../../../shaders/antialias_resolve.wgsl"),
     ),
@@ -180,10 +184,13 @@ pub enum Kernel {
     AntialiasResolve,
     /// Depth, normals, iterations or flags as the image, only when the scene asks for them.
     ViewMode,
+    /// The root records' iteration statistics reduced on the GPU, only for frames drawn into
+    /// a texture (whose records are not read back).
+    IterationStats,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 24] = [
+    pub const ALL: [Kernel; 25] = [
         Kernel::ColumnCoefficients,
         Kernel::RayCoefficients,
         Kernel::Clip,
@@ -208,6 +215,7 @@ impl Kernel {
         Kernel::Antialias,
         Kernel::AntialiasResolve,
         Kernel::ViewMode,
+        Kernel::IterationStats,
     ];
 
     /// The roots kernel of a finder.
@@ -272,6 +280,7 @@ impl Kernel {
             Kernel::Antialias => "antialias.wgsl",
             Kernel::AntialiasResolve => "antialias_resolve.wgsl",
             Kernel::ViewMode => "view_mode.wgsl",
+            Kernel::IterationStats => "iteration_stats.wgsl",
         }
     }
 
@@ -300,6 +309,7 @@ impl Kernel {
             Kernel::EdgeDetect | Kernel::EdgeArgs => "edges",
             Kernel::Antialias | Kernel::AntialiasResolve => "antialias",
             Kernel::ViewMode => "view_mode",
+            Kernel::IterationStats => "iteration_stats",
         }
     }
 

@@ -1,28 +1,53 @@
-//! The viewer driven headlessly by egui_kittest on the wgpu renderer (lavapipe in CI).
+//! The viewer driven headlessly by egui_kittest on the wgpu renderer (lavapipe in CI), on a
+//! device created as surfcast asks (`with_surfcast_device`: f64 and timestamps where the
+//! adapter has them).
 
+use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use surfcast_core::gallery;
 use surfcast_viewer::ViewerApp;
 
-fn harness(name: &str) -> Option<Harness<'static, ViewerApp>> {
+fn build(name: &str, size: egui::Vec2, panels: bool) -> Option<Harness<'static, ViewerApp>> {
     surfcast_gpu::testing::context_or_skip(name)?;
     let description = gallery::description("torus").expect("gallery");
+    let setup = surfcast_viewer::with_surfcast_device(egui_kittest::wgpu::default_wgpu_setup());
     let harness = Harness::builder()
-        .with_size(egui::vec2(720.0, 900.0))
-        .wgpu()
-        .build_eframe(move |cc| ViewerApp::new(cc, description.clone(), "gallery:torus"));
+        .with_size(size)
+        // Each finished worker job wakes the UI once: bounded by the jobs sent.
+        .with_max_steps(200)
+        .wgpu_setup(setup)
+        .build_eframe(move |cc| {
+            let mut app = ViewerApp::new(cc, description.clone(), "gallery:torus");
+            app.set_panels(panels);
+            app
+        });
     Some(harness)
 }
 
-use eframe::egui;
+fn harness(name: &str) -> Option<Harness<'static, ViewerApp>> {
+    build(name, egui::vec2(720.0, 900.0), true)
+}
+
+/// Runs frames until the view on screen is of the current scene: the worker renders while
+/// the harness steps frames, so the test waits for it between runs.
+fn settle(h: &mut Harness<'static, ViewerApp>) {
+    for _ in 0..20 {
+        h.run();
+        if !h.state().rendering_view() {
+            return;
+        }
+        h.state_mut().finish_rendering();
+    }
+    panic!("the view did not settle");
+}
 
 #[test]
 fn typing_an_equation_renders_it_and_an_invalid_one_keeps_the_image() {
     let Some(mut h) = harness("typing_an_equation_renders_it") else {
         return;
     };
-    h.run();
+    settle(&mut h);
     let first = h.state().renders();
     assert!(first >= 1, "the first frame renders");
     assert!(
@@ -34,7 +59,7 @@ fn typing_an_equation_renders_it_and_an_invalid_one_keeps_the_image() {
     h.get_by_label("Equation").focus();
     h.run();
     h.get_by_label("Equation").type_text("+x");
-    h.run();
+    settle(&mut h);
     assert!(h.state().error().is_none(), "{:?}", h.state().error());
     assert_eq!(h.state().scene().map(|s| s.degree()), Some(4));
     assert!(
@@ -43,8 +68,9 @@ fn typing_an_equation_renders_it_and_an_invalid_one_keeps_the_image() {
     );
     // An invalid one: the error is shown, the scene (and its image) stays.
     let shown = h.state().scene().map(|s| s.polynomial.clone());
+    let renders = h.state().renders();
     h.get_by_label("Equation").type_text("*(");
-    h.run();
+    settle(&mut h);
     let error = h.state().error().map(str::to_string).expect("an error");
     assert!(error.contains("equation"), "{error}");
     assert!(
@@ -52,6 +78,7 @@ fn typing_an_equation_renders_it_and_an_invalid_one_keeps_the_image() {
         "the error is shown: {error}"
     );
     assert_eq!(h.state().scene().map(|s| s.polynomial.clone()), shown);
+    assert_eq!(h.state().renders(), renders, "nothing new is rendered");
 }
 
 #[test]
@@ -59,7 +86,7 @@ fn dragging_the_image_orbits_the_camera() {
     let Some(mut h) = harness("dragging_the_image_orbits_the_camera") else {
         return;
     };
-    h.run();
+    settle(&mut h);
     let before = h.state().scene().map(|s| s.camera.eye).expect("scene");
     let start = egui::pos2(480.0, 180.0);
     h.hover_at(start);
@@ -68,10 +95,19 @@ fn dragging_the_image_orbits_the_camera() {
     h.step();
     h.hover_at(start + egui::vec2(60.0, 10.0));
     h.step();
+    // While dragging, the view is rendered at half resolution.
+    h.state_mut().finish_rendering();
+    h.step();
+    let dragged = h.state().shown_frame().map(|f| f.size).expect("a frame");
     h.drop_at(start + egui::vec2(60.0, 10.0));
-    h.run();
+    settle(&mut h);
     let after = h.state().scene().map(|s| s.camera.eye).expect("scene");
     assert!((after - before).length() > 0.1, "{before:?} -> {after:?}");
+    let full = h.state().shown_frame().map(|f| f.size).expect("a frame");
+    assert!(
+        dragged[1] * 2 <= full[1] + 2,
+        "half resolution while dragging: {dragged:?}, then {full:?}"
+    );
 }
 
 #[test]
@@ -79,10 +115,10 @@ fn toggling_an_effect_changes_the_passes() {
     let Some(mut h) = harness("toggling_an_effect_changes_the_passes") else {
         return;
     };
-    h.run();
+    settle(&mut h);
     assert!(!h.state().passes().contains(&"fog"));
-    h.get_by_label("Fog").click();
-    h.run();
+    h.get_by_label("Fog").click_accesskit();
+    settle(&mut h);
     assert!(
         h.state().passes().contains(&"fog"),
         "{:?}",
@@ -91,16 +127,23 @@ fn toggling_an_effect_changes_the_passes() {
 }
 
 #[test]
-fn choosing_a_gallery_scene_renders_it() {
-    let Some(mut h) = harness("choosing_a_gallery_scene_renders_it") else {
+fn the_gallery_shows_a_thumbnail_of_every_scene_and_opens_one() {
+    let Some(mut h) = harness("the_gallery_shows_a_thumbnail_of_every_scene") else {
         return;
     };
+    settle(&mut h);
+    h.state_mut().finish_thumbnails();
     h.run();
+    let count = gallery::names().count() + gallery::effect_names().count();
+    assert_eq!(h.state().thumbnails_ready(), count);
+    // The line about each surface: degree and note.
+    assert!(
+        h.query_by_label_contains("degree 6 · 65 nodes").is_some(),
+        "Barth's line"
+    );
     let renders = h.state().renders();
-    h.get_by_label("Gallery").click();
-    h.run();
-    h.get_by_label("cayley_cubic").click();
-    h.run();
+    h.get_by_label("cayley_cubic").click_accesskit();
+    settle(&mut h);
     assert_eq!(h.state().scene().map(|s| s.degree()), Some(3));
     assert!(h.state().renders() > renders);
 }
@@ -110,7 +153,7 @@ fn save_open_export_and_autosave() {
     let Some(mut h) = harness("save_open_export_and_autosave") else {
         return;
     };
-    h.run();
+    settle(&mut h);
     let dir = tempfile::tempdir().expect("temp dir");
     let scene = dir.path().join("torus.toml");
     h.state_mut().save_scene(&scene).expect("saves");
@@ -120,19 +163,27 @@ fn save_open_export_and_autosave() {
     let sphere = dir.path().join("sphere.toml");
     std::fs::write(&sphere, "[surface]\nequation = \"x^2+y^2+z^2-1\"\n").expect("writes");
     h.state_mut().open_scene(&sphere).expect("opens");
-    h.run();
+    settle(&mut h);
     assert_eq!(h.state().scene().map(|s| s.degree()), Some(2));
     let png = dir.path().join("sphere.png");
     h.state_mut().export(&png, [96, 64]).expect("exports");
     let image = image_size(&png);
     assert_eq!(image, (96, 64));
+    // Too large: a clear error, and the file is untouched.
+    let big = dir.path().join("big.png");
+    let e = h
+        .state_mut()
+        .export(&big, [16384, 16384])
+        .expect_err("too large");
+    assert!(e.contains("too large"), "{e}");
+    assert!(!big.exists());
     // Autosave: every valid change is written; the file always parses.
     let autosave = dir.path().join("state").join("last-scene.toml");
     h.state_mut().set_autosave(autosave.clone());
     h.get_by_label("Equation").focus();
     h.run();
     h.get_by_label("Equation").type_text("+y");
-    h.run();
+    settle(&mut h);
     let last = surfcast_core::scene::SceneDescription::from_file(&autosave).expect("autosaved");
     assert!(
         last.surface.equation.ends_with("+y"),
@@ -153,12 +204,12 @@ fn a_view_mode_adds_its_pass() {
     let Some(mut h) = harness("a_view_mode_adds_its_pass") else {
         return;
     };
-    h.run();
+    settle(&mut h);
     assert!(!h.state().passes().contains(&"view_mode"));
     h.get_by_label("View").click();
     h.run();
     h.get_by_label("normals").click();
-    h.run();
+    settle(&mut h);
     assert!(
         h.state().passes().contains(&"view_mode"),
         "{:?}",
@@ -167,17 +218,163 @@ fn a_view_mode_adds_its_pass() {
 }
 
 #[test]
+fn the_error_view_compares_with_the_f64_reference() {
+    let Some(mut h) = harness("the_error_view_compares_with_the_f64_reference") else {
+        return;
+    };
+    settle(&mut h);
+    assert!(h.state().error_stats().is_none());
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("error vs f64 reference").click();
+    settle(&mut h);
+    let stats = h.state().error_stats().expect("the reference is computed");
+    // The torus in f32 with the f64 polish: the masks agree but for silhouette pixels, and
+    // depths to far better than a pixel's worth of depth.
+    assert!(stats.mask_percent < 1.0, "{stats:?}");
+    assert!(stats.depth_p99 < 1e-4, "{stats:?}");
+    assert!(h.state().reference_is_current());
+    assert!(
+        h.query_by_label_contains("mask ").is_some(),
+        "the numbers are shown"
+    );
+    // Another scene makes the reference stale; it is computed again.
+    h.get_by_label("Fog").click_accesskit();
+    settle(&mut h);
+    assert!(h.state().reference_is_current());
+    assert!(h.state().error_stats().is_some());
+}
+
+#[test]
 fn the_shadows_toggle_adds_the_shadows_pass() {
     let Some(mut h) = harness("the_shadows_toggle_adds_the_shadows_pass") else {
         return;
     };
-    h.run();
+    settle(&mut h);
     assert!(!h.state().passes().contains(&"shadows"));
-    h.get_by_label("Shadows").click();
-    h.run();
+    h.get_by_label("Shadows").click_accesskit();
+    settle(&mut h);
     assert!(
         h.state().passes().contains(&"shadows"),
         "{:?}",
         h.state().passes()
     );
+}
+
+#[test]
+fn the_stats_strip_reports_iterations_and_the_precision_choice_changes_the_passes() {
+    let Some(mut h) = harness("the_stats_strip_reports_iterations") else {
+        return;
+    };
+    settle(&mut h);
+    let frame = h.state().shown_frame().cloned().expect("a frame");
+    assert!(frame.stats.rays_searched > 0);
+    assert!(frame.stats.mean() > 1.0 && frame.stats.max_iterations > 0);
+    assert!(h.query_by_label_contains("iterations mean").is_some());
+    assert!(h.query_by_label_contains("GPU: ").is_some());
+    // The harness's device was created with surfcast's features: lavapipe has f64, so the
+    // roots are polished; f32 drops the pass.
+    assert!(
+        h.state().passes().contains(&"polish"),
+        "{:?}",
+        h.state().passes()
+    );
+    h.get_by_label("Precision").click_accesskit();
+    h.run();
+    h.get_by_label("f32").click_accesskit();
+    settle(&mut h);
+    assert!(
+        !h.state().passes().contains(&"polish"),
+        "{:?}",
+        h.state().passes()
+    );
+}
+
+#[test]
+fn parameters_get_sliders_that_animate() {
+    let Some(mut h) = harness("parameters_get_sliders_that_animate") else {
+        return;
+    };
+    settle(&mut h);
+    h.get_by_label("Equation").focus();
+    h.run();
+    h.get_by_label("Equation").type_text("+a*x");
+    settle(&mut h);
+    let a = |h: &Harness<'static, ViewerApp>| {
+        h.state()
+            .scene()
+            .and_then(|s| s.description.surface.parameters.get("a").copied())
+    };
+    assert_eq!(a(&h), Some(1.0), "a new name becomes a parameter at 1");
+    let renders = h.state().renders();
+    h.get_by_label("animate a").click_accesskit();
+    for _ in 0..4 {
+        h.step();
+        h.state_mut().finish_rendering();
+    }
+    let moved = a(&h).expect("a");
+    assert!(moved > 1.0, "a sweeps upwards: {moved}");
+    assert!(h.state().renders() > renders, "each step renders");
+    h.get_by_label("animate a").click_accesskit();
+    settle(&mut h);
+    let stopped = a(&h).expect("a");
+    h.step();
+    assert_eq!(a(&h), Some(stopped), "stopped");
+}
+
+#[test]
+fn lights_and_the_clip_box_are_edited_in_the_panels() {
+    let Some(mut h) = harness("lights_and_the_clip_box_are_edited") else {
+        return;
+    };
+    settle(&mut h);
+    h.get_by_label("Edit the lights").click_accesskit();
+    h.run();
+    h.get_by_label("Add a light").click_accesskit();
+    settle(&mut h);
+    let lights = |h: &Harness<'static, ViewerApp>| h.state().scene().map(|s| s.lights.len());
+    assert_eq!(lights(&h), Some(3));
+    let renders = h.state().renders();
+    h.get_by_label("Clip").click_accesskit();
+    h.run();
+    h.get_by_label("box").click_accesskit();
+    settle(&mut h);
+    assert!(matches!(
+        h.state().scene().map(|s| s.clip_shape),
+        Some(surfcast_core::ClipShape::Box { .. })
+    ));
+    assert!(h.state().renders() > renders);
+}
+
+#[test]
+fn a_gpu_failure_is_shown_and_the_renderer_restarts() {
+    let Some(mut h) = harness("a_gpu_failure_is_shown_and_the_renderer_restarts") else {
+        return;
+    };
+    settle(&mut h);
+    let renders = h.state().renders();
+    // What the app does when a job or an export fails on the GPU.
+    h.state_mut().restart_gpu("GPU error: simulated");
+    settle(&mut h);
+    assert!(h.query_by_label_contains("GPU error: simulated").is_some());
+    assert!(h.state().gpu_error().is_some());
+    assert!(
+        h.state().renders() > renders,
+        "the new renderer draws the view"
+    );
+}
+
+/// Two small snapshots of the image alone (panels hidden with Tab): the torus shaded and as
+/// normals. They fail when the picture changes (`UPDATE_SNAPSHOTS=1` rewrites them).
+#[test]
+fn snapshots_of_the_image() {
+    let Some(mut h) = build("snapshots_of_the_image", egui::vec2(192.0, 160.0), false) else {
+        return;
+    };
+    settle(&mut h);
+    h.snapshot("torus_shaded");
+    h.state_mut()
+        .set_view_mode(surfcast_core::frame::ViewMode::Normals);
+    settle(&mut h);
+    h.snapshot("torus_normals");
 }

@@ -367,40 +367,40 @@ impl ViewerApp {
         let defaults = surfcast_core::effects::Effects::default();
         let e = &mut d.effects;
         // Each effect: its toggle, and while on, the slider of its setting.
-        let effects: [(
-            &str,
-            &mut Option<bool>,
-            &mut Option<f64>,
-            f64,
-            RangeInclusive<f64>,
-            &str,
-        ); 3] = [
+        type Setting<'a> = (&'a mut Option<f64>, f64, RangeInclusive<f64>, &'a str);
+        let effects: [(&str, &mut Option<bool>, Setting); 3] = [
             (
                 "Singular points",
                 &mut e.singularities,
-                &mut e.singular_epsilon,
-                defaults.singular_epsilon,
-                1e-6..=1e-1,
-                "singular ε",
+                (
+                    &mut e.singular_epsilon,
+                    defaults.singular_epsilon,
+                    1e-6..=1e-1,
+                    "singular ε",
+                ),
             ),
             (
                 "Antialiasing",
                 &mut e.antialias,
-                &mut e.crease_cos,
-                defaults.crease_cos,
-                -1.0..=1.0,
-                "crease cos",
+                (
+                    &mut e.crease_cos,
+                    defaults.crease_cos,
+                    -1.0..=1.0,
+                    "crease cos",
+                ),
             ),
             (
                 "Fog",
                 &mut e.fog,
-                &mut e.fog_density,
-                defaults.fog_density,
-                0.0..=3.0,
-                "fog density",
+                (
+                    &mut e.fog_density,
+                    defaults.fog_density,
+                    0.0..=3.0,
+                    "fog density",
+                ),
             ),
         ];
-        for (label, flag, setting, default, range, text) in effects {
+        for (label, flag, (setting, default, range, text)) in effects {
             if toggle(ui, label, flag, &mut changed) {
                 changed |= optional_slider(ui, setting, default, range, text);
             }

@@ -1,6 +1,7 @@
 // Clip pass (DESIGN §2.4): the w-interval [w0, w1] where the pixel's ray is inside the clip
 // region (sphere, box or none), and the ray polynomial restricted to it. Rays that miss the
-// region get the empty interval (1, 0). Twins: surfcast_core::camera::Frustum::clip_interval and
+// region, or whose screen tile no ray of can hit (tile_bounds.wgsl), get the empty interval
+// (1, 0). Twins: surfcast_core::camera::Frustum::clip_interval and
 // surfcast_core::ray::restrict_to_clip.
 
 #import shared/layout.wgsl
@@ -10,6 +11,8 @@
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read_write> coefficients: array<f32>;
 @group(0) @binding(2) var<storage, read_write> intervals: array<vec2<f32>>;
+// Each screen tile's w-range (tile_bounds.wgsl): every root of the tile's rays lies in it.
+@group(0) @binding(3) var<storage, read> tile_ranges: array<vec2<f32>>;
 
 // The ray's interval inside the clip region, mapped to w and cut to [0, 1]; (1, 0) when empty.
 fn clip_interval(u: f32, v: f32) -> vec2<f32> {
@@ -35,7 +38,14 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let tile_row = id.y;
     let pixel = tile_row * view.width + p;
     let uv = tile_uv(view, id);
-    let interval = clip_interval(uv.x, uv.y);
+    var interval = clip_interval(uv.x, uv.y);
+    // The interval itself is not cut to the tile's w-range: near singular points a shorter
+    // interval let f32 noise fake an earlier root (seen on the heart's cusp), and the
+    // iterations it saved were 1-11% on the gallery.
+    let range = tile_ranges[tile_index(view, id)];
+    if !(range.x <= range.y) {
+        interval = vec2<f32>(1.0, 0.0);
+    }
     intervals[pixel] = interval;
     let a = interval.x;
     let b = interval.y;

@@ -8,6 +8,10 @@ const MAX_COEFFS: u32 = 33u;
 // d + 1 more knots than coefficients.
 const WINDOW: u32 = 99u;
 const WINDOW_KNOTS: u32 = 132u;
+// Empty-space skipping: screen tiles of CULL_TILE × CULL_TILE pixels
+// (surfcast_core::cull::TILE); one w-slice of the frustum form holds (d + 1)^2 coefficients.
+const CULL_TILE: u32 = 8u;
+const TILE_SLICE: u32 = 1089u;
 const F32_EPSILON: f32 = 1.1920929e-7;
 
 // Degree specialisation: 0 means "read the degree from View at run time"; a pipeline
@@ -60,9 +64,21 @@ struct View {
     marching_steps: u32,
     // What the image shows (surfcast_core::frame::ViewMode::code); 0 the shaded surface.
     view_mode: u32,
-    _pad0: u32,
+    // Empty-space skipping: the bounds of each tile's restricted form are widened by this
+    // (absolute; surfcast_core::cull).
+    cull_margin: f32,
     _pad1: u32,
     _pad2: u32,
+}
+
+// The w-range of the screen tile holding tile pixel `id` (tile_bounds.wgsl); (1, 0) when no
+// ray of the tile can hit.
+// Screen tiles are fixed in the image (from its top-left corner), whatever the row tiles: a
+// row tile holds the screen-tile rows from its first row's down to its last row's.
+fn tile_index(view: View, id: vec3<u32>) -> u32 {
+    let across = (view.width + CULL_TILE - 1u) / CULL_TILE;
+    let tile_row = (view.row_offset + id.y) / CULL_TILE - view.row_offset / CULL_TILE;
+    return tile_row * across + id.x / CULL_TILE;
 }
 
 // One ray's root search (written by the roots kernels, read by shading and the readback).

@@ -74,6 +74,11 @@ struct RenderArgs {
     /// Print the passes the frame runs (what each reads and writes, and why) before rendering.
     #[arg(long)]
     explain: bool,
+    /// Empty-space skipping on the GPU: skip screen tiles the frustum form shows no ray of
+    /// can hit (the `tile_bounds` pass; off by default, as on lavapipe it costs about what it
+    /// saves, see the README).
+    #[arg(long)]
+    cull: bool,
     #[command(flatten)]
     overrides: Overrides,
 }
@@ -500,7 +505,7 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
 
     let t_render = Instant::now();
     let (frame, ran_on) = match args.backend {
-        Backend::Gpu => render_gpu(&scene, args.explain, out)?,
+        Backend::Gpu => render_gpu(&scene, args.explain, args.cull, out)?,
         Backend::Cpu => {
             if args.explain {
                 explain_cpu(&scene, out)?;
@@ -633,6 +638,7 @@ fn explain_cpu(scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
 fn render_gpu(
     scene: &Scene,
     explain: bool,
+    cull: bool,
     out: &mut impl Write,
 ) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
     let context = match surfcast_gpu::Context::new() {
@@ -649,8 +655,11 @@ fn render_gpu(
         }
         Err(e) => return Err(e).context("GPU backend"),
     };
-    let renderer =
-        surfcast_gpu::Renderer::new(&context, Default::default()).context("GPU backend")?;
+    let options = surfcast_gpu::RendererOptions {
+        cull,
+        ..Default::default()
+    };
+    let renderer = surfcast_gpu::Renderer::new(&context, options).context("GPU backend")?;
     if explain {
         writeln!(
             out,

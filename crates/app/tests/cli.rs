@@ -543,6 +543,22 @@ fn explain_lists_the_passes_of_the_scene() {
     let added: Vec<&String> = after.iter().filter(|p| !before.contains(p)).collect();
     assert_eq!(added, ["shadows", "transparency"], "{with}");
     assert_eq!(after.len(), before.len() + 2, "{with}");
+    // --cull adds the tile bounds pass, before the ray coefficients (on the GPU backend).
+    if before.iter().any(|p| p == "ray_coefficients") {
+        let o = surfcast(&[
+            "render",
+            "--gallery",
+            "kummer_quartic",
+            "--size",
+            "32x32",
+            "--explain",
+            "--cull",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let culled = listing(&String::from_utf8_lossy(&o.stdout));
+        assert_eq!(culled[1], "tile_bounds", "{culled:?}");
+        assert_eq!(culled.len(), before.len() + 1, "{culled:?}");
+    }
 }
 
 /// `surfcast accuracy`, smallest sweep: the CSV, the report, a plot and a heatmap per scene;

@@ -10,6 +10,7 @@
 pub mod accuracy;
 pub mod bernstein;
 pub mod camera;
+pub mod cull;
 pub mod effects;
 pub mod frame;
 pub mod gallery;

@@ -53,6 +53,9 @@ pub enum Resource {
     Background,
     /// Searched rays, hits, capped searches, iteration total (lo, hi) and maximum.
     IterationStats,
+    /// Each screen tile's w-range, (1, 0) for a tile no ray of which can hit; (0, 1)
+    /// everywhere unless the tile bounds pass ran.
+    TileRanges,
 }
 
 impl fmt::Display for Resource {
@@ -82,6 +85,7 @@ impl fmt::Display for Resource {
             Resource::ShadowMask => "shadow_mask",
             Resource::Background => "background",
             Resource::IterationStats => "iteration_stats",
+            Resource::TileRanges => "tile_ranges",
         };
         f.write_str(name)
     }
@@ -108,16 +112,23 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::ColumnBasis, Read),
             (R::Columns, ReadWrite),
         ],
+        Kernel::TileBounds => &[
+            (R::View, Uniform),
+            (R::FrustumForm, Read),
+            (R::TileRanges, ReadWrite),
+        ],
         Kernel::RayCoefficients => &[
             (R::View, Uniform),
             (R::Columns, Read),
             (R::RowBasis, Read),
             (R::RayCoefficients, ReadWrite),
+            (R::TileRanges, Read),
         ],
         Kernel::Clip => &[
             (R::View, Uniform),
             (R::RayCoefficients, ReadWrite),
             (R::ClipIntervals, ReadWrite),
+            (R::TileRanges, Read),
         ],
         Kernel::RootsKnotInsertion
         | Kernel::RootsBezierSubdivision
@@ -288,8 +299,9 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
 /// The passes of a frame of `scene`, in order: the core passes, the f64 polish where the
 /// device has f64 (`polish`), shadows before shading when a light casts them, transparency
 /// after it, then exactly the post effects the scene enables (singularities, fog,
-/// antialiasing: antialiasing last, so that it blends the final colours).
-pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
+/// antialiasing: antialiasing last, so that it blends the final colours). With `cull`, the
+/// tile bounds pass (empty-space skipping) runs before the ray coefficients.
+pub fn plan(scene: &Scene, polish: bool, cull: bool) -> Vec<Pass> {
     // Everything the frustum form, the ray polynomials and their roots depend on.
     let geometry = format!(
         "{:?}",
@@ -301,6 +313,7 @@ pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
             (scene.width, scene.height),
             &scene.render,
             polish,
+            cull,
         )
     );
     let lit = format!(
@@ -343,6 +356,16 @@ pub fn plan(scene: &Scene, polish: bool) -> Vec<Pass> {
             geometry.clone(),
         ),
     ];
+    if cull {
+        passes.insert(
+            1,
+            Pass::new(
+                Kernel::TileBounds,
+                "empty-space skipping: tile w-ranges from the frustum form",
+                geometry.clone(),
+            ),
+        );
+    }
     if polish {
         passes.push(Pass::new(
             Kernel::Polish,

@@ -68,7 +68,9 @@ pub struct View {
     pub marching_steps: u32,
     /// What the image shows ([`surfcast_core::frame::ViewMode::code`]).
     pub view_mode: u32,
-    pub _pad: [u32; 3],
+    /// Empty-space skipping: each tile's bounds are widened by this (absolute).
+    pub cull_margin: f32,
+    pub _pad: [u32; 2],
 }
 
 fn vec4(v: surfcast_core::Vec3, w: f64) -> [f32; 4] {
@@ -119,7 +121,8 @@ impl View {
             shadow_bias: (surfcast_core::shadows::SHADOW_BIAS * frustum.clip.radius) as f32,
             marching_steps: surfcast_core::roots::DEFAULT_MARCHING_STEPS,
             view_mode: 0,
-            _pad: [0; 3],
+            cull_margin: 0.0,
+            _pad: [0; 2],
         }
     }
 }

@@ -54,6 +54,11 @@ pub struct RendererOptions {
     /// Time the passes with GPU timestamp queries where the device has them; otherwise (or
     /// where this is false) each pass is its own submission, timed on the wall clock.
     pub gpu_timestamps: bool,
+    /// Empty-space skipping: the tile bounds pass finds each screen tile's w-range from the
+    /// frustum form, and the coefficient and root work skips tiles no ray of which can hit.
+    /// Off by default: measured on lavapipe (the gallery at 512×512) the pass costs about what
+    /// it saves, as rays that miss the surface are cheap for the root finders anyway.
+    pub cull: bool,
 }
 
 impl Default for RendererOptions {
@@ -64,6 +69,7 @@ impl Default for RendererOptions {
             polish: true,
             auto_f64: true,
             gpu_timestamps: true,
+            cull: false,
         }
     }
 }
@@ -130,6 +136,7 @@ pub(crate) struct Buffers {
     shadow_mask: wgpu::Buffer,
     background: wgpu::Buffer,
     iteration_stats: wgpu::Buffer,
+    tile_ranges: wgpu::Buffer,
 }
 
 impl Buffers {
@@ -159,6 +166,7 @@ impl Buffers {
             Resource::ShadowMask => &self.shadow_mask,
             Resource::Background => &self.background,
             Resource::IterationStats => &self.iteration_stats,
+            Resource::TileRanges => &self.tile_ranges,
         }
     }
 }
@@ -247,7 +255,7 @@ impl Renderer {
     pub fn plan(&self, scene: &Scene) -> Vec<Pass> {
         let polish =
             self.polishes() && scene.gpu_precision == surfcast_core::scene::GpuPrecision::F64Polish;
-        graph::plan(scene, polish)
+        graph::plan(scene, polish, self.options.cull)
     }
 
     /// Whether frames get the f64 polishing pass (asked for, and the device has f64).
@@ -399,6 +407,12 @@ impl Renderer {
             view.singular_epsilon = epsilon as f32;
             view.singular_threshold = (epsilon * form.max_abs()) as f32;
         }
+        // Culled tiles must stay culled for g ± the f32 rounding, and (with singular points
+        // shown) keep every ray the singular pass would test, those with min |g| below
+        // ε · singular_threshold.
+        view.cull_margin = (surfcast_core::cull::rounding_margin(form.degree()) * form.max_abs())
+            as f32
+            + view.singular_threshold * view.singular_epsilon;
         view.crease_cos = scene.effects.crease_cos as f32;
         if scene.effects.fog {
             view.fog_density = scene.effects.fog_density as f32;
@@ -630,6 +644,12 @@ impl Renderer {
             shadow_mask: self.storage("shadow mask", 4 * pixels),
             background: self.init("background rows", &background, STORAGE),
             iteration_stats: self.storage("iteration statistics", 24),
+            // The full range for every tile, unless the tile bounds pass overwrites it.
+            tile_ranges: self.init(
+                "tile w-ranges",
+                &vec![[0.0f32, 1.0]; tile_count(frustum.width, tile_rows)],
+                STORAGE,
+            ),
             edge_args: self.context.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("edge dispatch"),
                 size: 16,
@@ -673,6 +693,12 @@ impl Renderer {
         match kernel {
             Kernel::ColumnCoefficients => ((n * n).div_ceil(64), view.width),
             Kernel::EdgeArgs => (1, 1),
+            Kernel::TileBounds => {
+                let tile = surfcast_core::cull::TILE;
+                let last = view.row_offset + view.tile_rows - 1;
+                let down = last / tile - view.row_offset / tile + 1;
+                (view.width.div_ceil(tile).div_ceil(8), down.div_ceil(8))
+            }
             _ => (view.width.div_ceil(8), view.tile_rows.div_ceil(8)),
         }
     }
@@ -851,6 +877,14 @@ impl Renderer {
     }
 }
 
+/// Screen tiles (of `surfcast_core::cull::TILE` pixels) that a row tile of `rows` image rows
+/// touches: a screen-tile row more than `rows` alone would need, as row tiles need not start
+/// on a screen-tile row.
+fn tile_count(width: u32, rows: u32) -> usize {
+    let tile = surfcast_core::cull::TILE;
+    (width.div_ceil(tile) * (rows.div_ceil(tile) + 1)) as usize
+}
+
 /// Root-finder statistics of one tile's root records.
 fn stats(roots: &[RootOut]) -> IterationStats {
     let mut s = IterationStats::default();
@@ -944,6 +978,30 @@ impl Renderer {
                     self.read(&b.intervals, pixels(frustum))?,
                 ))
             },
+        )
+    }
+
+    /// The tile bounds pass with bounds widened by `margin`: each screen tile's w-range
+    /// (`(1, 0)` where no ray can hit), tile rows top to bottom.
+    pub fn tile_bounds(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+        margin: f32,
+    ) -> Result<Vec<[f32; 2]>, GpuError> {
+        let view = View {
+            cull_margin: margin,
+            ..frame_view(scene, frustum, form.degree())
+        };
+        let tile = surfcast_core::cull::TILE;
+        let count = (frustum.width.div_ceil(tile) * frustum.height.div_ceil(tile)) as usize;
+        self.single_pass(
+            (scene, frustum, form),
+            view,
+            &[],
+            &[Kernel::TileBounds],
+            |b| self.read(&b.tile_ranges, count),
         )
     }
 

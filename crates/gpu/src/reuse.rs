@@ -233,7 +233,7 @@ mod tests {
 
     fn plan(toml_text: &str) -> Vec<Pass> {
         let d = SceneDescription::from_toml(toml_text, "t").expect("toml");
-        crate::graph::plan(&Scene::new(d, "t").expect("scene"), true)
+        crate::graph::plan(&Scene::new(d, "t").expect("scene"), true, true)
     }
 
     #[test]

@@ -140,6 +140,10 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/view_mode.wgsl"),
     ),
     (
+        "tile_bounds.wgsl",
+        include_str!("../../../shaders/tile_bounds.wgsl"),
+    ),
+    (
         "iteration_stats.wgsl",
         include_str!("../../../shaders/iteration_stats.wgsl"),
     ),
@@ -153,6 +157,9 @@ const SOURCES: &[(&str, &str)] = &[
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Kernel {
     ColumnCoefficients,
+    /// Empty-space skipping: each screen tile's w-range from the frustum form (unless the
+    /// renderer's `cull` option is off).
+    TileBounds,
     RayCoefficients,
     Clip,
     RootsKnotInsertion,
@@ -190,8 +197,9 @@ pub enum Kernel {
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 25] = [
+    pub const ALL: [Kernel; 26] = [
         Kernel::ColumnCoefficients,
+        Kernel::TileBounds,
         Kernel::RayCoefficients,
         Kernel::Clip,
         Kernel::RootsKnotInsertion,
@@ -257,6 +265,7 @@ impl Kernel {
     pub fn file(self) -> &'static str {
         match self {
             Kernel::ColumnCoefficients => "column_coefficients.wgsl",
+            Kernel::TileBounds => "tile_bounds.wgsl",
             Kernel::RayCoefficients => "ray_coefficients.wgsl",
             Kernel::Clip => "clip.wgsl",
             Kernel::RootsKnotInsertion => "roots_knot_insertion.wgsl",
@@ -288,6 +297,7 @@ impl Kernel {
     pub fn pass(self) -> &'static str {
         match self {
             Kernel::ColumnCoefficients => "column_coefficients",
+            Kernel::TileBounds => "tile_bounds",
             Kernel::RayCoefficients => "ray_coefficients",
             Kernel::Clip => "clip",
             Kernel::RootsKnotInsertion
@@ -334,6 +344,7 @@ impl Kernel {
             ("MAX_COEFFS", n),
             ("WINDOW", 3 * n),
             ("WINDOW_KNOTS", 4 * n),
+            ("TILE_SLICE", n * n),
         ];
         self.source()
             .lines()

@@ -208,7 +208,7 @@ fn binding_table_matches_naga_reflection() {
 fn plan_adds_exactly_the_passes_of_enabled_effects() {
     use crate::graph::plan;
     let kernels = |s: &surfcast_core::Scene| -> Vec<Kernel> {
-        plan(s, true).iter().map(|p| p.kernel).collect()
+        plan(s, true, false).iter().map(|p| p.kernel).collect()
     };
     let mut scene = surfcast_core::gallery::scene("kummer_quartic").expect("gallery");
     let base = kernels(&scene);
@@ -224,7 +224,7 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
         ]
     );
     assert!(
-        !plan(&scene, false)
+        !plan(&scene, false, false)
             .iter()
             .any(|p| p.kernel == Kernel::Polish)
     );
@@ -263,7 +263,7 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
     );
     scene.render.finder = surfcast_core::RootFinder::BezierSubdivision;
     assert!(kernels(&scene).contains(&Kernel::RootsBezierSubdivision));
-    for line in crate::graph::explain(&plan(&scene, true)) {
+    for line in crate::graph::explain(&plan(&scene, true, true)) {
         assert!(
             line.contains(" reads ") && line.contains(" -> writes "),
             "{line}"

@@ -5,7 +5,7 @@
 #import shared/roots.wgsl
 #import shared/hybrid.wgsl
 
-@compute @workgroup_size(8, 8, 1)
+@compute @workgroup_size(ROOTS_GROUP_X, ROOTS_GROUP_Y, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     solve_pixel(id);
 }

@@ -1,4 +1,9 @@
-// Bindings and the per-pixel driver shared by the two root-finding kernels.
+// Bindings and the per-pixel driver shared by the root-finding kernels.
+
+// The roots kernels' workgroup shape, set by the renderer (RendererOptions::roots_workgroup;
+// 8 × 8 measured fastest on lavapipe, see ARCHITECTURE.md).
+override ROOTS_GROUP_X: u32 = 8u;
+override ROOTS_GROUP_Y: u32 = 8u;
 
 @group(0) @binding(0) var<uniform> view: View;
 // Ray polynomials restricted to their clip intervals.

@@ -16,6 +16,7 @@ pub mod frame;
 pub mod gallery;
 pub mod layers;
 pub mod parse;
+pub mod peers;
 pub mod poly;
 pub mod ray;
 pub mod render;

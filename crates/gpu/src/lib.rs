@@ -22,6 +22,7 @@ pub mod layout;
 mod present;
 mod renderer;
 mod reuse;
+pub mod roofline;
 pub mod shaders;
 pub mod testing;
 

@@ -59,6 +59,10 @@ pub struct RendererOptions {
     /// Off by default: measured on lavapipe (the gallery at 512×512) the pass costs about what
     /// it saves, as rays that miss the surface are cheap for the root finders anyway.
     pub cull: bool,
+    /// The roots kernels' workgroup shape (x, y), at most 256 invocations. 8 × 8 is the
+    /// default: on lavapipe the other shapes measured no faster (`cargo bench --bench
+    /// kernel_shape`); other GPUs may prefer another.
+    pub roots_workgroup: [u32; 2],
 }
 
 impl Default for RendererOptions {
@@ -70,6 +74,7 @@ impl Default for RendererOptions {
             auto_f64: true,
             gpu_timestamps: true,
             cull: false,
+            roots_workgroup: [8, 8],
         }
     }
 }
@@ -289,7 +294,17 @@ impl Renderer {
                             });
                     &specialized
                 };
-                let constants = [("DEGREE", f64::from(constant))];
+                let [gx, gy] = self.options.roots_workgroup;
+                let roots = [
+                    ("DEGREE", f64::from(constant)),
+                    ("ROOTS_GROUP_X", f64::from(gx)),
+                    ("ROOTS_GROUP_Y", f64::from(gy)),
+                ];
+                let constants = if kernel.is_roots() {
+                    &roots[..]
+                } else {
+                    &roots[..1]
+                };
                 self.context
                     .device
                     .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -298,7 +313,7 @@ impl Renderer {
                         module,
                         entry_point: Some("main"),
                         compilation_options: wgpu::PipelineCompilationOptions {
-                            constants: &constants,
+                            constants,
                             zero_initialize_workgroup_memory: false,
                         },
                         cache: None,
@@ -688,9 +703,13 @@ impl Renderer {
     }
 
     /// Workgroup counts of `kernel` for `view`'s tile.
-    fn workgroups(kernel: Kernel, view: &View, degree: usize) -> (u32, u32) {
+    fn workgroups(&self, kernel: Kernel, view: &View, degree: usize) -> (u32, u32) {
         let n = degree as u32 + 1;
         match kernel {
+            _ if kernel.is_roots() => {
+                let [gx, gy] = self.options.roots_workgroup;
+                (view.width.div_ceil(gx), view.tile_rows.div_ceil(gy))
+            }
             Kernel::ColumnCoefficients => ((n * n).div_ceil(64), view.width),
             Kernel::EdgeArgs => (1, 1),
             Kernel::TileBounds => {
@@ -746,7 +765,7 @@ impl Renderer {
                     pass.dispatch_workgroups_indirect(&buffers.edge_args, 0)
                 }
                 _ => {
-                    let (x, y) = Self::workgroups(kernel, view, degree);
+                    let (x, y) = self.workgroups(kernel, view, degree);
                     pass.dispatch_workgroups(x, y, 1);
                 }
             }

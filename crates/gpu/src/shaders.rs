@@ -144,6 +144,14 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/tile_bounds.wgsl"),
     ),
     (
+        "roofline/fma.wgsl",
+        include_str!("../../../shaders/roofline/fma.wgsl"),
+    ),
+    (
+        "roofline/copy.wgsl",
+        include_str!("../../../shaders/roofline/copy.wgsl"),
+    ),
+    (
         "iteration_stats.wgsl",
         include_str!("../../../shaders/iteration_stats.wgsl"),
     ),
@@ -254,6 +262,18 @@ impl Kernel {
             surfcast_core::RootFinder::Hybrid => Kernel::LayersHybrid,
             surfcast_core::RootFinder::SignMarching => Kernel::LayersSignMarching,
         }
+    }
+
+    /// Whether this is a roots kernel (its workgroup shape is the renderer's
+    /// `roots_workgroup`).
+    pub fn is_roots(self) -> bool {
+        matches!(
+            self,
+            Kernel::RootsKnotInsertion
+                | Kernel::RootsBezierSubdivision
+                | Kernel::RootsHybrid
+                | Kernel::RootsSignMarching
+        )
     }
 
     /// Whether the kernel uses f64 (WGSL `f64`, device feature `SHADER_F64`).
@@ -386,6 +406,12 @@ fn expand(path: &str, imported: &mut Vec<String>, out: &mut String) {
             }
         }
     }
+}
+
+/// The embedded WGSL of `path` (under `shaders/`), for kernels outside the frame graph (the
+/// roofline micro-benchmarks).
+pub(crate) fn wgsl(path: &str) -> &'static str {
+    file(path)
 }
 
 /// The paths of all embedded files (for tests).

@@ -61,7 +61,7 @@ fn degree_specialised_kernels_validate() {
 fn source_table_holds_every_file_under_shaders() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shaders");
     let mut on_disk = Vec::new();
-    for sub in ["", "shared"] {
+    for sub in ["", "shared", "roofline"] {
         for entry in std::fs::read_dir(dir.join(sub)).expect("shaders/ exists") {
             let path = entry.expect("readable").path();
             if path.extension().is_some_and(|e| e == "wgsl") {
@@ -85,6 +85,19 @@ fn source_table_holds_every_file_under_shaders() {
     // Each kernel file is one kernel; the rest are shared.
     for kernel in Kernel::ALL {
         assert!(!kernel.file().starts_with("shared/"));
+    }
+}
+
+#[test]
+fn roofline_kernels_validate() {
+    for path in ["roofline/fma.wgsl", "roofline/copy.wgsl"] {
+        let module = naga::front::wgsl::parse_str(shaders::wgsl(path)).expect("parses");
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{path}: {e:?}"));
     }
 }
 

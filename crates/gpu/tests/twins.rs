@@ -403,7 +403,8 @@ fn shading_matches_the_cpu_twin() {
 }
 
 /// Tiles of a few rows give exactly the frame that one tile gives (same kernels, same
-/// inputs), and the per-degree and run-time-degree pipelines agree.
+/// inputs), the per-degree and run-time-degree pipelines agree, and so do the roots kernels'
+/// workgroup shapes.
 #[test]
 fn tiles_and_specialisation_do_not_change_the_frame() {
     let Some(ctx) = testing::context_or_skip("tiles_and_specialisation_do_not_change_the_frame")
@@ -453,6 +454,23 @@ fn tiles_and_specialisation_do_not_change_the_frame() {
         if a.is_finite() && b.is_finite() {
             assert!((a - b).abs() <= 1e-4 * a, "{a} vs {b}");
         }
+    }
+    // The roots kernels' workgroup shape changes only which invocations share a workgroup:
+    // every shape gives the same frame, bit for bit.
+    for group in [[16, 4], [64, 1], [4, 4]] {
+        let shaped = Renderer::new(
+            &ctx,
+            RendererOptions {
+                roots_workgroup: group,
+                ..RendererOptions::gpu_only()
+            },
+        )
+        .expect("shaders")
+        .render(&s)
+        .expect("render");
+        assert_eq!(whole.rgba, shaped.rgba, "{group:?}");
+        assert_eq!(whole.depth, shaped.depth, "{group:?}");
+        assert_eq!(whole.iterations, shaped.iterations, "{group:?}");
     }
 }
 

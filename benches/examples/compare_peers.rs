@@ -1,0 +1,245 @@
+//! surfcast side by side with surf and POV-Ray on the same machine, in one run: each gallery
+//! scene (or those named) rendered by all three with the same camera, clip sphere and size;
+//! prints each renderer's time, the ratios and the hit-mask agreement (IoU).
+//!
+//! ```sh
+//! apt-get install surf-alggeo povray        # the peers (surf-alggeo-nox runs headless)
+//! cargo build --release -p surfcast
+//! cargo run --release -p surfcast-benches --example compare_peers -- [--size 512] [NAME ...]
+//! ```
+//!
+//! Times, all wall clock on this machine: surfcast *warm* is the median of 5 frames after one
+//! warm-up frame in this process (`Renderer::render`, image read back included); surfcast
+//! *cold* is the median of 3 whole `surfcast render` processes (start-up, device, shaders,
+//! PNG); surf is the median of 3 `surf-alggeo-nox -q` processes (one core: surf has no
+//! threads); POV-Ray is its own "Trace Time" (both cores) and its whole process, median of 3.
+//! The peers' scene files come from `surfcast_core::peers` (see its docs for the mapping);
+//! the POV-Ray surface is flat white on black and surf's background is black, so their masks
+//! are "not black".
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use anyhow::{Context as _, bail};
+use surfcast_core::scene::Scene;
+use surfcast_core::{gallery, peers};
+use surfcast_gpu::{Context, Renderer, RendererOptions};
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Wall time of `cmd` in ms and its output; an error if it fails.
+fn timed(cmd: &mut Command) -> anyhow::Result<(f64, std::process::Output)> {
+    let t = Instant::now();
+    let out = cmd.output().with_context(|| format!("running {cmd:?}"))?;
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    if !out.status.success() {
+        bail!(
+            "{cmd:?} failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+                .lines()
+                .last()
+                .unwrap_or("")
+        );
+    }
+    Ok((ms, out))
+}
+
+fn installed(program: &str) -> bool {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("command -v {program} >/dev/null"))
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// The not-black pixels of a binary PPM (P6, 8 bits).
+fn ppm_mask(path: &Path) -> anyhow::Result<Vec<bool>> {
+    let data = std::fs::read(path)?;
+    let mut fields = Vec::new();
+    let mut i = 0;
+    while fields.len() < 4 {
+        while data[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        let start = i;
+        while !data[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        fields.push(String::from_utf8_lossy(&data[start..i]).into_owned());
+    }
+    if fields[0] != "P6" || fields[3] != "255" {
+        bail!("{}: not an 8-bit P6 PPM", path.display());
+    }
+    let pixels = &data[i + 1..];
+    Ok(pixels.chunks(3).map(|p| p != [0, 0, 0]).collect())
+}
+
+fn png_mask(path: &Path) -> anyhow::Result<Vec<bool>> {
+    let image = image::open(path)?.to_rgb8();
+    Ok(image.pixels().map(|p| p.0 != [0, 0, 0]).collect())
+}
+
+fn iou(a: &[bool], b: &[bool]) -> f64 {
+    let both = a.iter().zip(b).filter(|(x, y)| **x && **y).count();
+    let either = a.iter().zip(b).filter(|(x, y)| **x || **y).count();
+    if either == 0 {
+        1.0
+    } else {
+        both as f64 / either as f64
+    }
+}
+
+/// "Trace Time: ... (1.234 seconds)" from POV-Ray's statistics, in ms.
+fn povray_trace_ms(text: &str) -> Option<f64> {
+    let line = text.lines().find(|l| l.contains("Trace Time"))?;
+    let inside = line.split('(').nth(1)?.split_whitespace().next()?;
+    Some(inside.parse::<f64>().ok()? * 1e3)
+}
+
+struct Row {
+    name: String,
+    degree: u32,
+    warm: f64,
+    cold: f64,
+    surf: Option<(f64, f64)>,
+    povray: Option<(f64, f64, f64)>,
+}
+
+fn main() -> anyhow::Result<()> {
+    let mut size = 512u32;
+    let mut names: Vec<String> = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        if a == "--size" {
+            size = args.next().context("--size N")?.parse()?;
+        } else if !a.starts_with('-') {
+            names.push(a);
+        }
+    }
+    if names.is_empty() {
+        names = gallery::names().map(str::to_string).collect();
+    }
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let surfcast = root.join("target/release/surfcast");
+    if !surfcast.exists() {
+        bail!("build the CLI first: cargo build --release -p surfcast");
+    }
+    let dir = root.join("target/compare-peers");
+    std::fs::create_dir_all(&dir)?;
+    let has_surf = installed("surf-alggeo-nox");
+    let has_povray = installed("povray");
+    if !has_surf || !has_povray {
+        eprintln!(
+            "missing peers (apt-get install surf-alggeo povray): surf {has_surf}, povray {has_povray}"
+        );
+    }
+    let context = Context::new()?;
+    let renderer = Renderer::new(&context, RendererOptions::default())?;
+    println!(
+        "surfcast on {}; {size}x{size}; surf 1 core, POV-Ray both cores",
+        context.adapter_description()
+    );
+    let mut rows = Vec::new();
+    for name in &names {
+        let mut d = gallery::description(name)?;
+        d.image.width = Some(size);
+        d.image.height = Some(size);
+        let scene = Scene::new(d, name)?;
+        renderer.render(&scene)?;
+        let mut warm = Vec::new();
+        let mut frame = None;
+        for _ in 0..5 {
+            let t = Instant::now();
+            let f = renderer.render(&scene)?;
+            warm.push(t.elapsed().as_secs_f64() * 1e3);
+            frame = Some(f);
+        }
+        let ours: Vec<bool> = frame
+            .context("a frame")?
+            .flags
+            .iter()
+            .map(|f| f.hit())
+            .collect();
+        let png = dir.join(format!("{name}.surfcast.png"));
+        let mut cold = Vec::new();
+        for _ in 0..3 {
+            let mut cmd = Command::new(&surfcast);
+            cmd.args(["render", "--gallery", name, "--size"])
+                .arg(format!("{size}x{size}"))
+                .arg("-o")
+                .arg(&png);
+            cold.push(timed(&mut cmd)?.0);
+        }
+        let surf = if has_surf {
+            let ppm = dir.join(format!("{name}.surf.ppm"));
+            let pic = dir.join(format!("{name}.pic"));
+            std::fs::write(
+                &pic,
+                peers::surf_script(&scene, &ppm.display().to_string())?,
+            )?;
+            let mut times = Vec::new();
+            for _ in 0..3 {
+                times.push(timed(Command::new("surf-alggeo-nox").arg("-q").arg(&pic))?.0);
+            }
+            Some((median(times), iou(&ours, &ppm_mask(&ppm)?)))
+        } else {
+            None
+        };
+        let povray = if has_povray {
+            let pov = dir.join(format!("{name}.pov"));
+            let out = dir.join(format!("{name}.povray.png"));
+            std::fs::write(&pov, peers::povray_scene(&scene)?)?;
+            let mut wall = Vec::new();
+            let mut trace = Vec::new();
+            for _ in 0..3 {
+                let mut cmd = Command::new("povray");
+                cmd.arg(format!("+I{}", pov.display()))
+                    .arg(format!("+O{}", out.display()))
+                    .arg(format!("+W{size}"))
+                    .arg(format!("+H{size}"))
+                    .args(["-D", "+FN", "-P"]);
+                let (ms, output) = timed(&mut cmd)?;
+                wall.push(ms);
+                let text = String::from_utf8_lossy(&output.stderr).into_owned()
+                    + &String::from_utf8_lossy(&output.stdout);
+                trace.push(povray_trace_ms(&text).context("POV-Ray printed no Trace Time")?);
+            }
+            Some((median(trace), median(wall), iou(&ours, &png_mask(&out)?)))
+        } else {
+            None
+        };
+        let row = Row {
+            name: name.clone(),
+            degree: scene.degree(),
+            warm: median(warm),
+            cold: median(cold),
+            surf,
+            povray,
+        };
+        print_row(&row);
+        rows.push(row);
+    }
+    Ok(())
+}
+
+fn print_row(r: &Row) {
+    let surf = r.surf.map_or("   (no surf)".to_string(), |(ms, iou)| {
+        format!("surf {ms:7.1} ms  ×{:6.2}  IoU {iou:.4}", ms / r.warm)
+    });
+    let povray = r
+        .povray
+        .map_or("(no POV-Ray)".to_string(), |(trace, wall, iou)| {
+            format!(
+                "POV-Ray trace {trace:8.1} ms (process {wall:7.1})  ×{:6.1}  IoU {iou:.4}",
+                trace / r.warm
+            )
+        });
+    println!(
+        "{:18} d{:<2}  surfcast warm {:7.1} ms  cold {:7.1} ms  |  {surf}  |  {povray}",
+        r.name, r.degree, r.warm, r.cold
+    );
+}

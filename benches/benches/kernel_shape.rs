@@ -1,9 +1,11 @@
 //! Kernel shapes on the roots pass, the frame's dominant cost: the workgroup shape of the
-//! roots kernels (`RendererOptions::roots_workgroup`) and kernels compiled for the scene's
-//! degree against one kernel sized for the maximum (`specialize_degree`).
+//! roots kernels (`RendererOptions::roots_workgroup`), one fused kernel for the coefficients,
+//! clip and roots passes (`fused_roots`), and kernels compiled for the scene's degree against
+//! one kernel sized for the maximum (`specialize_degree`).
 //!
 //! `cargo bench -p surfcast-benches --bench kernel_shape`. Before measuring, it prints per
-//! variant the median roots-pass time over 5 frames of the Barth sextic and the Sarti dodecic
+//! variant the median time of the ray coefficients, clip and roots passes together over 5
+//! frames of the Barth sextic and the Sarti dodecic
 //! at 512×512 (after a warm-up frame; GPU timestamps where the adapter has them). Criterion
 //! then times whole frames: `kernel_shape/<scene>/<variant>`.
 
@@ -30,6 +32,13 @@ fn variants() -> Vec<(String, RendererOptions)> {
                 )
             })
             .collect();
+    v.push((
+        "fused_coefficients_clip_roots".into(),
+        RendererOptions {
+            fused_roots: true,
+            ..RendererOptions::gpu_only()
+        },
+    ));
     v.push((
         "max_degree_arrays".into(),
         RendererOptions {
@@ -64,18 +73,28 @@ fn kernel_shape(c: &mut Criterion) {
         let s = scene(name);
         for (variant, r) in &renderers {
             r.render(&s).expect("warm-up");
+            // The passes a fused kernel replaces, summed, so the variants compare.
+            let replaced = [
+                "ray_coefficients",
+                "clip",
+                "roots",
+                "coefficients_clip_roots",
+            ];
             let mut roots: Vec<f64> = (0..5)
                 .map(|_| {
                     let f = r.render(&s).expect("frame");
                     f.timings
                         .iter()
-                        .filter(|t| t.stage == "roots")
+                        .filter(|t| replaced.contains(&t.stage))
                         .map(|t| t.seconds * 1e3)
                         .sum()
                 })
                 .collect();
             roots.sort_by(f64::total_cmp);
-            eprintln!("  {name:14} {variant:18} roots {:8.1} ms", roots[2]);
+            eprintln!(
+                "  {name:14} {variant:30} coefficients + clip + roots {:8.1} ms",
+                roots[2]
+            );
         }
     }
     let mut group = c.benchmark_group("kernel_shape");

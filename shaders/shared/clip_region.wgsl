@@ -70,3 +70,18 @@ fn clip_span(o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
         }
     }
 }
+
+// The ray's interval inside the clip region, mapped to w and cut to [0, 1]; (1, 0) when empty.
+fn clip_interval(u: f32, v: f32) -> vec2<f32> {
+    let z = clip_span(view.eye.xyz, direction(view, u, v));
+    if !(z.x < z.y) {
+        return vec2<f32>(1.0, 0.0);
+    }
+    let span = view.z_far - view.z_near;
+    let w0 = max((z.x - view.z_near) / span, 0.0);
+    let w1 = min((z.y - view.z_near) / span, 1.0);
+    if w0 < w1 {
+        return vec2<f32>(w0, w1);
+    }
+    return vec2<f32>(1.0, 0.0);
+}

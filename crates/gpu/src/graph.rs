@@ -225,6 +225,15 @@ pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
             (R::Flags, Read),
             (R::Image, ReadWrite),
         ],
+        Kernel::FusedKnotInsertion => &[
+            (R::View, Uniform),
+            (R::Columns, Read),
+            (R::RowBasis, Read),
+            (R::TileRanges, Read),
+            (R::RayCoefficients, ReadWrite),
+            (R::ClipIntervals, ReadWrite),
+            (R::Roots, ReadWrite),
+        ],
         Kernel::IterationStats => &[
             (R::View, Uniform),
             (R::Roots, Read),
@@ -302,6 +311,12 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
 /// antialiasing: antialiasing last, so that it blends the final colours). With `cull`, the
 /// tile bounds pass (empty-space skipping) runs before the ray coefficients.
 pub fn plan(scene: &Scene, polish: bool, cull: bool) -> Vec<Pass> {
+    plan_shaped(scene, polish, cull, false)
+}
+
+/// [`plan`], with `fused`: the ray coefficients, clip and roots passes as one kernel where the
+/// scene's finder is knot insertion (`RendererOptions::fused_roots`).
+pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<Pass> {
     // Everything the frustum form, the ray polynomials and their roots depend on.
     let geometry = format!(
         "{:?}",
@@ -356,6 +371,14 @@ pub fn plan(scene: &Scene, polish: bool, cull: bool) -> Vec<Pass> {
             geometry.clone(),
         ),
     ];
+    if fused && scene.render.finder == surfcast_core::RootFinder::KnotInsertion {
+        passes.truncate(1);
+        passes.push(Pass::new(
+            Kernel::FusedKnotInsertion,
+            "ray coefficients, clip and knot insertion in one kernel",
+            geometry.clone(),
+        ));
+    }
     if cull {
         passes.insert(
             1,

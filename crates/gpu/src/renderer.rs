@@ -63,6 +63,10 @@ pub struct RendererOptions {
     /// default: on lavapipe the other shapes measured no faster (`cargo bench --bench
     /// kernel_shape`); other GPUs may prefer another.
     pub roots_workgroup: [u32; 2],
+    /// One kernel for the ray coefficients, clip and roots passes where the finder is knot
+    /// insertion (`fused_knot_insertion.wgsl`): the same frame, measured no faster on lavapipe
+    /// (`cargo bench --bench kernel_shape`), so off by default.
+    pub fused_roots: bool,
 }
 
 impl Default for RendererOptions {
@@ -75,6 +79,7 @@ impl Default for RendererOptions {
             gpu_timestamps: true,
             cull: false,
             roots_workgroup: [8, 8],
+            fused_roots: false,
         }
     }
 }
@@ -260,7 +265,7 @@ impl Renderer {
     pub fn plan(&self, scene: &Scene) -> Vec<Pass> {
         let polish =
             self.polishes() && scene.gpu_precision == surfcast_core::scene::GpuPrecision::F64Polish;
-        graph::plan(scene, polish, self.options.cull)
+        graph::plan_shaped(scene, polish, self.options.cull, self.options.fused_roots)
     }
 
     /// Whether frames get the f64 polishing pass (asked for, and the device has f64).

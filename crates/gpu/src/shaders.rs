@@ -140,6 +140,10 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/view_mode.wgsl"),
     ),
     (
+        "fused_knot_insertion.wgsl",
+        include_str!("../../../shaders/fused_knot_insertion.wgsl"),
+    ),
+    (
         "tile_bounds.wgsl",
         include_str!("../../../shaders/tile_bounds.wgsl"),
     ),
@@ -199,13 +203,16 @@ pub enum Kernel {
     AntialiasResolve,
     /// Depth, normals, iterations or flags as the image, only when the scene asks for them.
     ViewMode,
+    /// Ray coefficients, clip and knot insertion in one kernel (`fused_roots`), instead of
+    /// the three passes.
+    FusedKnotInsertion,
     /// The root records' iteration statistics reduced on the GPU, only for frames drawn into
     /// a texture (whose records are not read back).
     IterationStats,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 26] = [
+    pub const ALL: [Kernel; 27] = [
         Kernel::ColumnCoefficients,
         Kernel::TileBounds,
         Kernel::RayCoefficients,
@@ -231,6 +238,7 @@ impl Kernel {
         Kernel::Antialias,
         Kernel::AntialiasResolve,
         Kernel::ViewMode,
+        Kernel::FusedKnotInsertion,
         Kernel::IterationStats,
     ];
 
@@ -310,6 +318,7 @@ impl Kernel {
             Kernel::AntialiasResolve => "antialias_resolve.wgsl",
             Kernel::ViewMode => "view_mode.wgsl",
             Kernel::IterationStats => "iteration_stats.wgsl",
+            Kernel::FusedKnotInsertion => "fused_knot_insertion.wgsl",
         }
     }
 
@@ -340,6 +349,7 @@ impl Kernel {
             Kernel::Antialias | Kernel::AntialiasResolve => "antialias",
             Kernel::ViewMode => "view_mode",
             Kernel::IterationStats => "iteration_stats",
+            Kernel::FusedKnotInsertion => "coefficients_clip_roots",
         }
     }
 

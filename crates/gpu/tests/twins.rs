@@ -472,6 +472,27 @@ fn tiles_and_specialisation_do_not_change_the_frame() {
         assert_eq!(whole.depth, shaped.depth, "{group:?}");
         assert_eq!(whole.iterations, shaped.iterations, "{group:?}");
     }
+    // The fused coefficients-clip-roots kernel does the three passes' arithmetic in one
+    // invocation: the same frame.
+    let fused_renderer = Renderer::new(
+        &ctx,
+        RendererOptions {
+            fused_roots: true,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("shaders");
+    assert!(
+        fused_renderer
+            .plan(&s)
+            .iter()
+            .any(|p| p.kernel == surfcast_gpu::shaders::Kernel::FusedKnotInsertion)
+    );
+    let fused = fused_renderer.render(&s).expect("render");
+    assert_eq!(whole.rgba, fused.rgba, "fused");
+    assert_eq!(whole.depth, fused.depth, "fused");
+    assert_eq!(whole.flags, fused.flags, "fused");
+    assert_eq!(whole.iterations, fused.iterations, "fused");
 }
 
 /// Polishing pass vs `render::polish_root` from the same f32 roots: both run the same

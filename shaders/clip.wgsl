@@ -6,7 +6,7 @@
 
 #import shared/layout.wgsl
 #import shared/bernstein.wgsl
-#import shared/clip_region.wgsl
+#import shared/pixel_interval.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read_write> coefficients: array<f32>;
@@ -22,15 +22,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let p = id.x;
     let tile_row = id.y;
     let pixel = tile_row * view.width + p;
-    let uv = tile_uv(view, id);
-    var interval = clip_interval(uv.x, uv.y);
-    // The interval itself is not cut to the tile's w-range: near singular points a shorter
-    // interval let f32 noise fake an earlier root (seen on the heart's cusp), and the
-    // iterations it saved were 1-11% on the gallery.
-    let range = tile_ranges[tile_index(view, id)];
-    if !(range.x <= range.y) {
-        interval = vec2<f32>(1.0, 0.0);
-    }
+    let interval = pixel_interval(id);
     intervals[pixel] = interval;
     let a = interval.x;
     let b = interval.y;

@@ -8,7 +8,7 @@
 
 #import shared/layout.wgsl
 #import shared/bernstein.wgsl
-#import shared/clip_region.wgsl
+#import shared/pixel_interval.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read> columns: array<f32>;
@@ -30,12 +30,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let pixel = tile_row * view.width + p;
     let d = degree_of(view);
     let n = d + 1u;
-    let uv = tile_uv(view, id);
-    var interval = clip_interval(uv.x, uv.y);
-    let range = tile_ranges[tile_index(view, id)];
-    if !(range.x <= range.y) {
-        interval = vec2<f32>(1.0, 0.0);
-    }
+    let interval = pixel_interval(id);
     intervals[pixel] = interval;
     let a = interval.x;
     let b = interval.y;

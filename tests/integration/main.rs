@@ -10,3 +10,4 @@ mod lighting;
 mod reference;
 mod reuse;
 mod singular;
+mod soak;

@@ -17,9 +17,18 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
         Err(cli::Failure::Error(e)) => {
-            // One line: the whole cause chain joined, never a backtrace.
-            let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-            eprintln!("surfcast: error: {}", chain.join(": "));
+            // One line: the cause chain joined, never a backtrace. Library errors often
+            // quote their source already; a cause the line holds is not repeated.
+            let mut line = String::new();
+            for cause in e.chain().map(|c| c.to_string()) {
+                if !line.contains(&cause) {
+                    if !line.is_empty() {
+                        line.push_str(": ");
+                    }
+                    line.push_str(&cause);
+                }
+            }
+            eprintln!("surfcast: error: {line}");
             ExitCode::from(2)
         }
     }

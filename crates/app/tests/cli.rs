@@ -14,13 +14,21 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// Exit status 2, exactly one line on stderr containing `needle`, no panic.
+/// Exit status 2, exactly one line on stderr containing `needle`, no cause repeated (no
+/// ": "-separated part twice), no panic.
 fn assert_bad_input(args: &[&str], needle: &str) {
     let o = surfcast(args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
     assert_eq!(err.lines().count(), 1, "{args:?}: not one line: {err:?}");
     assert!(err.contains(needle), "{args:?}: {err:?} lacks {needle:?}");
+    let parts: Vec<&str> = err.trim().split(": ").collect();
+    for (i, part) in parts.iter().enumerate() {
+        assert!(
+            !parts[i + 1..].contains(part),
+            "{args:?}: {part:?} repeated in {err:?}"
+        );
+    }
     assert!(!err.contains("panicked"), "{args:?}: {err}");
 }
 

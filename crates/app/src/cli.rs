@@ -492,6 +492,28 @@ fn view(args: RenderArgs) -> anyhow::Result<()> {
     surfcast_viewer::run(description, &origin, window).map_err(|e| anyhow::anyhow!("viewer: {e}"))
 }
 
+/// An output that is one of the inputs (the scene file, the equation file) would destroy it:
+/// refused before any work. Paths are compared after resolving links and `..`.
+fn refuse_to_overwrite_inputs(args: &RenderArgs) -> anyhow::Result<()> {
+    let inputs: Vec<PathBuf> = [args.scene.as_ref(), args.overrides.equation_file.as_ref()]
+        .into_iter()
+        .flatten()
+        .filter_map(|p| std::fs::canonicalize(p).ok())
+        .collect();
+    for (flag, output) in [("-o", &args.output), ("--exr", &args.exr)] {
+        let Some(output) = output else { continue };
+        if let Ok(resolved) = std::fs::canonicalize(output)
+            && inputs.contains(&resolved)
+        {
+            bail!(
+                "{flag} {}: that is an input of this render; refusing to overwrite it",
+                output.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     if let Some(p) = &args.output {
         check_extension(p, "png", "-o")?;
@@ -499,6 +521,7 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     if let Some(p) = &args.exr {
         check_extension(p, "exr", "--exr")?;
     }
+    refuse_to_overwrite_inputs(&args)?;
     let t_parse = Instant::now();
     let scene = load_scene(&args)?;
     let parse_ms = t_parse.elapsed().as_secs_f64() * 1e3;

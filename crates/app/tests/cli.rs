@@ -605,3 +605,29 @@ fn accuracy_smoke_run_writes_its_outputs() {
     assert_eq!(bad.status.code(), Some(2));
     assert_eq!(stderr(&bad).lines().count(), 1, "{}", stderr(&bad));
 }
+
+/// An output that is an input of the render (here the equation file, named like a PNG) is
+/// refused, and the input stays as it was.
+#[test]
+fn an_output_never_overwrites_an_input() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let equation = dir.path().join("sphere.png");
+    std::fs::write(&equation, "x^2+y^2+z^2-1").expect("writes");
+    let path = equation.display().to_string();
+    assert_bad_input(
+        &[
+            "render",
+            "--equation-file",
+            &path,
+            "--size",
+            "8x8",
+            "-o",
+            &path,
+        ],
+        "refusing to overwrite it",
+    );
+    assert_eq!(
+        std::fs::read_to_string(&equation).expect("reads"),
+        "x^2+y^2+z^2-1"
+    );
+}

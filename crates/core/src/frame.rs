@@ -410,6 +410,23 @@ mod tests {
     }
 
     #[test]
+    fn a_write_that_fails_halfway_keeps_the_old_file() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let target = dir.path().join("scene.toml");
+        std::fs::write(&target, "old").expect("write");
+        let e = write_atomically(&target, |out| {
+            use std::io::Write as _;
+            out.write_all(b"half a new fi").map_err(|e| e.to_string())?;
+            Err("the disk is full".into())
+        })
+        .expect_err("fails");
+        assert!(e.to_string().contains("the disk is full"), "{e}");
+        assert_eq!(std::fs::read_to_string(&target).expect("read"), "old");
+        // The temporary file is gone too.
+        assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 1);
+    }
+
+    #[test]
     fn failed_write_leaves_target_untouched() {
         let dir = tempfile::tempdir().expect("tempdir");
         let f = Frame::new(2, 2, [0, 0, 0, 255]);

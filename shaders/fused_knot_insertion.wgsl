@@ -9,6 +9,7 @@
 #import shared/layout.wgsl
 #import shared/bernstein.wgsl
 #import shared/pixel_interval.wgsl
+#import shared/pixel_coefficients.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read> columns: array<f32>;
@@ -39,20 +40,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         roots[pixel] = RootOut(0.0, 0u, status, 0u);
         return;
     }
-    // As ray_coefficients.wgsl.
-    let r = view.row_offset + tile_row;
-    var c: array<f32, MAX_COEFFS>;
-    for (var j = 0u; j < n; j++) {
-        let basis = row_basis[r * n + j];
-        let h = p * n * n + j * n;
-        for (var k = 0u; k < n; k++) {
-            c[k] += basis * columns[h + k];
-        }
-    }
-    // As clip.wgsl.
-    if !(a == 0.0 && b == 1.0) {
-        restrict_to(&c, n, a, b);
-    }
+    var c = pixel_coefficients(p, tile_row, n);
+    // As clip.wgsl (restrict_to keeps c for the whole interval [0, 1]).
+    restrict_to(&c, n, a, b);
     let base = pixel * n;
     for (var k = 0u; k < n; k++) {
         coefficients[base + k] = c[k];

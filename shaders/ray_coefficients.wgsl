@@ -1,7 +1,8 @@
-// Pixel pass of the ray coefficients (DESIGN §1.4): c_k = Σ_j H_p[j][k] B_j^d(v_r), (d + 1)^2
-// multiply-adds per pixel. Twin: surfcast_core::ray::pixel_coefficients.
+// Pixel pass of the ray coefficients (shared/pixel_coefficients.wgsl), skipping screen tiles
+// no ray of can hit. Twin: surfcast_core::ray::pixel_coefficients.
 
 #import shared/layout.wgsl
+#import shared/pixel_coefficients.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read> columns: array<f32>;
@@ -24,15 +25,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let p = id.x;
     let tile_row = id.y;
     let n = degree_of(view) + 1u;
-    let r = view.row_offset + tile_row;
-    var c: array<f32, MAX_COEFFS>;
-    for (var j = 0u; j < n; j++) {
-        let b = row_basis[r * n + j];
-        let h = p * n * n + j * n;
-        for (var k = 0u; k < n; k++) {
-            c[k] += b * columns[h + k];
-        }
-    }
+    let c = pixel_coefficients(p, tile_row, n);
     let out = (tile_row * view.width + p) * n;
     for (var k = 0u; k < n; k++) {
         coefficients[out + k] = c[k];

@@ -50,10 +50,9 @@ fn variants() -> Vec<(String, RendererOptions)> {
 }
 
 fn scene(name: &str) -> Scene {
-    let mut d = gallery::description(name).expect("gallery scene");
-    d.image.width = Some(512);
-    d.image.height = Some(512);
-    Scene::new(d, name).expect("valid")
+    gallery::scene(name)
+        .and_then(|s| s.with_size(512, 512))
+        .expect("gallery scene")
 }
 
 fn kernel_shape(c: &mut Criterion) {

@@ -19,10 +19,9 @@ use surfcast_gpu::{Context, Renderer, RendererOptions};
 const SCENES: [&str; 3] = ["torus", "barth_sextic", "sarti_dodecic"];
 
 fn scene(name: &str) -> Scene {
-    let mut d = gallery::description(name).expect("gallery scene");
-    d.image.width = Some(512);
-    d.image.height = Some(512);
-    Scene::new(d, name).expect("valid")
+    gallery::scene(name)
+        .and_then(|s| s.with_size(512, 512))
+        .expect("gallery scene")
 }
 
 fn roofline(c: &mut Criterion) {

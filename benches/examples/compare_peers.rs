@@ -22,7 +22,6 @@ use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context as _, bail};
-use surfcast_core::scene::Scene;
 use surfcast_core::{gallery, peers};
 use surfcast_gpu::{Context, Renderer, RendererOptions};
 
@@ -143,12 +142,8 @@ fn main() -> anyhow::Result<()> {
         "surfcast on {}; {size}x{size}; surf 1 core, POV-Ray both cores",
         context.adapter_description()
     );
-    let mut rows = Vec::new();
     for name in &names {
-        let mut d = gallery::description(name)?;
-        d.image.width = Some(size);
-        d.image.height = Some(size);
-        let scene = Scene::new(d, name)?;
+        let scene = gallery::scene(name)?.with_size(size, size)?;
         renderer.render(&scene)?;
         let mut warm = Vec::new();
         let mut frame = None;
@@ -221,7 +216,6 @@ fn main() -> anyhow::Result<()> {
             povray,
         };
         print_row(&row);
-        rows.push(row);
     }
     Ok(())
 }

@@ -50,10 +50,8 @@ fn main() -> anyhow::Result<()> {
     println!("scaling on {}", context.adapter_description());
     let mut by_pixels = Vec::new();
     for side in [256u32, 512, 1024, 2048] {
-        let mut d = gallery::description("barth_sextic")?;
-        d.image.width = Some(side);
-        d.image.height = Some(side);
-        let ms = median_frame_ms(&renderer, &Scene::new(d, "barth_sextic")?)?;
+        let scene = gallery::scene("barth_sextic")?.with_size(side, side)?;
+        let ms = median_frame_ms(&renderer, &scene)?;
         println!("  barth_sextic {side:4}x{side:<4} {ms:9.1} ms");
         by_pixels.push((f64::from(side * side), ms));
     }

@@ -7,10 +7,9 @@ use surfcast_core::{Scene, gallery, render_cpu};
 use surfcast_gpu::{Renderer, RendererOptions, testing};
 
 fn sized(name: &str, width: u32, height: u32) -> Scene {
-    let mut d = gallery::description(name).expect("gallery");
-    d.image.width = Some(width);
-    d.image.height = Some(height);
-    Scene::new(d, name).expect("valid")
+    gallery::scene(name)
+        .and_then(|s| s.with_size(width, height))
+        .expect("gallery")
 }
 
 /// Every hit of the f64 CPU renderer lies in its tile's w-range (the bound is exact

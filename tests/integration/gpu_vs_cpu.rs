@@ -354,10 +354,9 @@ fn texture_frames_reduce_the_iteration_statistics_on_the_gpu() {
     };
     let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     for name in ["barth_sextic", "kummer_quartic"] {
-        let mut d = gallery::description(name).expect("gallery");
-        d.image.width = Some(128);
-        d.image.height = Some(72);
-        let scene = surfcast_core::Scene::new(d, name).expect("valid");
+        let scene = gallery::scene(name)
+            .and_then(|s| s.with_size(128, 72))
+            .expect("gallery");
         let frame = renderer.render(&scene).expect("gpu");
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("test target"),

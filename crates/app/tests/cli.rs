@@ -494,14 +494,20 @@ fn singularities_flag_runs_the_pass() {
 /// effects' passes when they are enabled (on whichever backend renders).
 #[test]
 fn explain_lists_the_passes_of_the_scene() {
-    let plain = surfcast(&[
-        "render",
-        "--gallery",
-        "kummer_quartic",
-        "--size",
-        "32x32",
-        "--explain",
-    ]);
+    // `render --explain` of the Kummer quartic at 32×32, with `extra` flags.
+    let explain = |extra: &[&str]| {
+        let mut args = vec![
+            "render",
+            "--gallery",
+            "kummer_quartic",
+            "--size",
+            "32x32",
+            "--explain",
+        ];
+        args.extend_from_slice(extra);
+        surfcast(&args)
+    };
+    let plain = explain(&[]);
     assert!(plain.status.success(), "{}", stderr(&plain));
     let plain = String::from_utf8_lossy(&plain.stdout).into_owned();
     assert!(plain.contains("passes ("), "{plain}");
@@ -511,32 +517,14 @@ fn explain_lists_the_passes_of_the_scene() {
             "{absent} listed for a plain scene: {plain}"
         );
     }
-    let o = surfcast(&[
-        "render",
-        "--gallery",
-        "kummer_quartic",
-        "--size",
-        "32x32",
-        "--explain",
-        "--singularities",
-        "--antialias",
-    ]);
+    let o = explain(&["--singularities", "--antialias"]);
     let with = String::from_utf8_lossy(&o.stdout);
     assert!(
         with.contains("singular") && with.contains("antialias"),
         "{with}"
     );
     // Shadows and transparency add exactly their two passes.
-    let o = surfcast(&[
-        "render",
-        "--gallery",
-        "kummer_quartic",
-        "--size",
-        "32x32",
-        "--explain",
-        "--shadows",
-        "--transparency",
-    ]);
+    let o = explain(&["--shadows", "--transparency"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let with = String::from_utf8_lossy(&o.stdout).into_owned();
     let listing = |text: &str| -> Vec<String> {
@@ -553,15 +541,7 @@ fn explain_lists_the_passes_of_the_scene() {
     assert_eq!(after.len(), before.len() + 2, "{with}");
     // --cull adds the tile bounds pass, before the ray coefficients (on the GPU backend).
     if before.iter().any(|p| p == "ray_coefficients") {
-        let o = surfcast(&[
-            "render",
-            "--gallery",
-            "kummer_quartic",
-            "--size",
-            "32x32",
-            "--explain",
-            "--cull",
-        ]);
+        let o = explain(&["--cull"]);
         assert!(o.status.success(), "{}", stderr(&o));
         let culled = listing(&String::from_utf8_lossy(&o.stdout));
         assert_eq!(culled[1], "tile_bounds", "{culled:?}");

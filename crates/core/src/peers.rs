@@ -46,6 +46,8 @@ pub struct PeerView {
     pub distance: f64,
     /// H: the half-width of the image plane at `distance` from pixel edge to edge.
     pub half_extent: f64,
+    /// The scene's frustum (coordinates centred on the clip sphere).
+    pub frustum: crate::camera::Frustum,
 }
 
 /// The mapping of [`PeerView`] for `scene`.
@@ -69,6 +71,7 @@ pub fn peer_view(scene: &Scene) -> Result<PeerView, PeerError> {
         k: 10.0 / half_extent,
         distance,
         half_extent,
+        frustum: f,
     })
 }
 
@@ -109,7 +112,7 @@ fn expression(f: &Polynomial, names: [&str; 3]) -> String {
 /// A surf script that renders `scene` into the PPM file `image`.
 pub fn surf_script(scene: &Scene, image: &str) -> Result<String, PeerError> {
     let view = peer_view(scene)?;
-    let f = scene.frustum()?;
+    let f = view.frustum;
     let k = view.k;
     let mut s = String::new();
     let _ = writeln!(s, "// {} for surf, written by surfcast", scene.origin);
@@ -167,7 +170,7 @@ pub fn povray_coefficients(f: &Polynomial, order: u32) -> Vec<f64> {
 /// A POV-Ray 3.7 scene of `scene`: the surface flat white on black (an exact hit mask).
 pub fn povray_scene(scene: &Scene) -> Result<String, PeerError> {
     let view = peer_view(scene)?;
-    let f = scene.frustum()?;
+    let f = view.frustum;
     let c = f.world_origin;
     let v3 = |v: crate::Vec3| format!("<{}, {}, {}>", number(v.x), number(v.y), number(v.z));
     let eye = f.eye + c;
@@ -241,7 +244,7 @@ mod tests {
         d.image.height = Some(64);
         let scene = Scene::new(d, "t").expect("valid");
         let view = peer_view(&scene).expect("square, centred");
-        let f = scene.frustum().expect("view");
+        let f = view.frustum;
         for (p, r) in [(0u32, 0u32), (63, 0), (17, 40), (63, 63)] {
             let w = 64.0;
             let xs = -10.0 + 20.0 * (f64::from(p) + 0.5) / w;

@@ -317,7 +317,36 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
+/// Images larger than [`MAX_IMAGE_SIDE`] per side or [`MAX_IMAGE_PIXELS`] are refused.
+fn check_image_size(width: u32, height: u32) -> Result<(), String> {
+    if width > MAX_IMAGE_SIDE
+        || height > MAX_IMAGE_SIDE
+        || u64::from(width) * u64::from(height) > MAX_IMAGE_PIXELS
+    {
+        return Err(format!(
+            "image {width}x{height} is too large (at most {MAX_IMAGE_SIDE} per side and {MAX_IMAGE_PIXELS} pixels)"
+        ));
+    }
+    Ok(())
+}
+
 impl Scene {
+    /// The same scene at `width` × `height` pixels (its description says so too), without
+    /// parsing the equation again; sizes beyond the limits are refused as [`Scene::new`]
+    /// refuses them.
+    pub fn with_size(&self, width: u32, height: u32) -> Result<Scene, SceneError> {
+        check_image_size(width, height).map_err(|message| SceneError::Invalid {
+            origin: self.origin.clone(),
+            message,
+        })?;
+        let mut scene = self.clone();
+        scene.width = width;
+        scene.height = height;
+        scene.description.image.width = Some(width);
+        scene.description.image.height = Some(height);
+        Ok(scene)
+    }
+
     /// Validates a description: parses the equation, applies the defaults, checks the view.
     pub fn new(description: SceneDescription, origin: &str) -> Result<Scene, SceneError> {
         let invalid = |message: String| SceneError::Invalid {
@@ -366,14 +395,7 @@ impl Scene {
         };
         let width = d.image.width.unwrap_or(512);
         let height = d.image.height.unwrap_or(512);
-        if width > MAX_IMAGE_SIDE
-            || height > MAX_IMAGE_SIDE
-            || u64::from(width) * u64::from(height) > MAX_IMAGE_PIXELS
-        {
-            return Err(invalid(format!(
-                "image {width}x{height} is too large (at most {MAX_IMAGE_SIDE} per side and {MAX_IMAGE_PIXELS} pixels)"
-            )));
-        }
+        check_image_size(width, height).map_err(invalid)?;
         let background = d.image.background.unwrap_or([1.0; 3]);
         check_color("image.background", background).map_err(invalid)?;
         if let Some(top) = d.image.background_top {

@@ -55,6 +55,10 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/shared/clip_region.wgsl"),
     ),
     (
+        "shared/pixel_coefficients.wgsl",
+        include_str!("../../../shaders/shared/pixel_coefficients.wgsl"),
+    ),
+    (
         "shared/pixel_interval.wgsl",
         include_str!("../../../shaders/shared/pixel_interval.wgsl"),
     ),

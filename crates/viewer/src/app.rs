@@ -120,6 +120,9 @@ pub struct ViewerApp {
     pub(crate) wheel_zooms_clip: bool,
     /// Where the scene is saved on every valid change, so that a crash loses nothing.
     autosave: Option<PathBuf>,
+    /// A valid change not autosaved yet: saved once no drag or animation is under way, so
+    /// that those do not write the file every frame.
+    unsaved: bool,
     /// The path of the file panel (open, save, export).
     pub(crate) path: String,
     pub(crate) export_size: [u32; 2],
@@ -162,6 +165,7 @@ impl ViewerApp {
             interacting: false,
             wheel_zooms_clip: false,
             autosave: None,
+            unsaved: false,
             path: "scene.toml".into(),
             export_size: [1024, 1024],
             status: None,
@@ -240,10 +244,9 @@ impl ViewerApp {
         let Some(scene) = &self.scene else {
             return Err("no valid scene".into());
         };
-        let mut d = scene.description.clone();
-        d.image.width = Some(size[0]);
-        d.image.height = Some(size[1]);
-        let sized = Scene::new(d, &self.origin).map_err(|e| format!("export: {e}"))?;
+        let sized = scene
+            .with_size(size[0], size[1])
+            .map_err(|e| format!("export: {e}"))?;
         let Ok(gpu) = &mut self.gpu else {
             return Err("no GPU renderer".into());
         };
@@ -387,7 +390,7 @@ impl ViewerApp {
                             .entry(name.clone())
                             .or_insert_with(|| ParameterSlider::around(*value));
                     }
-                    self.save_autosave();
+                    self.unsaved = true;
                     return;
                 }
                 Err(e) => {
@@ -418,10 +421,7 @@ impl ViewerApp {
 
     /// The shown scene at `size` pixels.
     fn sized_scene(&self, size: [u32; 2]) -> Option<Scene> {
-        let mut d = self.scene.as_ref()?.description.clone();
-        d.image.width = Some(size[0]);
-        d.image.height = Some(size[1]);
-        Scene::new(d, &self.origin).ok()
+        self.scene.as_ref()?.with_size(size[0], size[1]).ok()
     }
 
     /// Sends the view at `size` to the worker if it changed and the worker is free of views.
@@ -749,6 +749,10 @@ impl eframe::App for ViewerApp {
             egui::Panel::bottom("stats").show(ui, |ui| self.stats(ui));
         }
         egui::CentralPanel::default().show(ui, |ui| self.image(ui));
+        if self.unsaved && !self.interacting && !playing {
+            self.save_autosave();
+            self.unsaved = false;
+        }
         if playing {
             ui.ctx().request_repaint();
         } else if self.frames_per_second() > 0 {

@@ -107,14 +107,19 @@ impl Orbit {
 mod tests {
     use super::*;
 
-    #[test]
-    fn dragging_orbits_at_a_constant_distance_and_zoom_scales_it() {
-        let camera = Camera {
+    /// Five units up the z axis, looking at the origin.
+    fn camera_on_z() -> Camera {
+        Camera {
             eye: Vec3::new(0.0, 0.0, 5.0),
             target: Vec3::ZERO,
             up: Vec3::new(0.0, 1.0, 0.0),
             fov_y_deg: 40.0,
-        };
+        }
+    }
+
+    #[test]
+    fn dragging_orbits_at_a_constant_distance_and_zoom_scales_it() {
+        let camera = camera_on_z();
         let mut orbit = Orbit::from_camera(&camera);
         assert!((orbit.eye(&camera) - camera.eye).length() < 1e-12);
         orbit.drag(157.0, 0.0);
@@ -129,12 +134,7 @@ mod tests {
 
     #[test]
     fn panning_moves_eye_and_target_together_across_the_view() {
-        let camera = Camera {
-            eye: Vec3::new(0.0, 0.0, 5.0),
-            target: Vec3::ZERO,
-            up: Vec3::new(0.0, 1.0, 0.0),
-            fov_y_deg: 40.0,
-        };
+        let camera = camera_on_z();
         let mut orbit = Orbit::from_camera(&camera);
         orbit.pan(-100.0, 0.0, 400.0);
         let (eye, target) = orbit.eye_and_target(&camera);

@@ -36,10 +36,9 @@ pub fn gallery_names() -> impl Iterator<Item = &'static str> {
 
 /// The gallery scene `name` at thumbnail size.
 fn thumbnail_scene(name: &str) -> Result<Scene, String> {
-    let mut d = gallery::description(name).map_err(|e| e.to_string())?;
-    d.image.width = Some(THUMBNAIL_SIDE);
-    d.image.height = Some(THUMBNAIL_SIDE);
-    Scene::new(d, name).map_err(|e| e.to_string())
+    gallery::scene(name)
+        .and_then(|s| s.with_size(THUMBNAIL_SIDE, THUMBNAIL_SIDE))
+        .map_err(|e| e.to_string())
 }
 
 impl Thumbnails {

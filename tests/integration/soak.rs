@@ -2,16 +2,21 @@
 //! cameras, sizes, finders and effects — with no error and no NaN or infinity where a value
 //! must be finite, rendered twice. `SURFCAST_SOAK=N` runs N scenes instead of the CI's 120.
 //!
-//! Resident memory is measured and printed, not asserted: on lavapipe it grows by about
-//! 0.5–0.9 MiB per frame whatever the image size (measured: 437 MiB after the first round of
-//! 120 scenes, 539 after the second, then about +95 MiB per further round). Rendering the clip
-//! pass alone grows it by about 290 KiB per call, the ray coefficients and tile bounds passes
-//! alone by nothing; the cause is not found yet (the reliability issue tracks it).
+//! Memory must stay flat: the first round builds every pipeline the scenes need (one per
+//! kernel and degree), and the second round may add at most [`MAX_GROWTH_MIB`] of resident
+//! memory (which covers lavapipe's "GPU" memory, host memory there) and no GPU allocation
+//! (wgpu's allocator report, where the backend gives one). With the kernels' constants in
+//! uniform buffers, lavapipe grew by about 100 MiB per round (it leaks a re-inlined copy
+//! of each shader per dispatch; see `ConstantSpace`), which is what this bound catches.
 
 use surfcast_core::poly::Polynomial;
 use surfcast_core::scene::{Scene, SceneDescription};
 use surfcast_core::{RootFinder, Vec3};
 use surfcast_gpu::{Renderer, RendererOptions, testing};
+
+/// Resident-memory growth allowed over the second round: allocator noise, with a wide margin
+/// (measured: 0.0 MiB over 120 scenes; the uniform-buffer leak gave about 100).
+const MAX_GROWTH_MIB: f64 = 16.0;
 
 /// A deterministic stream of uniforms in [0, 1).
 struct Lcg(u64);
@@ -108,21 +113,44 @@ fn random_scenes_render_without_errors_or_non_finite_values() {
         "only {} of {count} random scenes were valid",
         scenes.len()
     );
+    let gpu_bytes = || {
+        ctx.device
+            .generate_allocator_report()
+            .map(|r| r.total_allocated_bytes)
+    };
     let before = resident_mib();
     let hits = render_all(&renderer, &scenes);
-    let first = resident_mib();
+    let (first, first_gpu) = (resident_mib(), gpu_bytes());
     assert_eq!(
         render_all(&renderer, &scenes),
         hits,
         "the second round hits the same pixels"
     );
-    let second = resident_mib();
+    let (second, second_gpu) = (resident_mib(), gpu_bytes());
     assert!(hits > 0, "no pixel hit in {} scenes", scenes.len());
-    if let (Some(before), Some(first), Some(second)) = (before, first, second) {
-        eprintln!(
-            "soak: {} scenes twice, {hits} hit pixels per round; resident memory {before:.1} MiB \
-             before, {first:.1} after the first round, {second:.1} after the second",
-            scenes.len()
+    let mib = |m: Option<f64>| m.map_or("?".into(), |m| format!("{m:.1}"));
+    let bytes = |b: Option<u64>| b.map_or("no report".into(), |b| format!("{b} bytes"));
+    eprintln!(
+        "soak: {} scenes twice, {hits} hit pixels per round; resident memory {} MiB before, {} \
+         after the first round, {} after the second; GPU allocations {} and {}",
+        scenes.len(),
+        mib(before),
+        mib(first),
+        mib(second),
+        bytes(first_gpu),
+        bytes(second_gpu),
+    );
+    if let (Some(first), Some(second)) = (first, second) {
+        assert!(
+            second - first <= MAX_GROWTH_MIB,
+            "resident memory grew by {:.1} MiB over the second round",
+            second - first
+        );
+    }
+    if let (Some(first), Some(second)) = (first_gpu, second_gpu) {
+        assert!(
+            second <= first,
+            "GPU allocations grew from {first} to {second} bytes"
         );
     }
 }

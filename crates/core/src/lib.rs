@@ -13,6 +13,7 @@ pub mod camera;
 pub mod cull;
 pub mod effects;
 pub mod frame;
+pub mod fuzz_targets;
 pub mod gallery;
 pub mod layers;
 pub mod parse;

@@ -91,7 +91,8 @@ impl Context {
 
     /// What the renderer asks of `adapter`: the features it uses where the adapter has them
     /// (f64 polish, pass timestamps) and the adapter's own storage-buffer limits, so that large
-    /// images need fewer tiles. Apps that create the device themselves pass this (the viewer
+    /// images need fewer tiles and the kernels can read their constants from storage
+    /// buffers (see [`crate::ConstantSpace`]). Apps that create the device themselves pass this (the viewer
     /// gives it to egui's `WgpuSetupCreateNew::device_descriptor`).
     pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
         let supported = adapter.limits();
@@ -101,6 +102,8 @@ impl Context {
             required_limits: wgpu::Limits {
                 max_storage_buffer_binding_size: supported.max_storage_buffer_binding_size,
                 max_buffer_size: supported.max_buffer_size,
+                max_storage_buffers_per_shader_stage: supported
+                    .max_storage_buffers_per_shader_stage,
                 ..wgpu::Limits::default()
             },
             experimental_features: wgpu::ExperimentalFeatures::disabled(),

@@ -30,6 +30,7 @@ pub use context::Context;
 pub use present::{TEXTURE_WIDTH_ALIGNMENT, TextureFrame};
 pub use renderer::{F32_TOLERANCE_FLOOR, Renderer, RendererOptions, ShadeOutput};
 pub use reuse::FrameCache;
+pub use shaders::ConstantSpace;
 
 /// Why the GPU could not render.
 #[derive(Debug, thiserror::Error)]

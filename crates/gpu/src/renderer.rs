@@ -30,7 +30,7 @@ use crate::GpuError;
 use crate::context::Context;
 use crate::graph::{self, Pass, Resource};
 use crate::layout::{self, RootOut, Shading, View};
-use crate::shaders::Kernel;
+use crate::shaders::{ConstantSpace, Kernel};
 
 /// The GPU works in f32: tolerances below this (in w) are raised to it. It is 8 ulps of f32
 /// at 1, the top of the w range; below it successive estimates can no longer be told apart
@@ -67,6 +67,10 @@ pub struct RendererOptions {
     /// insertion (`fused_knot_insertion.wgsl`): the same frame, measured no faster on lavapipe
     /// (`cargo bench --bench kernel_shape`), so off by default.
     pub fused_roots: bool,
+    /// Where the kernels read their per-frame constants: `None` chooses by the device's
+    /// limits ([`ConstantSpace::for_limits`]); `Some` forces one (storage fails to create
+    /// pipelines on a device that binds too few storage buffers).
+    pub constant_space: Option<ConstantSpace>,
 }
 
 impl Default for RendererOptions {
@@ -80,6 +84,7 @@ impl Default for RendererOptions {
             cull: false,
             roots_workgroup: [8, 8],
             fused_roots: false,
+            constant_space: None,
         }
     }
 }
@@ -111,6 +116,7 @@ pub struct Renderer {
     context: Context,
     options: RendererOptions,
     modules: HashMap<Kernel, wgpu::ShaderModule>,
+    constants: ConstantSpace,
     pipelines: Mutex<HashMap<(Kernel, u32), wgpu::ComputePipeline>>,
 }
 
@@ -228,6 +234,9 @@ impl Renderer {
     /// Compiles the shader modules (naga validates them here as well as in the tests).
     pub fn new(context: &Context, options: RendererOptions) -> Result<Renderer, GpuError> {
         let device = &context.device;
+        let constants = options
+            .constant_space
+            .unwrap_or_else(|| ConstantSpace::for_limits(&device.limits()));
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let modules = Kernel::ALL
             .iter()
@@ -235,7 +244,7 @@ impl Renderer {
             .map(|&k| {
                 let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(k.file()),
-                    source: wgpu::ShaderSource::Wgsl(k.source().into()),
+                    source: wgpu::ShaderSource::Wgsl(constants.apply(k.source()).into()),
                 });
                 (k, module)
             })
@@ -247,6 +256,7 @@ impl Renderer {
             context: context.clone(),
             options,
             modules,
+            constants,
             pipelines: Mutex::new(HashMap::new()),
         })
     }
@@ -257,6 +267,11 @@ impl Renderer {
 
     pub fn options(&self) -> RendererOptions {
         self.options
+    }
+
+    /// Where the kernels read the per-frame constants from on this device.
+    pub fn constant_space(&self) -> ConstantSpace {
+        self.constants
     }
 
     /// The passes a frame of `scene` runs on this device, in order (see [`graph::plan`]): the
@@ -294,7 +309,9 @@ impl Renderer {
                             .create_shader_module(wgpu::ShaderModuleDescriptor {
                                 label: Some(kernel.file()),
                                 source: wgpu::ShaderSource::Wgsl(
-                                    kernel.source_for_degree(constant).into(),
+                                    self.constants
+                                        .apply(kernel.source_for_degree(constant))
+                                        .into(),
                                 ),
                             });
                     &specialized
@@ -608,7 +625,10 @@ impl Renderer {
         };
         let form32: Vec<f32> = form.coefficients().iter().map(|&g| g as f32).collect();
         let pixels = u64::from(frustum.width) * u64::from(tile_rows);
-        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        // Bound as uniform or storage buffers (see `ConstantSpace`).
+        let uniform = wgpu::BufferUsages::UNIFORM
+            | wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST;
         let fr = frustum;
         let view64: Vec<f64> = [fr.eye, fr.fwd, fr.right, fr.up]
             .iter()

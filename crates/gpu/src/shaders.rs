@@ -361,6 +361,14 @@ impl Kernel {
         }
     }
 
+    /// How many buffers the kernel binds (uniform and storage).
+    pub fn binding_count(self) -> u32 {
+        self.source()
+            .lines()
+            .filter(|l| l.trim_start().starts_with("@group(0) @binding("))
+            .count() as u32
+    }
+
     /// The kernel's WGSL with its imports resolved, for any degree up to MAX_DEGREE (read
     /// from the `View` uniform at run time).
     pub fn source(self) -> String {
@@ -396,6 +404,45 @@ impl Kernel {
             })
             .collect::<Vec<_>>()
             .join("\n")
+    }
+}
+
+/// Where the kernels read their per-frame constants (the `view` and `shading` structs) from.
+///
+/// The files declare them `var<uniform>`, which every device binds. Where the device binds
+/// enough storage buffers per stage (every desktop Vulkan, Metal and D3D12 driver; not the
+/// WebGPU default of 8), the renderer reads them as `var<storage, read>` instead: the
+/// offsets are the same (WGSL lays out both address spaces alike; uniform only adds
+/// checks), and Mesa's lavapipe (22.3) re-inlines uniform values into the shader on every
+/// dispatch and never frees the copy, about 300 KiB per frame (measured; see
+/// ARCHITECTURE.md). Storage buffers are never inlined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ConstantSpace {
+    Uniform,
+    Storage,
+}
+
+impl ConstantSpace {
+    /// Storage where `limits` bind every kernel's buffers as storage buffers, else uniform.
+    pub fn for_limits(limits: &wgpu::Limits) -> ConstantSpace {
+        let needed = Kernel::ALL
+            .iter()
+            .map(|k| k.binding_count())
+            .max()
+            .unwrap_or(0);
+        if limits.max_storage_buffers_per_shader_stage >= needed {
+            ConstantSpace::Storage
+        } else {
+            ConstantSpace::Uniform
+        }
+    }
+
+    /// `source` with its constant structs declared in this address space.
+    pub fn apply(self, source: String) -> String {
+        match self {
+            ConstantSpace::Uniform => source,
+            ConstantSpace::Storage => source.replace("var<uniform> ", "var<storage, read> "),
+        }
     }
 }
 

@@ -45,6 +45,28 @@ fn every_kernel_parses_and_validates() {
     }
 }
 
+/// Both constant spaces validate, and the storage one leaves no uniform binding behind.
+#[test]
+fn kernels_validate_with_constants_in_storage_buffers() {
+    for kernel in Kernel::ALL {
+        let source = shaders::ConstantSpace::Storage.apply(kernel.source_for_degree(6));
+        assert!(!source.contains("var<uniform>"), "{}", kernel.file());
+        validate_source(kernel, source);
+    }
+    let needed = Kernel::ALL.iter().map(|k| k.binding_count()).max();
+    assert_eq!(needed, Some(10), "shade binds the most buffers");
+    let mut limits = wgpu::Limits::default();
+    assert_eq!(
+        shaders::ConstantSpace::for_limits(&limits),
+        shaders::ConstantSpace::Uniform
+    );
+    limits.max_storage_buffers_per_shader_stage = 10;
+    assert_eq!(
+        shaders::ConstantSpace::for_limits(&limits),
+        shaders::ConstantSpace::Storage
+    );
+}
+
 #[test]
 fn degree_specialised_kernels_validate() {
     for kernel in Kernel::ALL {

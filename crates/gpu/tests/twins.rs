@@ -9,7 +9,7 @@ use surfcast_core::roots::{self, RootFinder, RootScratch, RootSettings};
 use surfcast_core::scene::Scene;
 use surfcast_core::{Frustum, FrustumForm, gallery};
 use surfcast_gpu::layout::{RootOut, STATUS_CONVERGED, STATUS_HIT, STATUS_SEARCHED};
-use surfcast_gpu::{Renderer, RendererOptions, testing};
+use surfcast_gpu::{ConstantSpace, Renderer, RendererOptions, testing};
 
 const EPS32: f64 = f32::EPSILON as f64;
 
@@ -543,5 +543,46 @@ fn polishing_matches_the_cpu_twin() {
         }
         println!("{name}: {moved} of {hits} roots moved by polishing");
         assert!(moved > 0, "{name}: polishing changed nothing");
+    }
+}
+
+/// The kernels read the same constant structs whether they are bound as uniform or as
+/// storage buffers (`ConstantSpace`): the layout is the same, so every frame is the same bit
+/// for bit — checked on scenes that run every kind of pass (shadows, transparency,
+/// singular points, antialiasing, fog).
+#[test]
+fn uniform_and_storage_constants_give_the_same_frame() {
+    let Some(ctx) = testing::context_or_skip("uniform_and_storage_constants_give_the_same_frame")
+    else {
+        return;
+    };
+    let with = |space| {
+        Renderer::new(
+            &ctx,
+            RendererOptions {
+                constant_space: Some(space),
+                ..RendererOptions::gpu_only()
+            },
+        )
+        .expect("shaders")
+    };
+    let (uniform, storage) = (with(ConstantSpace::Uniform), with(ConstantSpace::Storage));
+    assert_eq!(
+        Renderer::new(&ctx, RendererOptions::gpu_only())
+            .expect("shaders")
+            .constant_space(),
+        ConstantSpace::Storage,
+        "the test context asks for the adapter's storage-buffer limits"
+    );
+    for name in gallery::effect_names().chain(["barth_sextic"]) {
+        let s = scene(name, 40, 32);
+        let (a, b) = (
+            uniform.render(&s).expect("render"),
+            storage.render(&s).expect("render"),
+        );
+        assert_eq!(a.rgba, b.rgba, "{name}");
+        assert_eq!(a.depth, b.depth, "{name}");
+        assert_eq!(a.flags, b.flags, "{name}");
+        assert_eq!(a.iterations, b.iterations, "{name}");
     }
 }

@@ -347,10 +347,13 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
     let equation = match (&o.equation, &o.equation_file) {
         (Some(e), _) => Some(e.clone()),
         (None, Some(path)) => Some(
-            std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read equation file {}", path.display()))?
-                .trim()
-                .to_string(),
+            surfcast_core::scene::read_limited(
+                path,
+                surfcast_core::parse::MAX_EQUATION_BYTES as u64,
+            )
+            .with_context(|| format!("cannot read equation file {}", path.display()))?
+            .trim()
+            .to_string(),
         ),
         (None, None) => None,
     };
@@ -683,6 +686,11 @@ fn render_gpu(
         ..Default::default()
     };
     let renderer = surfcast_gpu::Renderer::new(&context, options).context("GPU backend")?;
+    // Fault injection for the tests: a device lost between setup and the frame, as a
+    // driver reset would leave it.
+    if std::env::var("SURFCAST_INJECT_FAULT").as_deref() == Ok("device-lost") {
+        context.device.destroy();
+    }
     if explain {
         writeln!(
             out,

@@ -222,6 +222,76 @@ fn scene_files_render_and_unknown_keys_fail() {
     assert_bad_input(&["render", scene.to_str().expect("utf8")], "scene.toml:3:1");
 }
 
+/// Hostile inputs, each refused before any work with one line: an expansion that would not
+/// fit (`(x+y+z+1)^200`), 100 000 nested parentheses, an equation over the length limit,
+/// endless files as scene or equation file, NaN parameters and degenerate cameras.
+#[test]
+fn hostile_inputs_fail_fast_with_one_line() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let nested = format!("{}x{}", "(".repeat(100_000), ")".repeat(100_000));
+    let long = format!("x^2+y^2+z^2-1{}", "+0".repeat(600_000));
+    let long_file = dir.path().join("long.txt");
+    std::fs::write(&long_file, &long).expect("write");
+    // Too long for a command-line argument: from a file.
+    let nested_file = dir.path().join("nested.txt");
+    std::fs::write(&nested_file, &nested).expect("write");
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["render", "--equation", "(x+y+z+1)^200"],
+            "degree 200 is above the supported maximum 32",
+        ),
+        (
+            &[
+                "render",
+                "--equation-file",
+                nested_file.to_str().expect("utf8"),
+            ],
+            "nested too deeply",
+        ),
+        (
+            &[
+                "render",
+                "--equation-file",
+                long_file.to_str().expect("utf8"),
+            ],
+            "longer than the 1048576 bytes allowed",
+        ),
+        (
+            &["render", "/dev/zero"],
+            "longer than the 8388608 bytes allowed",
+        ),
+        (
+            &["render", "--equation-file", "/dev/zero"],
+            "longer than the 1048576 bytes allowed",
+        ),
+        (
+            &[
+                "render",
+                "--equation",
+                "a*x^2+y^2+z^2-1",
+                "--param",
+                "a=nan",
+            ],
+            "NAME=VALUE",
+        ),
+        (
+            &[
+                "render",
+                "--gallery",
+                "sphere",
+                "--up",
+                "0,0,1",
+                "--eye",
+                "0,0,5",
+            ],
+            "up",
+        ),
+    ];
+    for (args, needle) in cases {
+        assert_bad_input(args, needle);
+    }
+}
+
 #[test]
 fn bad_input_is_one_line_and_status_2_and_leaves_outputs_untouched() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -461,6 +531,25 @@ fn without_an_adapter_the_cpu_renders_after_one_warning() {
     assert!(err.contains("apt-get install mesa-vulkan-drivers"), "{err}");
     assert!(String::from_utf8_lossy(&o.stdout).contains(" on cpu (f64)"));
     assert!(png.exists());
+}
+
+/// A GPU fault during the frame (here a device lost after setup, injected) ends with one line
+/// and status 2, and writes no file.
+#[test]
+fn a_lost_gpu_device_exits_with_status_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let png = dir.path().join("out.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+        .args(["render", "--gallery", "sphere", "--size", "24x24", "-o"])
+        .arg(&png)
+        .env("SURFCAST_INJECT_FAULT", "device-lost")
+        .output()
+        .expect("run surfcast");
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("GPU device was lost"), "{err}");
+    assert!(!png.exists());
 }
 
 /// `--singularities` runs the singular pass (on whichever backend renders) and reports it.

@@ -23,6 +23,10 @@ use crate::poly::{MAX_DEGREE, Polynomial};
 /// Deeper nesting than this is refused, so that no input can overflow the stack.
 const MAX_NESTING: usize = 200;
 
+/// Longer equation text than this (1 MiB) is refused before it is read: the parser is
+/// linear in the length, and no surface needs more.
+pub const MAX_EQUATION_BYTES: usize = 1 << 20;
+
 /// A parse or expansion error at a byte offset of the equation text.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{message} at {offset}")]
@@ -60,6 +64,15 @@ pub fn parse_equation_about(
     parameters: &HashMap<String, f64>,
     origin: [f64; 3],
 ) -> Result<Polynomial, ParseError> {
+    if text.len() > MAX_EQUATION_BYTES {
+        return err(
+            MAX_EQUATION_BYTES,
+            format!(
+                "the equation is {} bytes long, more than the {MAX_EQUATION_BYTES} allowed",
+                text.len()
+            ),
+        );
+    }
     let tokens = tokenize(text)?;
     let mut parser = Parser {
         tokens: &tokens,

@@ -286,7 +286,7 @@ impl SceneDescription {
 
     pub fn from_file(path: &Path) -> Result<SceneDescription, SceneError> {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+        let text = read_limited(path, MAX_SCENE_BYTES).map_err(|source| SceneError::Read {
             origin: origin.clone(),
             source,
         })?;
@@ -307,6 +307,26 @@ impl SceneDescription {
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
     }
+}
+
+/// Scene files longer than this (8 MiB: the longest equation and room for the rest) are
+/// refused.
+pub const MAX_SCENE_BYTES: u64 = 8 << 20;
+
+/// The UTF-8 text of `path`, refused if longer than `limit` bytes. At most `limit + 1` bytes
+/// are read, so a device or pipe that never ends (`/dev/zero`) is refused too.
+pub fn read_limited(path: &Path, limit: u64) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(limit + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > limit {
+        return Err(std::io::Error::other(format!(
+            "longer than the {limit} bytes allowed"
+        )));
+    }
+    Ok(text)
 }
 
 /// 1-based line and column of a byte offset.

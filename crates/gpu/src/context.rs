@@ -19,6 +19,9 @@ pub struct Context {
     /// Errors that escaped every error scope, recorded instead of panicking (only for devices
     /// this type created).
     uncaptured: Arc<Mutex<Vec<String>>>,
+    /// Why the device was lost, once wgpu's device-lost callback has said so (only for
+    /// devices this type created: a wrapped device keeps its owner's callback).
+    lost: Arc<Mutex<Option<String>>>,
 }
 
 /// Features the renderer uses when the adapter has them.
@@ -79,6 +82,17 @@ impl Context {
                 v.push(e.to_string());
             }
         }));
+        let lost = Arc::new(Mutex::new(None));
+        let sink = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut l) = sink.lock() {
+                *l = Some(if message.is_empty() {
+                    format!("{reason:?}")
+                } else {
+                    format!("{reason:?}: {message}")
+                });
+            }
+        });
         static LOGGED: Once = Once::new();
         LOGGED.call_once(|| log_adapter(&info));
         Ok(Context {
@@ -86,6 +100,7 @@ impl Context {
             queue,
             info,
             uncaptured,
+            lost,
         })
     }
 
@@ -120,6 +135,7 @@ impl Context {
             queue,
             info,
             uncaptured: Arc::default(),
+            lost: Arc::default(),
         }
     }
 
@@ -137,6 +153,12 @@ impl Context {
         self.device
             .features()
             .contains(wgpu::Features::TIMESTAMP_QUERY)
+    }
+
+    /// Why the device was lost, if wgpu has reported it lost (a destroyed device, a driver
+    /// reset). Nothing more can run on it: create a new [`Context`] and renderer.
+    pub fn lost(&self) -> Option<String> {
+        self.lost.lock().ok()?.clone()
     }
 
     /// The first error that escaped the error scopes since the last call, if any.

@@ -24,7 +24,6 @@ use surfcast_core::shade::{self, ResolvedLight};
 use surfcast_core::vff::FrustumForm;
 use surfcast_core::{Frustum, MAX_DEGREE};
 use surfcast_core::{bernstein, effects};
-use wgpu::util::DeviceExt;
 
 use crate::GpuError;
 use crate::context::Context;
@@ -561,11 +560,21 @@ impl Renderer {
     /// and errors that escaped them, into a [`GpuError`].
     pub(crate) fn scoped(&self, f: impl FnOnce() -> Result<(), GpuError>) -> Result<(), GpuError> {
         let device = &self.context.device;
+        let lost = |context: &Context| context.lost().map(GpuError::DeviceLost);
+        if let Some(e) = lost(&self.context) {
+            return Err(e);
+        }
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let result = f();
         let validation = pollster::block_on(validation.pop());
         let oom = pollster::block_on(oom.pop());
+        // Work on a lost device fails in every way; the loss is the error to report. wgpu
+        // calls the device-lost callback from a poll.
+        let _ = device.poll(wgpu::PollType::Poll);
+        if let Some(e) = lost(&self.context) {
+            return Err(e);
+        }
         if let Some(e) = oom {
             return Err(GpuError::OutOfMemory(e.to_string()));
         }
@@ -592,13 +601,16 @@ impl Renderer {
         let bytes: &[u8] = bytemuck::cast_slice(data);
         let mut padded = bytes.to_vec();
         padded.resize(bytes.len().max(16).next_multiple_of(4), 0);
-        self.context
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: &padded,
-                usage,
-            })
+        // Not `create_buffer_init`: it panics when the device is lost (its mapped range is
+        // missing); a write on a lost device is an error the scope reports.
+        let buffer = self.context.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: padded.len() as u64,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.context.queue.write_buffer(&buffer, 0, &padded);
+        buffer
     }
 
     pub(crate) fn buffers(
@@ -866,8 +878,10 @@ impl Renderer {
         Ok(out)
     }
 
-    /// Copies the first `bytes` of each buffer into one staging buffer (one submission, one
-    /// wait) and hands the mapped bytes to `f`, without further copies.
+    /// Copies the first `bytes` of each buffer into staging buffers (one submission, one
+    /// wait) and hands the mapped bytes to `f`, without further copies. The parts share as
+    /// few staging buffers as the device's buffer size allows (each part alone fits, as its
+    /// source buffer does).
     fn read_with(
         &self,
         parts: &[(&wgpu::Buffer, u64)],
@@ -876,47 +890,72 @@ impl Renderer {
         let ctx = &self.context;
         // Copy offsets must be multiples of 4 (and of 16 keeps every cast aligned).
         let padded = |b: u64| b.next_multiple_of(16);
-        let total: u64 = parts.iter().map(|(_, b)| padded(*b)).sum();
-        let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: total.max(16),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let limit = ctx.device.limits().max_buffer_size;
+        let mut sizes: Vec<u64> = Vec::new();
+        let mut places = Vec::with_capacity(parts.len());
+        for (_, bytes) in parts {
+            let p = padded(*bytes);
+            if sizes.last().is_none_or(|&s| s > 0 && s + p > limit) {
+                sizes.push(0);
+            }
+            let i = sizes.len() - 1;
+            places.push((i, sizes[i]));
+            sizes[i] += p;
+        }
+        let staging: Vec<wgpu::Buffer> = sizes
+            .iter()
+            .map(|&size| {
+                ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("readback"),
+                    size: size.max(16),
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            })
+            .collect();
         let mut encoder = ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("readback"),
             });
-        let mut offset = 0;
-        for (buffer, bytes) in parts {
+        for ((buffer, bytes), &(i, offset)) in parts.iter().zip(&places) {
             if *bytes > 0 {
-                encoder.copy_buffer_to_buffer(buffer, 0, &staging, offset, *bytes);
+                encoder.copy_buffer_to_buffer(buffer, 0, &staging[i], offset, *bytes);
             }
-            offset += padded(*bytes);
         }
         let index = ctx.queue.submit([encoder.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
-        staging.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
+        for buffer in &staging {
+            let tx = tx.clone();
+            buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send(r);
+            });
+        }
+        drop(tx);
         self.wait(Some(index))?;
-        rx.recv()
-            .map_err(|e| GpuError::Map(e.to_string()))?
-            .map_err(|e| GpuError::Map(e.to_string()))?;
-        {
-            let view = staging
-                .get_mapped_range(..)
+        for _ in &staging {
+            rx.recv()
+                .map_err(|e| GpuError::Map(e.to_string()))?
                 .map_err(|e| GpuError::Map(e.to_string()))?;
-            let mut slices = Vec::with_capacity(parts.len());
-            let mut offset = 0;
-            for (_, bytes) in parts {
-                slices.push(&view[offset as usize..(offset + bytes) as usize]);
-                offset += padded(*bytes);
-            }
+        }
+        {
+            let views = staging
+                .iter()
+                .map(|b| b.get_mapped_range(..))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| GpuError::Map(e.to_string()))?;
+            let slices: Vec<&[u8]> = parts
+                .iter()
+                .zip(&places)
+                .map(|((_, bytes), &(i, offset))| {
+                    &views[i][offset as usize..(offset + bytes) as usize]
+                })
+                .collect();
             f(&slices);
         }
-        staging.unmap();
+        for buffer in &staging {
+            buffer.unmap();
+        }
         Ok(())
     }
 }

@@ -1,7 +1,9 @@
 //! Kernel shapes on the roots pass, the frame's dominant cost: the workgroup shape of the
 //! roots kernels (`RendererOptions::roots_workgroup`), one fused kernel for the coefficients,
-//! clip and roots passes (`fused_roots`), and kernels compiled for the scene's degree against
-//! one kernel sized for the maximum (`specialize_degree`).
+//! clip and roots passes (`fused_roots`), kernels compiled for the scene's degree against
+//! one kernel sized for the maximum (`specialize_degree`), and the frame's constants in
+//! uniform buffers instead of storage buffers (`constant_space`; the default 8×8 variant
+//! reads them from storage where the device allows).
 //!
 //! `cargo bench -p surfcast-benches --bench kernel_shape`. Before measuring, it prints per
 //! variant the median time of the ray coefficients, clip and roots passes together over 5
@@ -36,6 +38,13 @@ fn variants() -> Vec<(String, RendererOptions)> {
         "fused_coefficients_clip_roots".into(),
         RendererOptions {
             fused_roots: true,
+            ..RendererOptions::gpu_only()
+        },
+    ));
+    v.push((
+        "uniform_constants".into(),
+        RendererOptions {
+            constant_space: Some(surfcast_gpu::ConstantSpace::Uniform),
             ..RendererOptions::gpu_only()
         },
     ));

@@ -1,6 +1,6 @@
 //! Soak: random valid scenes on the GPU — random dense polynomials of degree 1 to 12, random
 //! cameras, sizes, finders and effects — with no error and no NaN or infinity where a value
-//! must be finite, rendered twice. `SURFCAST_SOAK=N` runs N scenes instead of the CI's 120.
+//! must be finite, rendered twice. `SURFCAST_SOAK=N` runs N scenes instead of the CI's 300.
 //!
 //! Memory must stay flat: the first round builds every pipeline the scenes need (one per
 //! kernel and degree), and the second round may add at most [`MAX_GROWTH_MIB`] of resident
@@ -102,7 +102,7 @@ fn random_scenes_render_without_errors_or_non_finite_values() {
     let count: u64 = std::env::var("SURFCAST_SOAK")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(120);
+        .unwrap_or(300);
     let renderer = Renderer::new(&ctx, RendererOptions::default()).expect("shaders");
     let mut rng = Lcg(7);
     let scenes: Vec<Scene> = (0..count)

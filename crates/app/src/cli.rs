@@ -543,7 +543,7 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
 
     let t_write = Instant::now();
     if let Some(p) = &args.output {
-        frame.write_png(p)?;
+        frame.write_png_with_scene(p, &scene.description)?;
     }
     if let Some(p) = &args.exr {
         frame.write_exr(p)?;

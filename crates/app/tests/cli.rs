@@ -700,3 +700,73 @@ fn an_output_never_overwrites_an_input() {
         "x^2+y^2+z^2-1"
     );
 }
+
+/// A PNG surfcast wrote carries its scene: rendering the PNG renders the same picture, on the
+/// CPU bit for bit; a PNG without a scene is refused in one line.
+#[test]
+fn a_written_png_renders_its_scene_again() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (first, second) = (dir.path().join("first.png"), dir.path().join("second.png"));
+    let path = |p: &Path| p.to_str().expect("utf8").to_string();
+    let o = surfcast(&[
+        "render",
+        "--gallery",
+        "torus",
+        "--size",
+        "24x16",
+        "--backend",
+        "cpu",
+        "--eye",
+        "1,2,4",
+        "-o",
+        &path(&first),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = surfcast(&[
+        "render",
+        &path(&first),
+        "--backend",
+        "cpu",
+        "-o",
+        &path(&second),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(png_difference(&first, &second, 0), 0.0, "the same picture");
+    // The eye given on the command line travelled with the picture.
+    let d = surfcast_core::scene::SceneDescription::from_png(&first).expect("scene");
+    assert_eq!(d.camera.eye, Some([1.0, 2.0, 4.0]));
+    // An output over its input picture is refused.
+    assert_bad_input(&["render", &path(&first), "-o", &path(&first)], "first.png");
+    let plain = dir.path().join("plain.png");
+    image::RgbaImage::new(2, 2).save(&plain).expect("write");
+    assert_bad_input(&["render", &path(&plain)], "carries no surfcast scene");
+}
+
+/// A SURFER file renders, with its camera: the sphere test file's view.
+#[test]
+fn a_jsurf_file_renders() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let png = dir.path().join("s.png");
+    let jsurf = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../core/tests/data/sphere_perspective.jsurf"
+    );
+    let o = surfcast(&[
+        "render",
+        jsurf,
+        "--size",
+        "32x32",
+        "-o",
+        png.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("degree 2, 32x32"), "{out}");
+    // The sphere of radius 0.5 seen from 3 units in a 30° view: a disc of radius
+    // tan(asin(1/6)) / tan(15°) = 0.63 half-heights, π 0.63² / 4 = 31% of the image.
+    let hit: f64 = out
+        .split_whitespace()
+        .find_map(|w| w.strip_suffix('%').and_then(|p| p.parse().ok()))
+        .expect("hit percentage");
+    assert!((27.0..35.0).contains(&hit), "{hit}% hit");
+}

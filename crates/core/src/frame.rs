@@ -218,6 +218,10 @@ pub struct Remedy {
 }
 
 /// Why a frame could not be written. The target file is then untouched.
+/// The PNG text keyword under which surfcast stores a frame's scene (TOML): `surfcast
+/// render picture.png` and the viewer read it back.
+pub const SCENE_KEYWORD: &str = "surfcast-scene";
+
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     #[error("cannot write {}: {source}", path.display())]
@@ -263,16 +267,54 @@ impl Frame {
 
     /// Writes the RGBA8 image as a PNG, completely or not at all.
     pub fn write_png(&self, path: &Path) -> Result<(), OutputError> {
+        self.write_png_with_text(path, &[])
+    }
+
+    /// Writes the RGBA8 image as a PNG that carries `scene` (TOML, under [`SCENE_KEYWORD`]:
+    /// `surfcast render picture.png` renders it again), with surfcast as its `Software`, the
+    /// scene's title as `Title` and its equation as `Description`.
+    pub fn write_png_with_scene(
+        &self,
+        path: &Path,
+        scene: &crate::scene::SceneDescription,
+    ) -> Result<(), OutputError> {
+        let software = format!("surfcast {}", env!("CARGO_PKG_VERSION"));
+        let toml = scene.to_toml();
+        let mut text = vec![
+            ("Software", software.as_str()),
+            (SCENE_KEYWORD, toml.as_str()),
+            ("Description", scene.surface.equation.as_str()),
+        ];
+        if let Some(title) = &scene.surface.title {
+            text.push(("Title", title.as_str()));
+        }
+        self.write_png_with_text(path, &text)
+    }
+
+    /// Writes the RGBA8 image as a PNG with `text` as (keyword, UTF-8 text) chunks (`iTXt`,
+    /// before the image data, so readers find them without decoding it), completely or not
+    /// at all. surfcast stores its scene under [`SCENE_KEYWORD`] and names itself in
+    /// `Software`, as the PNG specification's keywords suggest.
+    pub fn write_png_with_text(
+        &self,
+        path: &Path,
+        text: &[(&str, &str)],
+    ) -> Result<(), OutputError> {
         write_atomically(path, |file| {
-            let encoder = image::codecs::png::PngEncoder::new(file);
-            image::ImageEncoder::write_image(
-                encoder,
-                &self.rgba,
-                self.width,
-                self.height,
-                image::ExtendedColorType::Rgba8,
-            )
-            .map_err(|e| e.to_string())
+            let mut encoder = png::Encoder::new(file, self.width, self.height);
+            encoder.set_color(png::ColorType::Rgba);
+            encoder.set_depth(png::BitDepth::Eight);
+            encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+            for (keyword, value) in text {
+                encoder
+                    .add_itxt_chunk((*keyword).to_string(), (*value).to_string())
+                    .map_err(|e| e.to_string())?;
+            }
+            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+            writer
+                .write_image_data(&self.rgba)
+                .map_err(|e| e.to_string())?;
+            writer.finish().map_err(|e| e.to_string())
         })
     }
 

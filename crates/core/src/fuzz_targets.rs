@@ -8,7 +8,8 @@
 //! - a rejected input gets one non-empty line of error that points inside the input;
 //! - an accepted equation has a degree in 1..=[`MAX_DEGREE`] and finite coefficients, and
 //!   its printed form parses back to the same polynomial;
-//! - an accepted scene writes TOML that reads back to the same scene.
+//! - an accepted scene writes TOML that reads back to the same scene (for every format: TOML,
+//!   SURFER's `.jsurf`, the scene a PNG carries).
 
 use std::collections::HashMap;
 
@@ -17,13 +18,15 @@ use crate::poly::MAX_DEGREE;
 use crate::scene::{Scene, SceneDescription};
 
 /// The names of the targets, as `fuzz/fuzz_targets/<name>.rs` and `fuzz/corpus/<name>/`.
-pub const TARGETS: [&str; 2] = ["equation", "scene"];
+pub const TARGETS: [&str; 4] = ["equation", "scene", "jsurf", "png_scene"];
 
 /// Runs the target `name` on `data`; `false` for an unknown name.
 pub fn run(name: &str, data: &[u8]) -> bool {
     match name {
         "equation" => equation(data),
         "scene" => scene(data),
+        "jsurf" => jsurf(data),
+        "png_scene" => png_scene(data),
         _ => return false,
     }
     true
@@ -79,16 +82,33 @@ pub fn equation(data: &[u8]) {
 /// view; an accepted scene must survive `to_toml` and back unchanged.
 pub fn scene(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
-    let description = match SceneDescription::from_toml(&text, "fuzz") {
+    check_description(SceneDescription::from_toml(&text, "fuzz"), &text);
+}
+
+/// A SURFER `.jsurf` file (lossy UTF-8): [`crate::jsurf::from_jsurf`], then as [`scene`].
+pub fn jsurf(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    check_description(crate::jsurf::from_jsurf(&text, "fuzz"), &text);
+}
+
+/// PNG bytes: the scene they carry ([`SceneDescription::from_png_reader`]), then as
+/// [`scene`].
+pub fn png_scene(data: &[u8]) {
+    let found = SceneDescription::from_png_reader(std::io::Cursor::new(data), "fuzz");
+    check_description(found, &format!("{} PNG bytes", data.len()));
+}
+
+fn check_description(description: Result<SceneDescription, crate::scene::SceneError>, text: &str) {
+    let description = match description {
         Ok(d) => d,
-        Err(e) => return assert_one_line(&e.to_string(), &text),
+        Err(e) => return assert_one_line(&e.to_string(), text),
     };
     let scene = match Scene::new(description, "fuzz") {
         Ok(s) => s,
-        Err(e) => return assert_one_line(&e.to_string(), &text),
+        Err(e) => return assert_one_line(&e.to_string(), text),
     };
     if let Err(e) = scene.frustum() {
-        assert_one_line(&e.to_string(), &text);
+        assert_one_line(&e.to_string(), text);
     }
     let written = scene.description.to_toml();
     let read = SceneDescription::from_toml(&written, "fuzz")

@@ -15,6 +15,7 @@ pub mod effects;
 pub mod frame;
 pub mod fuzz_targets;
 pub mod gallery;
+pub mod jsurf;
 pub mod layers;
 pub mod parse;
 pub mod peers;

@@ -46,6 +46,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::camera::{Camera, ClipShape, ClipSphere, Frustum, ViewError};
 use crate::effects::{Effects, EffectsSection};
+use crate::frame::SCENE_KEYWORD;
 use crate::parse::{ParseError, parse_equation_about};
 use crate::poly::Polynomial;
 use crate::roots::{RootFinder, RootSettings};
@@ -284,13 +285,71 @@ impl SceneDescription {
         })
     }
 
+    /// Reads a scene file by its extension: `.jsurf` is a SURFER file ([`crate::jsurf`]),
+    /// `.png` a picture surfcast wrote (the scene in its text chunk), anything else TOML.
     pub fn from_file(path: &Path) -> Result<SceneDescription, SceneError> {
         let origin = path.display().to_string();
+        let extension = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if extension.as_deref() == Some("png") {
+            return SceneDescription::from_png(path);
+        }
         let text = read_limited(path, MAX_SCENE_BYTES).map_err(|source| SceneError::Read {
             origin: origin.clone(),
             source,
         })?;
-        SceneDescription::from_toml(&text, &origin)
+        match extension.as_deref() {
+            Some("jsurf") => crate::jsurf::from_jsurf(&text, &origin),
+            _ => SceneDescription::from_toml(&text, &origin),
+        }
+    }
+
+    /// The scene a PNG written by surfcast carries in its [`SCENE_KEYWORD`] text chunk. Only
+    /// the chunks before the image data are read.
+    pub fn from_png(path: &Path) -> Result<SceneDescription, SceneError> {
+        let origin = path.display().to_string();
+        let file = std::fs::File::open(path).map_err(|source| SceneError::Read {
+            origin: origin.clone(),
+            source,
+        })?;
+        SceneDescription::from_png_reader(std::io::BufReader::new(file), &origin)
+    }
+
+    /// As [`SceneDescription::from_png`], from PNG bytes; `origin` names them in errors.
+    pub fn from_png_reader(
+        reader: impl std::io::BufRead + std::io::Seek,
+        origin: &str,
+    ) -> Result<SceneDescription, SceneError> {
+        let read = |message: String| SceneError::Read {
+            origin: origin.to_string(),
+            source: std::io::Error::other(message),
+        };
+        let mut decoder = png::Decoder::new(reader);
+        decoder.set_ignore_text_chunk(false);
+        let png = decoder.read_info().map_err(|e| read(e.to_string()))?;
+        let text = png
+            .info()
+            .utf8_text
+            .iter()
+            .find(|chunk| chunk.keyword == SCENE_KEYWORD)
+            .map(|chunk| chunk.get_text())
+            .transpose()
+            .map_err(|e| read(e.to_string()))?;
+        let Some(text) = text else {
+            return Err(SceneError::Invalid {
+                origin: origin.to_string(),
+                message: "this PNG carries no surfcast scene (surfcast stores one in the \
+                          pictures it writes)"
+                    .into(),
+            });
+        };
+        if text.len() as u64 > MAX_SCENE_BYTES {
+            return Err(read(format!(
+                "its scene is longer than the {MAX_SCENE_BYTES} bytes allowed"
+            )));
+        }
+        SceneDescription::from_toml(&text, &format!("{origin} (its scene)"))
     }
 
     /// A scene from an equation alone, every other field defaulted.

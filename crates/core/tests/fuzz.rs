@@ -41,6 +41,42 @@ fn dictionary(target: &str) -> &'static [&'static str] {
             "=", "sqrt(", "cos(", "ln(", "exp(", "abs(", "tan(", "1e308", "1e-320", "0", ".5",
             "nan", "inf", "((((((((", "))))))))", " ", "é",
         ],
+        "jsurf" => &[
+            "surface_equation=",
+            "surface_parameter_a=",
+            "camera_type=ORTHOGRAPHIC_CAMERA\n",
+            "camera_type=PERSPECTIVE_CAMERA\n",
+            "camera_fov_y=",
+            "camera_height=",
+            "camera_transform=",
+            "rotation_matrix=",
+            "transform_matrix=",
+            "surface_transform_matrix=",
+            "scale_factor=",
+            "light_status_0=ON\n",
+            "light_position_0=",
+            "front_material_color=",
+            "background_color=",
+            " 0.0",
+            " 1.0",
+            " -3.0",
+            " 1e308",
+            " nan",
+            "\\\n",
+            "\\u00e9",
+            "\n",
+            "=",
+        ],
+        "png_scene" => &[
+            "iTXt",
+            "tEXt",
+            "IEND",
+            "IDAT",
+            "surfcast-scene\0",
+            "\0\0\0\0",
+            "PNG\r\n\u{1a}\n",
+            "[surface]\nequation = \"x\"\n",
+        ],
         _ => &[
             "[surface]\n",
             "[camera]\n",
@@ -200,6 +236,16 @@ fn equation_parser_survives_mutated_equations() {
 #[test]
 fn scene_loader_survives_mutated_scene_files() {
     assert!(fuzz("scene") > 0);
+}
+
+#[test]
+fn jsurf_importer_survives_mutated_surfer_files() {
+    assert!(fuzz("jsurf") > 0);
+}
+
+#[test]
+fn png_scene_reader_survives_mutated_pictures() {
+    assert!(fuzz("png_scene") > 0);
 }
 
 /// Every target has a corpus, and every corpus directory names a target.

@@ -267,7 +267,7 @@ impl ViewerApp {
         if is_exr {
             frame.write_exr(path)
         } else {
-            frame.write_png(path)
+            frame.write_png_with_scene(path, &sized.description)
         }
         .map_err(|e| e.to_string())
     }

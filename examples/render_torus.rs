@@ -1,9 +1,9 @@
-//! Render a torus with surfcast as a library and write a PNG.
+//! Render a torus with surfcast as a library and write a PNG: headless, on the GPU where
+//! there is an adapter, else on the CPU.
 //!
 //! `cargo run -p surfcast-examples --example render_torus -- torus.png`
 
-use surfcast_core::scene::SceneDescription;
-use surfcast_core::{Scene, render_cpu};
+use surfcast::{Renderer, Scene, SceneDescription};
 
 fn main() -> anyhow::Result<()> {
     let out = std::env::args()
@@ -18,10 +18,13 @@ fn main() -> anyhow::Result<()> {
     d.image.width = Some(256);
     d.image.height = Some(192);
     let scene = Scene::new(d, "render_torus example")?;
-    let frame = render_cpu(&scene)?;
-    frame.write_png(out.as_ref())?;
+    let renderer = Renderer::gpu_or_cpu();
+    let frame = renderer.render(&scene)?;
+    // The PNG carries the scene: `surfcast render torus.png` renders it again.
+    frame.write_png_with_scene(out.as_ref(), &scene.description)?;
     println!(
-        "wrote {out}: {:.1}% hit, {:.2} root-finder iterations per ray",
+        "wrote {out} on {}: {:.1}% hit, {:.2} root-finder iterations per ray",
+        renderer.describe(),
         100.0 * frame.hit_fraction(),
         frame.stats.mean()
     );

@@ -4,7 +4,7 @@
 //!
 //! ```sh
 //! apt-get install surf-alggeo povray        # the peers (surf-alggeo-nox runs headless)
-//! cargo build --release -p surfcast
+//! cargo build --release -p surfcast-cli
 //! cargo run --release -p surfcast-benches --example compare_peers -- [--size 512] [NAME ...]
 //! ```
 //!
@@ -125,7 +125,7 @@ fn main() -> anyhow::Result<()> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let surfcast = root.join("target/release/surfcast");
     if !surfcast.exists() {
-        bail!("build the CLI first: cargo build --release -p surfcast");
+        bail!("build the CLI first: cargo build --release -p surfcast-cli");
     }
     let dir = root.join("target/compare-peers");
     std::fs::create_dir_all(&dir)?;

@@ -59,6 +59,7 @@ impl ClipShape {
 
 /// Why a camera, clip sphere and image size do not make a view.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ViewError {
     #[error("image size {0}x{1}: width and height must be at least 2")]
     ImageTooSmall(u32, u32),

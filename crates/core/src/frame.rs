@@ -223,6 +223,7 @@ pub struct Remedy {
 pub const SCENE_KEYWORD: &str = "surfcast-scene";
 
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum OutputError {
     #[error("cannot write {}: {source}", path.display())]
     Io {
@@ -358,7 +359,7 @@ impl Frame {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file beside it (see [`write_atomically`]):
+/// Writes `bytes` to `path` through a temporary file beside it (as `write_atomically`):
 /// the file is complete or untouched.
 pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     use std::io::Write as _;

@@ -3,13 +3,13 @@
 //!
 //! For pixel (p, r) with (u, v) = (u_p, v_r), f(L(u, v, w)) = Σ_k c_k B_k^d(w) with
 //! c_k = Σ_{i,j} g_ijk B_i^d(u) B_j^d(v). Done separably — first contract i once per image
-//! column, H_p[j][k] = Σ_i g_ijk B_i(u_p), then j per pixel — the per-pixel cost is (d+1)^2
+//! column, H_p\[j\]\[k\] = Σ_i g_ijk B_i(u_p), then j per pixel — the per-pixel cost is (d+1)^2
 //! multiply-adds instead of (d+1)^3.
 
 use crate::bernstein;
 use crate::vff::FrustumForm;
 
-/// The column pass: H_p[j][k] = Σ_i g_ijk B_i^d(u) for one column's u, (d+1)^2 values
+/// The column pass: H_p\[j\]\[k\] = Σ_i g_ijk B_i^d(u) for one column's u, (d+1)^2 values
 /// (index j (d+1) + k) written to `out`.
 pub fn column_coefficients(g: &FrustumForm, u: f64, out: &mut [f64]) {
     let n = g.degree() + 1;
@@ -25,7 +25,7 @@ pub fn column_coefficients(g: &FrustumForm, u: f64, out: &mut [f64]) {
     }
 }
 
-/// The pixel pass: c_k = Σ_j H[j][k] B_j^d(v), d + 1 values written to `out`.
+/// The pixel pass: c_k = Σ_j H\[j\]\[k\] B_j^d(v), d + 1 values written to `out`.
 pub fn pixel_coefficients(column: &[f64], degree: usize, v: f64, out: &mut [f64]) {
     let n = degree + 1;
     let mut bv = [0.0; crate::poly::MAX_DEGREE as usize + 1];

@@ -2,13 +2,13 @@
 //!
 //! Stages, each the CPU twin of a GPU kernel and each timed:
 //! 1. `frustum_form`: G by Chebyshev interpolation (once per view);
-//! 2. `ray_coefficients`: the column pass H_p = Σ_i g_ijk B_i(u_p), then c = Σ_j H_p[j] B_j(v_r)
+//! 2. `ray_coefficients`: the column pass H_p = Σ_i g_ijk B_i(u_p), then c = Σ_j H_p\[j\] B_j(v_r)
 //!    per pixel;
 //! 3. `roots`: the clip-sphere interval [w0, w1], restriction of the ray polynomial to it, and
 //!    the smallest root there;
 //! 4. `shade`: hit point, ∇f, two-sided Blinn-Phong, AOVs;
 //! 5. `singularities`, only when the scene enables it: the singular-point test of
-//!    [`effects`](crate::effects) on every searched ray, flagged pixels highlighted.
+//!    [`effects`] on every searched ray, flagged pixels highlighted.
 //!
 //! Rows are processed in bands so that the per-pixel coefficient buffer stays small whatever
 //! the image size.

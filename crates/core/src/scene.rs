@@ -218,6 +218,7 @@ impl MaterialPatch {
 
 /// A scene that failed to load or validate; every message names its source.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum SceneError {
     #[error("cannot read {origin}: {source}")]
     Read {
@@ -410,6 +411,12 @@ fn check_image_size(width: u32, height: u32) -> Result<(), String> {
 }
 
 impl Scene {
+    /// The scene of `equation` with every default (a 512 × 512 image; resize it with
+    /// [`Scene::with_size`]).
+    pub fn from_equation(equation: &str) -> Result<Scene, SceneError> {
+        Scene::new(SceneDescription::from_equation(equation), "equation")
+    }
+
     /// The same scene at `width` × `height` pixels (its description says so too), without
     /// parsing the equation again; sizes beyond the limits are refused as [`Scene::new`]
     /// refuses them.

@@ -127,6 +127,13 @@ impl Context {
         }
     }
 
+    /// Wraps a device created elsewhere, with the device's own adapter information (as
+    /// [`Context::from_device`]).
+    pub fn wrap(device: wgpu::Device, queue: wgpu::Queue) -> Self {
+        let info = device.adapter_info();
+        Context::from_device(device, queue, info)
+    }
+
     /// Wraps a device created elsewhere. Timestamps are used only if the device was created
     /// with `TIMESTAMP_QUERY`; the buffer limits are the device's.
     pub fn from_device(device: wgpu::Device, queue: wgpu::Queue, info: wgpu::AdapterInfo) -> Self {

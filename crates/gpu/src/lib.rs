@@ -34,6 +34,7 @@ pub use shaders::ConstantSpace;
 
 /// Why the GPU could not render.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum GpuError {
     #[error("no GPU adapter found ({0})")]
     NoAdapter(String),

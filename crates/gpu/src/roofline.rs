@@ -7,7 +7,7 @@
 //! item, n = d + 1 coefficients:
 //! - column coefficients: each of the W columns contracts the (d+1)^3 form with B_i(u_p):
 //!   2 n^3 per column;
-//! - ray coefficients: 2 n^2 per pixel (c_k = Σ_j H_p[j][k] B_j(v));
+//! - ray coefficients: 2 n^2 per pixel (c_k = Σ_j H_p\[j\]\[k\] B_j(v));
 //! - clip: the restriction to [a, b] is two de Casteljau passes, n(n−1)/2 lerps of 3 flops
 //!   each: 3 n (n − 1) per pixel with a non-empty interval;
 //! - roots: knot insertion (and the other finders) update about n coefficients of 3 flops per

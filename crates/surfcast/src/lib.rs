@@ -1,0 +1,186 @@
+//! surfcast draws real algebraic surfaces f(x, y, z) = 0 exactly, by ray casting.
+//!
+//! An equation is expanded once into a polynomial of degree d and composed with a map of the
+//! camera's view frustum onto the unit cube: the *view frustum form*, a tensor-product
+//! Bernstein polynomial whose (d + 1)³ coefficients are found once per view. Each pixel's ray
+//! then has a univariate Bernstein polynomial, and its smallest root inside the clip region
+//! is found by Mørken–Reimers knot insertion — on the GPU (WGSL compute kernels on wgpu) or
+//! on the CPU in f64, the reference every GPU kernel is tested against.
+//!
+//! This crate is the one to depend on: a [`Scene`] (from an equation, a scene file, a SURFER
+//! `.jsurf` file, a PNG surfcast wrote, or the built-in [`gallery`]), a [`Renderer`], and
+//! the [`Frame`] it returns: the picture, and per pixel the depth, normal, root-finder
+//! iterations and flags, with the time each stage took.
+//!
+//! ```
+//! use surfcast::{Renderer, Scene};
+//!
+//! let scene = Scene::from_equation("x^2 + y^2 + z^2 - 1")?.with_size(64, 48)?;
+//! let frame = Renderer::cpu().render(&scene)?;
+//! // The default view frames the clip sphere (radius 2): the unit sphere fills its middle.
+//! assert!(frame.hit_fraction() > 0.1);
+//! let centre = frame.index(32, 24);
+//! assert!(frame.flags[centre].hit() && frame.depth[centre].is_finite());
+//! for stage in &frame.timings {
+//!     println!("{}: {:.2} ms", stage.stage, stage.seconds * 1e3);
+//! }
+//! frame.write_png(&std::env::temp_dir().join("surfcast-doc-sphere.png"))?;
+//! # Ok::<(), surfcast::Error>(())
+//! ```
+//!
+//! On the GPU, with a device surfcast creates or one the application already has:
+//!
+//! ```no_run
+//! # fn main() -> Result<(), surfcast::Error> {
+//! let scene = surfcast::gallery::scene("barth_sextic")?;
+//! let renderer = surfcast::Renderer::new()?; // the adapter WGPU_BACKEND etc. choose
+//! let frame = renderer.render(&scene)?;
+//! frame.write_exr("barth.exr".as_ref())?; // depth, normals, iterations, flags
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! `examples/` in the repository shows a headless render to PNG, rendering into a texture of
+//! the application's own wgpu device, and an accuracy sweep. The two crates underneath are
+//! re-exported whole as [`core`] (no GPU: parsing, the view frustum form, the CPU renderer,
+//! accuracy tools) and [`gpu`] (the kernels, the frame graph, reuse between frames).
+
+pub use surfcast_core as core;
+pub use surfcast_gpu as gpu;
+/// The wgpu version surfcast is built against, for applications that share its device.
+pub use wgpu;
+
+pub use surfcast_core::frame::{OutputError, ViewMode};
+pub use surfcast_core::scene::{SceneDescription, SceneError};
+pub use surfcast_core::{
+    Frame, PixelFlags, Polynomial, RootFinder, RootSettings, Scene, StageTiming, ViewError,
+    gallery, jsurf,
+};
+pub use surfcast_gpu::{
+    ConstantSpace, Context, FrameCache, GpuError, RendererOptions, TEXTURE_WIDTH_ALIGNMENT,
+    TextureFrame,
+};
+
+/// Anything surfcast's library can fail with; every variant's message is one line that
+/// names its source.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    View(#[from] ViewError),
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A GPU-only call on a CPU renderer.
+    #[error("{0} needs a GPU renderer; this one renders on the CPU")]
+    NeedsGpu(&'static str),
+}
+
+/// Renders scenes, on the GPU or on the CPU.
+///
+/// The GPU renderer keeps its pipelines (one per kernel and degree) between frames; create
+/// one and reuse it. The CPU renderer is the f64 reference: slower, and what the GPU's
+/// results are checked against.
+#[derive(Debug)]
+pub struct Renderer {
+    backend: Backend,
+}
+
+#[derive(Debug)]
+enum Backend {
+    Gpu(Box<surfcast_gpu::Renderer>),
+    Cpu,
+}
+
+impl Renderer {
+    /// A GPU renderer on the adapter the environment chooses (`WGPU_BACKEND`,
+    /// `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`), with the default options; fails without an
+    /// adapter ([`GpuError::NoAdapter`]).
+    pub fn new() -> Result<Renderer, Error> {
+        Renderer::with_options(&Context::new()?, RendererOptions::default())
+    }
+
+    /// A GPU renderer where there is an adapter, else the CPU renderer (what the `surfcast`
+    /// command does).
+    pub fn gpu_or_cpu() -> Renderer {
+        Renderer::new().unwrap_or_else(|_| Renderer::cpu())
+    }
+
+    /// A GPU renderer on the application's own device and queue. Create the device with
+    /// [`Context::device_descriptor`] to give surfcast the features and limits it uses
+    /// where the adapter has them (f64 polishing, timestamps, storage-buffer constants);
+    /// any device works without them.
+    pub fn with_device(device: wgpu::Device, queue: wgpu::Queue) -> Result<Renderer, Error> {
+        Renderer::with_options(&Context::wrap(device, queue), RendererOptions::default())
+    }
+
+    /// A GPU renderer on `context` with `options`.
+    pub fn with_options(context: &Context, options: RendererOptions) -> Result<Renderer, Error> {
+        Ok(Renderer {
+            backend: Backend::Gpu(Box::new(surfcast_gpu::Renderer::new(context, options)?)),
+        })
+    }
+
+    /// The f64 CPU reference renderer.
+    pub fn cpu() -> Renderer {
+        Renderer {
+            backend: Backend::Cpu,
+        }
+    }
+
+    /// Renders `scene`: the picture and every per-pixel output, with stage timings.
+    pub fn render(&self, scene: &Scene) -> Result<Frame, Error> {
+        Ok(match &self.backend {
+            Backend::Gpu(r) => r.render(scene)?,
+            Backend::Cpu => surfcast_core::render_cpu(scene)?,
+        })
+    }
+
+    /// Renders `scene` into the application's texture (on this renderer's device, RGBA8,
+    /// the scene's size, `COPY_DST`, width a multiple of [`TEXTURE_WIDTH_ALIGNMENT`]),
+    /// without reading the image back.
+    pub fn render_to_texture(
+        &self,
+        scene: &Scene,
+        target: &wgpu::Texture,
+    ) -> Result<TextureFrame, Error> {
+        match &self.backend {
+            Backend::Gpu(r) => Ok(r.render_to_texture(scene, target)?),
+            Backend::Cpu => Err(Error::NeedsGpu("render_to_texture")),
+        }
+    }
+
+    /// The GPU renderer underneath (single passes, reuse between frames, the plan), if
+    /// this renders on the GPU.
+    pub fn gpu(&self) -> Option<&surfcast_gpu::Renderer> {
+        match &self.backend {
+            Backend::Gpu(r) => Some(r),
+            Backend::Cpu => None,
+        }
+    }
+
+    /// "gpu: ADAPTER" or "cpu (f64)".
+    pub fn describe(&self) -> String {
+        match &self.backend {
+            Backend::Gpu(r) => format!("gpu: {}", r.context().adapter_description()),
+            Backend::Cpu => "cpu (f64)".into(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_convert_and_stay_one_line() {
+        let e: Error = Scene::from_equation("x^2 + q").expect_err("unknown name").into();
+        assert!(matches!(e, Error::Scene(_)));
+        assert!(!e.to_string().contains('\n'), "{e}");
+        assert_eq!(Renderer::cpu().describe(), "cpu (f64)");
+        assert!(Renderer::cpu().gpu().is_none());
+    }
+}

@@ -310,6 +310,9 @@ pub fn run(args: AccuracyArgs, out: &mut impl Write) -> anyhow::Result<()> {
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
+    if crate::progress::quiet() {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
     let mut rows: Vec<Row> = Vec::new();
     let mut facts = Vec::new();
     for (name, mut d) in scenes {

@@ -33,6 +33,12 @@ impl From<anyhow::Error> for Failure {
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Print only errors: no progress, no summary.
+    #[arg(short, long, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Log what surfcast does: -v info, -vv debug (RUST_LOG, if set, decides instead).
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
 }
 
 #[derive(Subcommand, Debug)]
@@ -43,13 +49,16 @@ enum Command {
     Gallery,
     /// Open the viewer window on a scene (the same scene options as `render`).
     View(Box<RenderArgs>),
+    /// Render a PNG sequence and an animated PNG: sweep parameters (--param a=0..1), orbit
+    /// the camera (--orbit 360) or the lights (--light-orbit 360).
+    Animate(Box<crate::animate::AnimateArgs>),
     /// Sweep the accuracy dials over scenes: time and error of every configuration against a
     /// high-accuracy reference (results.csv, report.md, plots, heatmaps).
     Accuracy(crate::accuracy::AccuracyArgs),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum Backend {
+pub(crate) enum Backend {
     /// WGSL compute kernels through wgpu (f32); falls back to the CPU without an adapter.
     Gpu,
     /// The f64 reference renderer on the CPU (rayon).
@@ -85,16 +94,17 @@ struct RenderArgs {
 
 /// Scene fields that can be set from the command line (they replace the scene's values).
 #[derive(Args, Debug, Default)]
-struct Overrides {
+pub(crate) struct Overrides {
     /// The surface's equation, e.g. "x^2+y^2+z^2-1" or "x^2 = y^2*z".
     #[arg(long, allow_hyphen_values = true, conflicts_with = "equation_file")]
     equation: Option<String>,
     /// Read the equation from a file.
     #[arg(long, value_name = "FILE")]
     equation_file: Option<PathBuf>,
-    /// Set a parameter of the equation (repeatable).
+    /// Set a parameter of the equation (repeatable); `animate` also takes NAME=A..B, a
+    /// sweep from A in the first frame to B in the last.
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
-    params: Vec<(String, f64)>,
+    pub(crate) params: Vec<(String, ParamValue)>,
     /// Image size (for `view`: the window's size).
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<(u32, u32)>,
@@ -256,14 +266,42 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     ))
 }
 
-fn parse_param(s: &str) -> Result<(String, f64), String> {
-    let bad = || "expected NAME=VALUE, e.g. a=0.5".to_string();
+/// A parameter's value on the command line: one number, or a sweep for `animate`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum ParamValue {
+    Fixed(f64),
+    /// From the first value (first frame) to the second (last frame).
+    Sweep(f64, f64),
+}
+
+impl ParamValue {
+    /// The value at `t` in [0, 1] of the animation (a fixed value at every t).
+    pub(crate) fn at(self, t: f64) -> f64 {
+        match self {
+            ParamValue::Fixed(v) => v,
+            ParamValue::Sweep(a, b) => a + (b - a) * t,
+        }
+    }
+}
+
+fn parse_param(s: &str) -> Result<(String, ParamValue), String> {
+    let bad = || "expected NAME=VALUE or NAME=A..B, e.g. a=0.5".to_string();
     let (name, value) = s.split_once('=').ok_or_else(bad)?;
     let name = name.trim();
     let valid_name = name.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    let value: f64 = value.trim().parse().map_err(|_| bad())?;
-    if !valid_name || !value.is_finite() {
+    let number = |v: &str| -> Result<f64, String> {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(bad)
+    };
+    let value = match value.split_once("..") {
+        Some((a, b)) => ParamValue::Sweep(number(a)?, number(b)?),
+        None => ParamValue::Fixed(number(value)?),
+    };
+    if !valid_name {
         return Err(bad());
     }
     Ok((name.to_string(), value))
@@ -290,12 +328,19 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
             )));
         }
     };
-    let mut out = std::io::stdout().lock();
+    init_logging(cli.quiet, cli.verbose);
+    crate::progress::set_quiet(cli.quiet);
+    let mut out: Box<dyn Write> = if cli.quiet {
+        Box::new(std::io::sink())
+    } else {
+        Box::new(std::io::stdout().lock())
+    };
     let result = match cli.command {
         Command::Gallery => list_gallery(&mut out),
         Command::Render(args) => render(*args, &mut out),
         Command::Accuracy(args) => crate::accuracy::run(args, &mut out),
         Command::View(args) => view(*args),
+        Command::Animate(args) => crate::animate::run(*args, &mut out),
     };
     match result {
         // `surfcast gallery | head -1`: a closed pipe ends the output, it is not a failure.
@@ -307,6 +352,30 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
         }
         other => other.map_err(Failure::Error),
     }
+}
+
+/// Logs to stderr through `log`: warnings by default, nothing but errors with `--quiet`,
+/// info with `-v`, debug with `-vv`; a set RUST_LOG decides instead.
+fn init_logging(quiet: bool, verbose: u8) {
+    let level = match (quiet, verbose) {
+        (true, _) => log::LevelFilter::Error,
+        (false, 0) => log::LevelFilter::Warn,
+        (false, 1) => log::LevelFilter::Info,
+        (false, _) => log::LevelFilter::Debug,
+    };
+    let mut builder = env_logger::Builder::new();
+    builder.filter_level(level).format_timestamp(None);
+    // wgpu's backends log the adapters they fail to open (GL without a display, say) as
+    // errors; surfcast reports what matters itself. Shown from -vv on.
+    if verbose < 2 {
+        builder.filter_module("wgpu_hal", log::LevelFilter::Off);
+        builder.filter_module("wgpu_core", log::LevelFilter::Off);
+    }
+    if let Ok(spec) = std::env::var("RUST_LOG") {
+        builder.parse_filters(&spec);
+    }
+    // A second initialisation (tests calling `run` twice) keeps the first logger.
+    let _ = builder.try_init();
 }
 
 fn list_gallery(out: &mut impl Write) -> anyhow::Result<()> {
@@ -343,7 +412,28 @@ fn check_extension(path: &Path, ext: &str, flag: &str) -> anyhow::Result<()> {
 
 /// The scene to render: from a file, the gallery or the equation alone, with overrides applied.
 fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
-    let o = &args.overrides;
+    if let Some((name, _)) = args
+        .overrides
+        .params
+        .iter()
+        .find(|(_, v)| matches!(v, ParamValue::Sweep(..)))
+    {
+        bail!("--param {name}=A..B: a sweep needs `surfcast animate`");
+    }
+    load_scene_parts(
+        args.scene.as_deref(),
+        args.gallery.as_deref(),
+        &args.overrides,
+    )
+}
+
+/// The scene from a file, the gallery or the equation alone, with `o` applied (a swept
+/// parameter at its first value).
+pub(crate) fn load_scene_parts(
+    scene: Option<&Path>,
+    gallery_name: Option<&str>,
+    o: &Overrides,
+) -> anyhow::Result<Scene> {
     let equation = match (&o.equation, &o.equation_file) {
         (Some(e), _) => Some(e.clone()),
         (None, Some(path)) => Some(
@@ -357,7 +447,7 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
         ),
         (None, None) => None,
     };
-    let (mut d, origin) = match (&args.scene, &args.gallery) {
+    let (mut d, origin) = match (scene, gallery_name) {
         (Some(path), _) => (
             SceneDescription::from_file(path)?,
             path.display().to_string(),
@@ -375,7 +465,7 @@ fn load_scene(args: &RenderArgs) -> anyhow::Result<Scene> {
         d.surface.equation = e;
     }
     for (name, value) in &o.params {
-        d.surface.parameters.insert(name.clone(), *value);
+        d.surface.parameters.insert(name.clone(), value.at(0.0));
     }
     if let Some((w, h)) = o.size {
         d.image.width = Some(w);
@@ -517,6 +607,9 @@ fn refuse_to_overwrite_inputs(args: &RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Frames of at least this many pixels (2048 × 2048) show progress while they render.
+const LARGE_RENDER_PIXELS: u64 = 1 << 22;
+
 fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     if let Some(p) = &args.output {
         check_extension(p, "png", "-o")?;
@@ -530,6 +623,22 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     let parse_ms = t_parse.elapsed().as_secs_f64() * 1e3;
 
     let t_render = Instant::now();
+    // Large frames take seconds: a spinner on a terminal, a line otherwise.
+    let spinner =
+        (u64::from(scene.width) * u64::from(scene.height) >= LARGE_RENDER_PIXELS).then(|| {
+            crate::progress::Progress::spinner(format!(
+                "rendering {}x{} ({} on {:?})",
+                scene.width, scene.height, scene.origin, args.backend
+            ))
+        });
+    log::info!(
+        "{}: degree {}, {} terms, {}x{}",
+        scene.origin,
+        scene.degree(),
+        scene.polynomial.terms().len(),
+        scene.width,
+        scene.height
+    );
     let (frame, ran_on) = match args.backend {
         Backend::Gpu => render_gpu(&scene, args.explain, args.cull, out)?,
         Backend::Cpu => {
@@ -539,6 +648,12 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
             (render_cpu(&scene)?, RanOn::Cpu)
         }
     };
+    if let Some(s) = spinner {
+        s.finish();
+    }
+    for t in &frame.timings {
+        log::debug!("stage {}: {:.3} ms", t.stage, t.seconds * 1e3);
+    }
     let render_ms = t_render.elapsed().as_secs_f64() * 1e3;
 
     let t_write = Instant::now();

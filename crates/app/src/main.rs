@@ -4,7 +4,9 @@
 //! error reporting. Bad input ends with one line on stderr and exit status 2.
 
 mod accuracy;
+mod animate;
 mod cli;
+mod progress;
 
 use std::process::ExitCode;
 

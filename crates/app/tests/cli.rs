@@ -770,3 +770,114 @@ fn a_jsurf_file_renders() {
         .expect("hit percentage");
     assert!((27.0..35.0).contains(&hit), "{hit}% hit");
 }
+
+fn stages_per_frame(stdout: &str) -> f64 {
+    stdout
+        .lines()
+        .next()
+        .unwrap_or("")
+        .split(", ")
+        .find_map(|part| part.strip_suffix(" stages per frame on average"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no stage count in {stdout}"))
+}
+
+/// `animate` writes the frames, each carrying its own scene, and an APNG; a parameter sweep
+/// runs from A to B; turning only the lights re-runs fewer stages per frame than a sweep of
+/// the equation's parameter, which re-runs everything.
+#[test]
+fn animate_writes_frames_and_an_apng_and_reuses_stages() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = |name: &str| dir.path().join(name).to_str().expect("utf8").to_string();
+    let o = surfcast(&[
+        "animate",
+        "--equation",
+        "x^2+y^2+z^2-a",
+        "--param",
+        "a=0.25..1",
+        "--frames",
+        "4",
+        "--size",
+        "32x24",
+        "-o",
+        &path("sweep"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sweep_stages = stages_per_frame(&String::from_utf8_lossy(&o.stdout));
+    for (i, a) in [(0, 0.25), (3, 1.0)] {
+        let frame = dir.path().join(format!("sweep/frame_{i:04}.png"));
+        let d = surfcast_core::scene::SceneDescription::from_png(&frame).expect("scene");
+        assert_eq!(d.surface.parameters.get("a"), Some(&a), "frame {i}");
+    }
+    let apng = std::fs::File::open(dir.path().join("sweep/animation.png")).expect("apng");
+    let decoder = png::Decoder::new(std::io::BufReader::new(apng));
+    let reader = decoder.read_info().expect("png");
+    let control = reader.info().animation_control.expect("an animated PNG");
+    assert_eq!(control.num_frames, 4);
+
+    let o = surfcast(&[
+        "animate",
+        "--gallery",
+        "torus",
+        "--light-orbit",
+        "180",
+        "--frames",
+        "4",
+        "--size",
+        "32x24",
+        "-o",
+        &path("light"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let light_stages = stages_per_frame(&String::from_utf8_lossy(&o.stdout));
+    assert!(
+        light_stages < sweep_stages,
+        "light orbit {light_stages} stages per frame, sweep {sweep_stages}"
+    );
+    let first = image::open(dir.path().join("light/frame_0000.png")).expect("png");
+    let third = image::open(dir.path().join("light/frame_0002.png")).expect("png");
+    assert_ne!(first.as_bytes(), third.as_bytes(), "the lights moved");
+
+    // --quiet: nothing on stdout or stderr.
+    let o = surfcast(&[
+        "-q",
+        "animate",
+        "--gallery",
+        "sphere",
+        "--orbit",
+        "90",
+        "--frames",
+        "2",
+        "--size",
+        "16x16",
+        "--no-apng",
+        "-o",
+        &path("quiet"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(o.stdout.is_empty() && o.stderr.is_empty(), "{o:?}");
+    assert!(dir.path().join("quiet/frame_0001.png").exists());
+    assert!(!dir.path().join("quiet/animation.png").exists());
+
+    assert_bad_input(
+        &["animate", "--gallery", "sphere", "-o", &path("none")],
+        "nothing to animate",
+    );
+    std::fs::write(dir.path().join("file"), b"x").expect("write");
+    assert_bad_input(
+        &[
+            "animate",
+            "--gallery",
+            "sphere",
+            "--orbit",
+            "10",
+            "-o",
+            &path("file"),
+        ],
+        "not a directory",
+    );
+    assert_bad_input(
+        &["render", "--gallery", "sphere", "--param", "a=0..1"],
+        "a sweep needs `surfcast animate`",
+    );
+}

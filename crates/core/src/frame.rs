@@ -319,6 +319,34 @@ impl Frame {
         })
     }
 
+    /// Writes `frames` (RGBA8 images of `width` × `height`, in order) as an animated PNG
+    /// (APNG) that plays at `fps` and loops, completely or not at all. Viewers without APNG
+    /// support show the first frame.
+    pub fn write_apng(
+        path: &Path,
+        width: u32,
+        height: u32,
+        frames: &[Vec<u8>],
+        fps: u16,
+    ) -> Result<(), OutputError> {
+        write_atomically(path, |file| {
+            let count = u32::try_from(frames.len()).map_err(|e| e.to_string())?;
+            let mut encoder = png::Encoder::new(file, width, height);
+            encoder.set_color(png::ColorType::Rgba);
+            encoder.set_depth(png::BitDepth::Eight);
+            encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+            encoder.set_animated(count, 0).map_err(|e| e.to_string())?;
+            encoder
+                .set_frame_delay(1, fps.max(1))
+                .map_err(|e| e.to_string())?;
+            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+            for rgba in frames {
+                writer.write_image_data(rgba).map_err(|e| e.to_string())?;
+            }
+            writer.finish().map_err(|e| e.to_string())
+        })
+    }
+
     /// Writes the AOVs as f32 channels of an EXR: `Z`, `N.x`, `N.y`, `N.z`, `iterations`, and
     /// 0/1 flag channels `hit`, `back`, `singular`, `edge`. Completely or not at all.
     pub fn write_exr(&self, path: &Path) -> Result<(), OutputError> {

@@ -177,7 +177,9 @@ mod tests {
 
     #[test]
     fn errors_convert_and_stay_one_line() {
-        let e: Error = Scene::from_equation("x^2 + q").expect_err("unknown name").into();
+        let e: Error = Scene::from_equation("x^2 + q")
+            .expect_err("unknown name")
+            .into();
         assert!(matches!(e, Error::Scene(_)));
         assert!(!e.to_string().contains('\n'), "{e}");
         assert_eq!(Renderer::cpu().describe(), "cpu (f64)");

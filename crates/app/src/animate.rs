@@ -1,0 +1,242 @@
+//! `surfcast animate`: a PNG sequence (and an animated PNG) of a scene whose parameters,
+//! camera or lights change from frame to frame.
+//!
+//! Frame i of N has t = i / (N − 1) for parameter sweeps (both ends included) and turns by
+//! i / N of the orbit angles (so a full turn loops without a repeated frame). On the GPU the
+//! frames share one `FrameCache`: when only the lights move, each frame re-runs shading and
+//! what follows, not the geometry (the summary counts the passes that ran).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use surfcast_core::scene::SceneDescription;
+use surfcast_core::shade::{Light, LightSpace};
+use surfcast_core::{Frame, Scene, Vec3, render_cpu};
+
+use crate::cli::{Backend, Overrides, ParamValue, load_scene_parts};
+use crate::progress::Progress;
+
+#[derive(Args, Debug)]
+pub(crate) struct AnimateArgs {
+    /// Scene file (TOML, SURFER .jsurf, or a PNG surfcast wrote). Optional with --gallery or
+    /// --equation.
+    scene: Option<PathBuf>,
+    /// Animate a built-in scene (see `surfcast gallery`).
+    #[arg(long, value_name = "NAME", conflicts_with = "scene")]
+    gallery: Option<String>,
+    /// Directory for frame_0000.png, frame_0001.png, … and animation.png (an animated PNG);
+    /// created if missing.
+    #[arg(short = 'o', long = "output", value_name = "DIR")]
+    output: PathBuf,
+    /// Number of frames.
+    #[arg(long, default_value_t = 24, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    frames: u32,
+    /// Orbit the camera by DEGREES about the clip centre, around its up vector.
+    #[arg(long, value_name = "DEGREES", allow_hyphen_values = true)]
+    orbit: Option<f64>,
+    /// Turn the lights by DEGREES about the view axis (only shading re-runs on the GPU).
+    #[arg(long, value_name = "DEGREES", allow_hyphen_values = true)]
+    light_orbit: Option<f64>,
+    /// Frames per second of animation.png.
+    #[arg(long, default_value_t = 24, value_parser = clap::value_parser!(u16).range(1..))]
+    fps: u16,
+    /// Write only the PNG sequence, no animation.png.
+    #[arg(long)]
+    no_apng: bool,
+    #[arg(long, value_enum, default_value = "gpu")]
+    backend: Backend,
+    #[command(flatten)]
+    overrides: Overrides,
+}
+
+/// Most bytes of frames held for animation.png (they are written at the end).
+const MAX_APNG_BYTES: u64 = 1 << 30;
+
+/// `v` turned by `angle` radians about the unit `axis` (Rodrigues).
+fn rotate(v: Vec3, axis: Vec3, angle: f64) -> Vec3 {
+    let (s, c) = angle.sin_cos();
+    v * c + axis.cross(v) * s + axis * (axis.dot(v) * (1.0 - c))
+}
+
+/// Frame `i` of `n`: the base description with every animated setting at that frame.
+fn frame_description(
+    base: &Scene,
+    args: &AnimateArgs,
+    sweeps: &[(String, ParamValue)],
+    i: u32,
+    n: u32,
+) -> SceneDescription {
+    let mut d = base.description.clone();
+    let t = if n > 1 {
+        f64::from(i) / f64::from(n - 1)
+    } else {
+        0.0
+    };
+    for (name, value) in sweeps {
+        d.surface.parameters.insert(name.clone(), value.at(t));
+    }
+    let turn = f64::from(i) / f64::from(n);
+    let camera = &base.camera;
+    if let Some(degrees) = args.orbit {
+        let up = camera
+            .up
+            .try_normalize()
+            .unwrap_or(Vec3::new(0.0, 1.0, 0.0));
+        let centre = base.clip.center;
+        let eye = centre + rotate(camera.eye - centre, up, (degrees * turn).to_radians());
+        d.camera.eye = Some(eye.to_array());
+        d.camera.target = Some(camera.target.to_array());
+        d.camera.up = Some(camera.up.to_array());
+        d.camera.fov_y_deg = Some(camera.fov_y_deg);
+    }
+    if let Some(degrees) = args.light_orbit {
+        if d.lights.is_empty() {
+            d.lights = Light::defaults();
+        }
+        let angle = (degrees * turn).to_radians();
+        // Camera-space lights turn about the view axis (camera z); world-space ones about
+        // the reverse view direction, the same turn as seen.
+        let view_axis = (camera.eye - camera.target)
+            .try_normalize()
+            .unwrap_or(Vec3::new(0.0, 0.0, 1.0));
+        for light in &mut d.lights {
+            let axis = match light.space {
+                LightSpace::Camera => Vec3::new(0.0, 0.0, 1.0),
+                LightSpace::World => view_axis,
+            };
+            let turn = |v: [f64; 3]| rotate(Vec3::from_array(v), axis, angle).to_array();
+            light.direction = light.direction.map(turn);
+            light.position = light.position.map(turn);
+        }
+    }
+    d
+}
+
+pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()> {
+    if args.orbit.is_none()
+        && args.light_orbit.is_none()
+        && !args
+            .overrides
+            .params
+            .iter()
+            .any(|(_, v)| matches!(v, ParamValue::Sweep(..)))
+    {
+        bail!(
+            "nothing to animate: give --param NAME=A..B, --orbit DEGREES or --light-orbit DEGREES"
+        );
+    }
+    for (flag, v) in [("--orbit", args.orbit), ("--light-orbit", args.light_orbit)] {
+        if v.is_some_and(|v| !v.is_finite()) {
+            bail!("{flag}: expected a finite number of degrees");
+        }
+    }
+    if args.output.exists() && !args.output.is_dir() {
+        bail!("-o {}: not a directory", args.output.display());
+    }
+    let base = load_scene_parts(
+        args.scene.as_deref(),
+        args.gallery.as_deref(),
+        &args.overrides,
+    )?;
+    let sweeps: Vec<(String, ParamValue)> = args.overrides.params.clone();
+    let n = args.frames;
+    let frame_bytes = u64::from(base.width) * u64::from(base.height) * 4;
+    if !args.no_apng && frame_bytes * u64::from(n) > MAX_APNG_BYTES {
+        bail!(
+            "{n} frames of {}x{} are more than animation.png may hold ({} MiB); use --no-apng \
+             or fewer or smaller frames",
+            base.width,
+            base.height,
+            MAX_APNG_BYTES >> 20
+        );
+    }
+    // Every frame's scene is checked before any is rendered.
+    let scenes: Vec<Scene> = (0..n)
+        .map(|i| {
+            Scene::new(frame_description(&base, &args, &sweeps, i, n), &base.origin)
+                .with_context(|| format!("frame {i}"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("cannot create {}", args.output.display()))?;
+
+    let gpu = match args.backend {
+        Backend::Gpu => match surfcast_gpu::Context::new() {
+            Ok(context) => Some(
+                surfcast_gpu::Renderer::new(&context, surfcast_gpu::RendererOptions::default())
+                    .context("GPU backend")?,
+            ),
+            Err(surfcast_gpu::GpuError::NoAdapter(why)) => {
+                eprintln!("surfcast: warning: no GPU adapter ({why}); rendering on the CPU");
+                None
+            }
+            Err(e) => return Err(e).context("GPU backend"),
+        },
+        Backend::Cpu => None,
+    };
+    let mut cache = surfcast_gpu::FrameCache::new();
+    let mut progress = Progress::new(u64::from(n), "frames");
+    let mut images: Vec<Vec<u8>> = Vec::new();
+    let (mut seconds, mut passes) = (Vec::new(), 0usize);
+    for (i, scene) in scenes.iter().enumerate() {
+        let t = Instant::now();
+        let frame: Frame = match &gpu {
+            Some(r) => r
+                .render_reusing(scene, &mut cache)
+                .with_context(|| format!("GPU render of frame {i}"))?,
+            None => render_cpu(scene)?,
+        };
+        seconds.push(t.elapsed().as_secs_f64());
+        let ran = frame.timings.len();
+        passes += ran;
+        let path = frame_path(&args.output, i);
+        frame.write_png_with_scene(&path, &scene.description)?;
+        progress.step(&format!(
+            "{} ({:.0} ms, {ran} stages)",
+            path.display(),
+            seconds[i] * 1e3
+        ));
+        if !args.no_apng {
+            images.push(frame.rgba);
+        }
+    }
+    progress.finish();
+    let apng = args.output.join("animation.png");
+    if !args.no_apng {
+        Frame::write_apng(&apng, base.width, base.height, &images, args.fps)?;
+    }
+    let mut sorted = seconds.clone();
+    sorted.sort_by(f64::total_cmp);
+    writeln!(
+        out,
+        "animated {} ({}x{}) on {}: {n} frames, median {:.1} ms per frame, {:.1} stages per \
+         frame on average",
+        base.origin,
+        base.width,
+        base.height,
+        gpu.as_ref().map_or("cpu (f64)".to_string(), |r| r
+            .context()
+            .adapter_description()),
+        sorted[sorted.len() / 2] * 1e3,
+        passes as f64 / f64::from(n),
+    )?;
+    writeln!(
+        out,
+        "  wrote {} … {}{}",
+        frame_path(&args.output, 0).display(),
+        frame_path(&args.output, n as usize - 1).display(),
+        if args.no_apng {
+            String::new()
+        } else {
+            format!(" and {} ({} fps)", apng.display(), args.fps)
+        }
+    )?;
+    Ok(())
+}
+
+fn frame_path(dir: &Path, i: usize) -> PathBuf {
+    dir.join(format!("frame_{i:04}.png"))
+}

@@ -67,12 +67,13 @@ pub(crate) enum Backend {
 
 #[derive(Args, Debug)]
 struct RenderArgs {
-    /// Scene file (TOML). Optional with --gallery or --equation.
+    /// Scene file: TOML, a SURFER .jsurf file, or a PNG surfcast wrote (it carries its
+    /// scene). Optional with --gallery or --equation.
     scene: Option<PathBuf>,
     /// Render a built-in scene (see `surfcast gallery`).
     #[arg(long, value_name = "NAME", conflicts_with = "scene")]
     gallery: Option<String>,
-    /// Output PNG.
+    /// Output PNG (it carries the scene: `surfcast render OUT.png` renders it again).
     #[arg(short = 'o', long = "output", value_name = "OUT.png")]
     output: Option<PathBuf>,
     /// Output EXR with channels Z, N.x, N.y, N.z, iterations, hit, back, singular, edge.

@@ -269,10 +269,13 @@ pub fn from_jsurf(text: &str, origin: &str) -> Result<SceneDescription, SceneErr
     let mut parameters = BTreeMap::new();
     for (key, (value, line)) in &props {
         if let Some(name) = key.strip_prefix("surface_parameter_") {
-            let v: f64 = value
-                .trim()
-                .parse()
-                .map_err(|_| invalid(*line, format!("{key} = {value:?}: expected a number")))?;
+            let v: f64 = value.trim().parse().map_err(
+                |_| // The key is the file's: escaped, so that the message stays one line.
+                invalid(
+                    *line,
+                    format!("{} = {value:?}: expected a number", key.escape_debug()),
+                ),
+            )?;
             parameters.insert(name.to_string(), v);
         }
     }

@@ -64,6 +64,8 @@ fn dictionary(target: &str) -> &'static [&'static str] {
             " nan",
             "\\\n",
             "\\u00e9",
+            "\\n",
+            "\\t",
             "\n",
             "=",
         ],

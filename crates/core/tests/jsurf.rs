@@ -158,9 +158,12 @@ fn bad_files_are_one_line_errors_with_the_line() {
 /// Keys from the file are escaped in messages.
 #[test]
 fn a_key_with_a_newline_stays_one_line() {
-    let err = jsurf::from_jsurf("surface_equation=x\nsurface_parameter_a\\nb=big\n", "inline")
-        .expect_err("not a number")
-        .to_string();
+    let err = jsurf::from_jsurf(
+        "surface_equation=x\nsurface_parameter_a\\nb=big\n",
+        "inline",
+    )
+    .expect_err("not a number")
+    .to_string();
     assert!(!err.contains('\n'), "{err}");
     assert!(err.contains("surface_parameter_a\\nb"), "{err}");
 }

@@ -413,9 +413,9 @@ impl Kernel {
 /// enough storage buffers per stage (every desktop Vulkan, Metal and D3D12 driver; not the
 /// WebGPU default of 8), the renderer reads them as `var<storage, read>` instead: the
 /// offsets are the same (WGSL lays out both address spaces alike; uniform only adds
-/// checks), and Mesa's lavapipe (22.3) re-inlines uniform values into the shader on every
-/// dispatch and never frees the copy, about 300 KiB per frame (measured; see
-/// ARCHITECTURE.md). Storage buffers are never inlined.
+/// checks), and on Mesa's lavapipe (22.3) uniform constants leak about 300 KiB per frame
+/// (measured; the growth is NIR allocations on its queue thread, which points to its
+/// inlining of uniform values; see ARCHITECTURE.md). Storage constants leak nothing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ConstantSpace {
     Uniform,

@@ -16,7 +16,7 @@ use surfcast_core::scene::SceneDescription;
 use surfcast_core::shade::{Light, LightSpace};
 use surfcast_core::{Frame, Scene, Vec3, render_cpu};
 
-use crate::cli::{Backend, Overrides, ParamValue, load_scene_parts};
+use crate::cli::{Backend, Overrides, ParamValue, gpu_context_or_warn, load_scene_parts};
 use crate::progress::Progress;
 
 #[derive(Args, Debug)]
@@ -164,17 +164,12 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         .with_context(|| format!("cannot create {}", args.output.display()))?;
 
     let gpu = match args.backend {
-        Backend::Gpu => match surfcast_gpu::Context::new() {
-            Ok(context) => Some(
+        Backend::Gpu => gpu_context_or_warn()?
+            .map(|context| {
                 surfcast_gpu::Renderer::new(&context, surfcast_gpu::RendererOptions::default())
-                    .context("GPU backend")?,
-            ),
-            Err(surfcast_gpu::GpuError::NoAdapter(why)) => {
-                eprintln!("surfcast: warning: no GPU adapter ({why}); rendering on the CPU");
-                None
-            }
-            Err(e) => return Err(e).context("GPU backend"),
-        },
+            })
+            .transpose()
+            .context("GPU backend")?,
         Backend::Cpu => None,
     };
     let mut cache = surfcast_gpu::FrameCache::new();

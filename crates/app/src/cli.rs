@@ -777,25 +777,33 @@ fn explain_cpu(scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The GPU context, or `None` after one warning line when there is no adapter (the caller
+/// renders on the CPU); other GPU errors are errors.
+pub(crate) fn gpu_context_or_warn() -> anyhow::Result<Option<surfcast_gpu::Context>> {
+    match surfcast_gpu::Context::new() {
+        Ok(c) => Ok(Some(c)),
+        Err(surfcast_gpu::GpuError::NoAdapter(why)) => {
+            eprintln!(
+                "surfcast: warning: no GPU adapter ({why}); rendering on the CPU. For a GPU \
+                 driver install one, e.g. `apt-get install mesa-vulkan-drivers` (lavapipe)"
+            );
+            Ok(None)
+        }
+        Err(e) => Err(e).context("GPU backend"),
+    }
+}
+
 fn render_gpu(
     scene: &Scene,
     explain: bool,
     cull: bool,
     out: &mut impl Write,
 ) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
-    let context = match surfcast_gpu::Context::new() {
-        Ok(c) => c,
-        Err(surfcast_gpu::GpuError::NoAdapter(why)) => {
-            eprintln!(
-                "surfcast: warning: no GPU adapter ({why}); rendering on the CPU. For a GPU \
-                 driver install one, e.g. `apt-get install mesa-vulkan-drivers` (lavapipe)"
-            );
-            if explain {
-                explain_cpu(scene, out)?;
-            }
-            return Ok((render_cpu(scene)?, RanOn::Cpu));
+    let Some(context) = gpu_context_or_warn()? else {
+        if explain {
+            explain_cpu(scene, out)?;
         }
-        Err(e) => return Err(e).context("GPU backend"),
+        return Ok((render_cpu(scene)?, RanOn::Cpu));
     };
     let options = surfcast_gpu::RendererOptions {
         cull,

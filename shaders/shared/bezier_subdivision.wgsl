@@ -1,6 +1,7 @@
 // `search(ray, d)`: the smallest root of a ray polynomial on [ray.a, ray.b] by Bézier
 // subdivision at the control polygon's first zero (the classical method), in f32, with the
-// dials of `view`. Twin: surfcast_core::roots::bezier_subdivision.
+// dials of `view`; a piece that proves empty continues with the rest of the interval.
+// Twin: surfcast_core::roots::bezier_subdivision.
 
 #import shared/layout.wgsl
 #import shared/bernstein.wgsl
@@ -27,7 +28,24 @@ fn search(ray: RayInput, d: u32) -> RootOut {
             }
         }
         if k == n {
-            return missed(iterations);
+            // [lo, hi] holds no zero, but an earlier sign change may have been a complex
+            // pair: go on with [hi, b] (everything left of lo is proved empty).
+            if hi >= ray.b {
+                return missed(iterations);
+            }
+            if iterations >= view.max_iterations {
+                return RootOut(0.0, iterations, STATUS_SEARCHED, 0u);
+            }
+            piece = ray.c;
+            keep_right(&piece, n, clamp((hi - ray.a) / (ray.b - ray.a), 0.0, 1.0));
+            lo = hi;
+            hi = ray.b;
+            has_previous = false;
+            iterations++;
+            if piece[0] == 0.0 {
+                return found(lo, iterations, true);
+            }
+            continue;
         }
         var x: f32;
         if piece[k] == 0.0 {

@@ -46,7 +46,9 @@ pub(crate) struct AnimateArgs {
     /// Write only the PNG sequence, no animation.png.
     #[arg(long)]
     no_apng: bool,
-    #[arg(long, value_enum, default_value = "gpu")]
+    /// Which renderer runs the frames (as `render --backend`; the GPU reuses unchanged
+    /// passes between frames).
+    #[arg(long, value_enum, default_value = "auto")]
     backend: Backend,
     #[command(flatten)]
     overrides: Overrides,
@@ -163,15 +165,24 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
 
-    let gpu = match args.backend {
-        Backend::Gpu => gpu_context_or_warn()?
-            .map(|context| {
-                surfcast_gpu::Renderer::new(&context, surfcast_gpu::RendererOptions::default())
-            })
-            .transpose()
-            .context("GPU backend")?,
-        Backend::Cpu => None,
+    let context = match args.backend {
+        Backend::Auto => match surfcast_gpu::auto_backend() {
+            surfcast_gpu::AutoBackend::Gpu(context) => Some(context),
+            surfcast_gpu::AutoBackend::Cpu { reason } => {
+                log::info!("backend auto: cpu, as {reason}");
+                None
+            }
+        },
+        Backend::Gpu => gpu_context_or_warn()?,
+        Backend::Cpu | Backend::Reference => None,
     };
+    let gpu = context
+        .map(|context| {
+            surfcast_gpu::Renderer::new(&context, surfcast_gpu::RendererOptions::default())
+        })
+        .transpose()
+        .context("GPU backend")?;
+    let reference = args.backend == Backend::Reference;
     let mut cache = surfcast_gpu::FrameCache::new();
     let mut progress = Progress::new(u64::from(n), "frames");
     let mut images: Vec<Vec<u8>> = Vec::new();
@@ -182,7 +193,8 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
             Some(r) => r
                 .render_reusing(scene, &mut cache)
                 .with_context(|| format!("GPU render of frame {i}"))?,
-            None => render_cpu(scene)?,
+            None if reference => render_cpu(scene)?,
+            None => surfcast_core::render_fast(scene)?,
         };
         seconds.push(t.elapsed().as_secs_f64());
         let ran = frame.timings.len();

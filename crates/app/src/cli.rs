@@ -59,10 +59,37 @@ enum Command {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum Backend {
-    /// WGSL compute kernels through wgpu (f32); falls back to the CPU without an adapter.
+    /// The GPU kernels on a hardware GPU; the CPU fast path where the only adapter is a
+    /// software one (lavapipe, llvmpipe, SwiftShader), GL-only, or there is none.
+    Auto,
+    /// WGSL compute kernels through wgpu (f32, f64 polish); falls back to the CPU fast path
+    /// without an adapter.
     Gpu,
-    /// The f64 reference renderer on the CPU (rayon).
+    /// The CPU fast path: packets of rays in SIMD registers (f32 or f64 search, f64 polish).
     Cpu,
+    /// The f64 reference renderer on the CPU, one ray at a time with the scene's finder.
+    Reference,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub(crate) enum CpuPrecision {
+    Auto,
+    F32,
+    F64,
+}
+
+impl CpuPrecision {
+    pub(crate) fn options(self) -> surfcast_core::packet::FastOptions {
+        use surfcast_core::packet::Precision;
+        surfcast_core::packet::FastOptions {
+            precision: match self {
+                CpuPrecision::Auto => Precision::Auto,
+                CpuPrecision::F32 => Precision::F32,
+                CpuPrecision::F64 => Precision::F64,
+            },
+            level: None,
+        }
+    }
 }
 
 #[derive(Args, Debug)]
@@ -79,8 +106,14 @@ struct RenderArgs {
     /// Output EXR with channels Z, N.x, N.y, N.z, iterations, hit, back, singular, edge.
     #[arg(long, value_name = "OUT.exr")]
     exr: Option<PathBuf>,
-    #[arg(long, value_enum, default_value = "gpu")]
+    /// Which renderer runs the frame (`auto`: the GPU on hardware, else the CPU fast path;
+    /// one output line says which and why).
+    #[arg(long, value_enum, default_value = "auto")]
     backend: Backend,
+    /// Float type of the CPU fast path's root search (`auto`: f32 where the view's f32 risk
+    /// estimate allows, else f64; every hit is polished in f64).
+    #[arg(long, value_enum, default_value = "auto")]
+    cpu_precision: CpuPrecision,
     /// Print the passes the frame runs (what each reads and writes, and why) before rendering.
     #[arg(long)]
     explain: bool,
@@ -640,13 +673,29 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         scene.width,
         scene.height
     );
+    let fast = args.cpu_precision.options();
+    let mut chosen = None;
     let (frame, ran_on) = match args.backend {
-        Backend::Gpu => render_gpu(&scene, args.explain, args.cull, out)?,
-        Backend::Cpu => {
+        Backend::Auto => match surfcast_gpu::auto_backend() {
+            surfcast_gpu::AutoBackend::Gpu(context) => {
+                chosen = Some(format!("gpu ({})", context.adapter_description()));
+                render_gpu_on(context, &scene, args.explain, args.cull, out)?
+            }
+            surfcast_gpu::AutoBackend::Cpu { reason } => {
+                chosen = Some(format!("cpu, as {reason}"));
+                render_fast(&scene, &fast, args.explain, out)?
+            }
+        },
+        Backend::Gpu => render_gpu(&scene, &fast, args.explain, args.cull, out)?,
+        Backend::Cpu => render_fast(&scene, &fast, args.explain, out)?,
+        Backend::Reference => {
             if args.explain {
                 explain_cpu(&scene, out)?;
             }
-            (render_cpu(&scene)?, RanOn::Cpu)
+            (
+                render_cpu(&scene)?,
+                RanOn::Cpu("cpu (f64 reference)".into()),
+            )
         }
     };
     if let Some(s) = spinner {
@@ -668,7 +717,7 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
 
     let r = &scene.render;
     let (device, tolerance, clock) = match &ran_on {
-        RanOn::Cpu => ("cpu (f64)".to_owned(), format!("{:e}", r.tolerance), ""),
+        RanOn::Cpu(what) => (what.clone(), format!("{:e}", r.tolerance), ""),
         RanOn::Gpu {
             adapter,
             timestamps,
@@ -699,6 +748,9 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         r.finder.name(),
         r.max_iterations
     )?;
+    if let Some(chosen) = &chosen {
+        writeln!(out, "  backend auto: {chosen}")?;
+    }
     if let Some(remedy) = &frame.remedy {
         writeln!(
             out,
@@ -742,7 +794,8 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
 
 /// Where a frame was rendered.
 enum RanOn {
-    Cpu,
+    /// On the CPU, described.
+    Cpu(String),
     Gpu {
         adapter: String,
         timestamps: bool,
@@ -793,18 +846,48 @@ pub(crate) fn gpu_context_or_warn() -> anyhow::Result<Option<surfcast_gpu::Conte
     }
 }
 
+/// Renders on the CPU fast path (or, for the scenes it does not cover, the reference).
+fn render_fast(
+    scene: &Scene,
+    options: &surfcast_core::packet::FastOptions,
+    explain: bool,
+    out: &mut impl Write,
+) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
+    if explain {
+        explain_cpu(scene, out)?;
+    }
+    let fast = surfcast_core::render_fast_with(scene, options)?;
+    let c = &fast.counts;
+    log::info!(
+        "cpu fast path: {} rays searched, {} queued, {} unsure and {} unbracketed searched again in f64",
+        c.searched,
+        c.queued,
+        c.unsure,
+        c.polish_failed
+    );
+    Ok((fast.frame, RanOn::Cpu(fast.path.describe())))
+}
+
 fn render_gpu(
     scene: &Scene,
+    fast: &surfcast_core::packet::FastOptions,
     explain: bool,
     cull: bool,
     out: &mut impl Write,
 ) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
     let Some(context) = gpu_context_or_warn()? else {
-        if explain {
-            explain_cpu(scene, out)?;
-        }
-        return Ok((render_cpu(scene)?, RanOn::Cpu));
+        return render_fast(scene, fast, explain, out);
     };
+    render_gpu_on(context, scene, explain, cull, out)
+}
+
+fn render_gpu_on(
+    context: surfcast_gpu::Context,
+    scene: &Scene,
+    explain: bool,
+    cull: bool,
+    out: &mut impl Write,
+) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
     let options = surfcast_gpu::RendererOptions {
         cull,
         ..Default::default()
@@ -827,7 +910,7 @@ fn render_gpu(
     let frame = renderer.render(scene).context("GPU render")?;
     if frame.remedy.is_some() {
         // The renderer chose the f64 CPU path for this view; the remedy line says why.
-        return Ok((frame, RanOn::Cpu));
+        return Ok((frame, RanOn::Cpu("cpu (f64 reference)".into())));
     }
     let polished = frame.timings.iter().any(|t| t.stage == "polish");
     Ok((

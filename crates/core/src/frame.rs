@@ -5,7 +5,12 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+/// The PNG writers' compression: the png crate's `Fast` (fdeflate with the Up filter),
+/// chosen by the `cpu_frame` benchmark (`png_write`): see the README for time and size.
+pub const PNG_COMPRESSION: png::Compression = png::Compression::Fast;
+
 /// Per-pixel flag bits.
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct PixelFlags(pub u8);
 
@@ -301,11 +306,23 @@ impl Frame {
         path: &Path,
         text: &[(&str, &str)],
     ) -> Result<(), OutputError> {
-        write_atomically(path, |file| {
-            let mut encoder = png::Encoder::new(file, self.width, self.height);
+        write_atomically(path, |file| self.encode_png(file, text, PNG_COMPRESSION))
+    }
+
+    /// Encodes the RGBA8 image as a PNG into `out` with `compression` (the writers use
+    /// [`PNG_COMPRESSION`]; the `cpu_frame` benchmark compares the others).
+    pub fn encode_png(
+        &self,
+        out: &mut impl std::io::Write,
+        text: &[(&str, &str)],
+        compression: png::Compression,
+    ) -> Result<(), String> {
+        {
+            let mut encoder = png::Encoder::new(out, self.width, self.height);
             encoder.set_color(png::ColorType::Rgba);
             encoder.set_depth(png::BitDepth::Eight);
             encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+            encoder.set_compression(compression);
             for (keyword, value) in text {
                 encoder
                     .add_itxt_chunk((*keyword).to_string(), (*value).to_string())
@@ -316,7 +333,7 @@ impl Frame {
                 .write_image_data(&self.rgba)
                 .map_err(|e| e.to_string())?;
             writer.finish().map_err(|e| e.to_string())
-        })
+        }
     }
 
     /// Writes `frames` (RGBA8 images of `width` × `height`, in order) as an animated PNG

@@ -17,6 +17,7 @@ pub mod fuzz_targets;
 pub mod gallery;
 pub mod jsurf;
 pub mod layers;
+pub mod packet;
 pub mod parse;
 pub mod peers;
 pub mod poly;
@@ -31,6 +32,7 @@ pub mod vff;
 
 pub use camera::{Camera, ClipShape, ClipSphere, Frustum, ViewError};
 pub use frame::{Frame, PixelFlags, Remedy, StageTiming};
+pub use packet::{render_fast, render_fast_with};
 pub use parse::{ParseError, parse_equation};
 pub use poly::{MAX_DEGREE, Polynomial};
 pub use render::render_cpu;

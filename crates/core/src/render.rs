@@ -55,9 +55,23 @@ pub fn render_cpu(scene: &Scene) -> Result<Frame, ViewError> {
     let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
     let vff_seconds = t0.elapsed().as_secs_f64();
     let mut frame = render_with_form(scene, &frustum, &form);
+    finish_frame(scene, &frustum, &mut frame);
+    frame.timings.insert(
+        0,
+        StageTiming {
+            stage: "frustum_form",
+            seconds: vff_seconds,
+        },
+    );
+    Ok(frame)
+}
+
+/// The whole-frame effects after shading, in the GPU's order and only where the scene enables
+/// them: fog, antialiasing, the view mode. Each appends its timing.
+pub fn finish_frame(scene: &Scene, frustum: &Frustum, frame: &mut Frame) {
     if scene.effects.fog {
         let t = Instant::now();
-        effects::apply_fog(&frustum, &scene.effects, scene.background, &mut frame);
+        effects::apply_fog(frustum, &scene.effects, scene.background, frame);
         frame.timings.push(StageTiming {
             stage: "fog",
             seconds: t.elapsed().as_secs_f64(),
@@ -65,12 +79,8 @@ pub fn render_cpu(scene: &Scene) -> Result<Frame, ViewError> {
     }
     if scene.effects.antialias {
         let t = Instant::now();
-        frame.edge_pixels = effects::antialias(
-            &scene.polynomial,
-            &frustum,
-            &mut frame,
-            scene.effects.crease_cos,
-        ) as u64;
+        frame.edge_pixels =
+            effects::antialias(&scene.polynomial, frustum, frame, scene.effects.crease_cos) as u64;
         frame.timings.push(StageTiming {
             stage: "antialias",
             seconds: t.elapsed().as_secs_f64(),
@@ -79,7 +89,7 @@ pub fn render_cpu(scene: &Scene) -> Result<Frame, ViewError> {
     if scene.view_mode != crate::frame::ViewMode::Shaded {
         let t = Instant::now();
         crate::frame::apply_view_mode(
-            &mut frame,
+            frame,
             scene.view_mode,
             (frustum.z_near, frustum.z_far),
             scene.render.max_iterations,
@@ -89,14 +99,6 @@ pub fn render_cpu(scene: &Scene) -> Result<Frame, ViewError> {
             seconds: t.elapsed().as_secs_f64(),
         });
     }
-    frame.timings.insert(
-        0,
-        StageTiming {
-            stage: "frustum_form",
-            seconds: vff_seconds,
-        },
-    );
-    Ok(frame)
 }
 
 /// Renders with a precomputed view frustum form (which must belong to `frustum`).

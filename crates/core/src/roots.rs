@@ -327,8 +327,16 @@ fn found(x: f64, iterations: u32, converged: bool) -> RootResult {
 
 /// Bézier subdivision for the smallest zero on [a, b]: subdivide the current Bézier piece
 /// [lo, hi] at its control polygon's first zero x; keep [lo, x] if its polygon still changes
-/// sign (the zero is there), else [x, hi]; a piece with no sign change holds no zero (convex
-/// hull). Each step costs a de Casteljau pass, O(d^2), against knot insertion's O(d).
+/// sign, else [x, hi]. Each step costs a de Casteljau pass, O(d^2), against knot insertion's
+/// O(d).
+///
+/// A piece whose polygon has no sign change holds no zero (convex hull), but a sign change
+/// does not prove one: two variations can belong to a complex pair. So when the current
+/// piece proves empty, the search goes on with the remainder [hi, b] (the original
+/// polynomial restricted to it: everything left of `lo` was proved empty on the way, as the
+/// search moves right only past empty pieces). It misses only when [lo, b] itself proves
+/// empty, so it finds the smallest zero wherever p changes sign on [a, b]. A restart counts
+/// as an iteration.
 ///
 /// Stops like [`knot_insertion`].
 pub fn bezier_subdivision(
@@ -353,7 +361,26 @@ pub fn bezier_subdivision(
         let width = hi - lo;
         let tau = |k: usize| lo + width * k as f64 / d as f64;
         let Some((k, x)) = first_polygon_zero(piece, tau) else {
-            return RootResult::miss(iterations);
+            // [lo, hi] holds no zero: go on with [hi, b], unless that is where we are.
+            if hi >= b {
+                return RootResult::miss(iterations);
+            }
+            if iterations >= settings.max_iterations {
+                return RootResult {
+                    converged: false,
+                    ..RootResult::miss(iterations)
+                };
+            }
+            piece.clear();
+            piece.extend_from_slice(c);
+            bernstein::keep_right_in_place(piece, ((hi - a) / (b - a)).clamp(0.0, 1.0));
+            (lo, hi) = (hi, b);
+            previous = None;
+            iterations += 1;
+            if piece[0] == 0.0 {
+                return found(lo, iterations, true);
+            }
+            continue;
         };
         if scratch.record_trace {
             scratch.trace.push(x);

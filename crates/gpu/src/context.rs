@@ -38,28 +38,10 @@ impl Context {
     }
 
     async fn new_async() -> Result<Context, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
-            Ok(name) => {
-                let wanted = name.to_lowercase();
-                instance
-                    .enumerate_adapters(wgpu::Backends::all())
-                    .await
-                    .into_iter()
-                    .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
-                    .ok_or(GpuError::NoAdapter(format!(
-                        "no adapter's name contains WGPU_ADAPTER_NAME={name}"
-                    )))?
-            }
-            Err(_) => instance
-                .request_adapter(&wgpu::RequestAdapterOptions {
-                    power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
-                    ..Default::default()
-                })
-                .await
-                .map_err(|e| GpuError::NoAdapter(e.to_string()))?,
-        };
+        Self::from_adapter(adapter_from_env().await?).await
+    }
+
+    async fn from_adapter(adapter: wgpu::Adapter) -> Result<Context, GpuError> {
         let info = adapter.get_info();
         if info.backend == wgpu::Backend::Gl {
             // Seen on llvmpipe's GL: the clip and roots kernels return wrong values there
@@ -175,6 +157,91 @@ impl Context {
         v.clear();
         first
     }
+}
+
+/// The adapter the environment chooses (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`,
+/// `WGPU_POWER_PREF`), without a device.
+async fn adapter_from_env() -> Result<wgpu::Adapter, GpuError> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    match std::env::var("WGPU_ADAPTER_NAME") {
+        Ok(name) => {
+            let wanted = name.to_lowercase();
+            instance
+                .enumerate_adapters(wgpu::Backends::all())
+                .await
+                .into_iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+                .ok_or(GpuError::NoAdapter(format!(
+                    "no adapter's name contains WGPU_ADAPTER_NAME={name}"
+                )))
+        }
+        Err(_) => instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::NoAdapter(e.to_string())),
+    }
+}
+
+/// What `--backend auto` (and `surfcast::Renderer::auto`) chose, and why.
+#[derive(Debug)]
+pub enum AutoBackend {
+    /// A hardware adapter (discrete, integrated or virtual GPU) with a working device.
+    Gpu(Context),
+    /// The CPU fast path: no adapter, a GL-only one, a software one (lavapipe, llvmpipe,
+    /// SwiftShader: `DeviceType::Cpu`), or one that failed to create a device.
+    Cpu { reason: String },
+}
+
+/// Whether an adapter is real hardware, on which the GPU kernels are the fast path.
+pub fn is_hardware(info: &wgpu::AdapterInfo) -> bool {
+    matches!(
+        info.device_type,
+        wgpu::DeviceType::DiscreteGpu
+            | wgpu::DeviceType::IntegratedGpu
+            | wgpu::DeviceType::VirtualGpu
+    ) && info.backend != wgpu::Backend::Gl
+}
+
+/// The automatic choice: the GPU kernels on a hardware adapter, the CPU fast path otherwise.
+/// Never fails: every GPU problem becomes the CPU with its reason.
+pub fn auto_backend() -> AutoBackend {
+    pollster::block_on(async {
+        let adapter = match adapter_from_env().await {
+            Ok(a) => a,
+            Err(e) => {
+                return AutoBackend::Cpu {
+                    reason: format!("{e}"),
+                };
+            }
+        };
+        let info = adapter.get_info();
+        if info.backend == wgpu::Backend::Gl {
+            return AutoBackend::Cpu {
+                reason: format!(
+                    "the adapter, {}, is GL-only, which surfcast does not support",
+                    describe(&info)
+                ),
+            };
+        }
+        if !is_hardware(&info) {
+            return AutoBackend::Cpu {
+                reason: format!(
+                    "the adapter, {}, is a software renderer, slower than the CPU path",
+                    describe(&info)
+                ),
+            };
+        }
+        match Context::from_adapter(adapter).await {
+            Ok(c) => AutoBackend::Gpu(c),
+            Err(e) => AutoBackend::Cpu {
+                reason: format!("{e}"),
+            },
+        }
+    })
 }
 
 fn describe(info: &wgpu::AdapterInfo) -> String {

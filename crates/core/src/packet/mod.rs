@@ -1,0 +1,851 @@
+//! The fast CPU renderer: the stages fused per image row, each ray's search run in packets
+//! of rays with their coefficients in SIMD registers.
+//!
+//! Per frame: the view frustum form G (f64, as everywhere) and the column pass
+//! H_p\[j\]\[k\] = Σ_i g_ijk B_i(u_p), stored with the column index fastest. Then, per image
+//! row (rayon over rows):
+//! 1. coefficients: c_k(p) = Σ_j B_j(v) H_p\[j\]\[k\] for the whole row at once, (d + 1)²
+//!    vector multiply-adds over the row's pixels (f64);
+//! 2. clip interval [w0, w1] per pixel; a ray whose coefficients on [0, 1] share one sign
+//!    misses (convex hull), for one pass over d + 1 values; so does one whose coefficients
+//!    restricted to [w0, w1] (de Casteljau, f64) share one sign; the rest are normalised to
+//!    max |c_k| = 1 and queued;
+//! 3. search: the queue in packets of L rays ([`search::search_packet`], exact Bézier
+//!    subdivision with the restart on the remainder), in f32 where the frame's
+//!    [`crate::accuracy::f32_risk`] allows and in f64 where it does not;
+//! 4. polish: each hit refined in f64 on the f64 coefficients by safeguarded Newton within a
+//!    bracket around the packet's estimate, which must show a sign change of the f64
+//!    polynomial; a ray without one, or one the packet search was unsure of, is searched
+//!    again by the f64 reference finder ([`crate::roots::smallest_root`]);
+//! 5. shade: the reference's [`render::shade_hit`] (∇f, two-sided Blinn-Phong).
+//!
+//! No per-pixel buffer outlives its row. The roots agree with the f64 reference renderer's
+//! to its tolerance (both converge to the smallest zero where the ray polynomial changes
+//! sign); iteration counts are the packet search's (subdivisions) plus the polish's steps.
+//!
+//! Scenes this path does not cover — shadows, transparency, singular points (effects inside
+//! the ray loop), sign marching, degree above [`MAX_PACKET_DEGREE`] — are rendered by the f64
+//! reference renderer ([`render::render_cpu`]); [`FastFrame::path`] says which ran.
+
+pub mod lanes;
+pub mod search;
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+pub use lanes::SimdLevel;
+use lanes::{LaneKernel, Real, dispatch};
+use search::{LaneResult, LaneStatus, search_packet};
+
+use crate::camera::{Frustum, ViewError};
+use crate::frame::{Frame, IterationStats, PixelFlags, StageTiming};
+use crate::render::{self, ShadedHit};
+use crate::roots::{self, RootFinder, RootScratch};
+use crate::scene::Scene;
+use crate::shade::{self, ResolvedLight};
+use crate::vff::FrustumForm;
+use crate::{accuracy, bernstein};
+
+/// The highest degree with a specialised packet kernel; above it the reference renders.
+pub const MAX_PACKET_DEGREE: usize = 16;
+
+/// The float type of the packet search.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Precision {
+    /// f32 where [`accuracy::f32_risk`] says f32 is safe for the view, else f64.
+    #[default]
+    Auto,
+    F32,
+    F64,
+}
+
+/// Options of [`render_fast_with`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FastOptions {
+    pub precision: Precision,
+    /// The instruction set; `None` for the best the CPU has.
+    pub level: Option<SimdLevel>,
+}
+
+/// What [`render_fast_with`] ran.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FastPath {
+    /// The packet path, with the search's float type and instruction set.
+    Packet { f64_search: bool, level: SimdLevel },
+    /// The f64 reference renderer, for a scene the packet path does not cover.
+    Reference(&'static str),
+}
+
+/// Counts of the packet path's frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PacketCounts {
+    /// Rays with a clip interval.
+    pub searched: u64,
+    /// Of those, rays that needed the packet search (the rest missed by one sign test).
+    pub queued: u64,
+    /// Rays the packet search was unsure of, searched again in f64.
+    pub unsure: u64,
+    /// Hits whose f64 bracket showed no sign change, searched again in f64.
+    pub polish_failed: u64,
+}
+
+impl PacketCounts {
+    fn merge(&mut self, o: &PacketCounts) {
+        self.searched += o.searched;
+        self.queued += o.queued;
+        self.unsure += o.unsure;
+        self.polish_failed += o.polish_failed;
+    }
+}
+
+/// A frame and how the fast renderer made it.
+#[derive(Debug)]
+pub struct FastFrame {
+    pub frame: Frame,
+    pub path: FastPath,
+    pub counts: PacketCounts,
+}
+
+impl FastPath {
+    /// "cpu (f32 packets avx512, f64 polish)" or "cpu (f64 reference: shadows)".
+    pub fn describe(&self) -> String {
+        match self {
+            FastPath::Packet { f64_search, level } => {
+                let t = if *f64_search { "f64" } else { "f32" };
+                format!("cpu ({t} packets {}, f64 polish)", level.name())
+            }
+            FastPath::Reference(why) => format!("cpu (f64 reference: {why})"),
+        }
+    }
+}
+
+/// Why the packet path does not cover `scene`, if it does not.
+pub fn not_covered(scene: &Scene) -> Option<&'static str> {
+    if scene.degree() as usize > MAX_PACKET_DEGREE {
+        Some("degree above 16")
+    } else if scene.degree() < 1 {
+        Some("a constant")
+    } else if scene.render.finder == RootFinder::SignMarching {
+        Some("sign marching")
+    } else if scene.lights.iter().any(|l| l.shadows) {
+        Some("shadows")
+    } else if scene.effects.transparency {
+        Some("transparency")
+    } else if scene.effects.singularities {
+        Some("singular points")
+    } else {
+        None
+    }
+}
+
+/// Renders `scene` on the fast path with the default options.
+pub fn render_fast(scene: &Scene) -> Result<Frame, ViewError> {
+    render_fast_with(scene, &FastOptions::default()).map(|f| f.frame)
+}
+
+/// Renders `scene` on the fast path (or the reference, where the path does not cover it).
+pub fn render_fast_with(scene: &Scene, options: &FastOptions) -> Result<FastFrame, ViewError> {
+    if let Some(why) = not_covered(scene) {
+        return Ok(FastFrame {
+            frame: render::render_cpu(scene)?,
+            path: FastPath::Reference(why),
+            counts: PacketCounts::default(),
+        });
+    }
+    let frustum = scene.frustum()?;
+    let t0 = Instant::now();
+    let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
+    let mut timings = vec![StageTiming {
+        stage: "frustum_form",
+        seconds: t0.elapsed().as_secs_f64(),
+    }];
+    let f64_search = match options.precision {
+        Precision::F32 => false,
+        Precision::F64 => true,
+        Precision::Auto => {
+            let t = Instant::now();
+            let risky = accuracy::f32_risk(&form, &frustum).needs_f64(true);
+            timings.push(StageTiming {
+                stage: "f32_risk",
+                seconds: t.elapsed().as_secs_f64(),
+            });
+            risky
+        }
+    };
+    let level = options.level.unwrap_or_else(SimdLevel::detected);
+    let (mut frame, counts) = render_rows(scene, &frustum, &form, f64_search, level);
+    timings.append(&mut frame.timings);
+    frame.timings = timings;
+    render::finish_frame(scene, &frustum, &mut frame);
+    Ok(FastFrame {
+        frame,
+        path: FastPath::Packet { f64_search, level },
+        counts,
+    })
+}
+
+/// Per-row outputs, written straight into the frame's rows.
+struct RowOut<'a> {
+    rgba: &'a mut [u8],
+    depth: &'a mut [f32],
+    normal: &'a mut [[f32; 3]],
+    iterations: &'a mut [u32],
+    flags: &'a mut [PixelFlags],
+}
+
+/// Per-thread scratch: the row's coefficients and its queue.
+#[derive(Default)]
+struct RowScratch {
+    /// c_k of pixel p at k·W + p.
+    coeffs: Vec<f64>,
+    /// Queued rays: pixel, interval, normalised coefficients on it.
+    pixels: Vec<(u32, f64, f64)>,
+    queue: Vec<f64>,
+    tolerance: Vec<f64>,
+    results: Vec<LaneResult>,
+    /// Per queued ray: the root in w, iterations, converged.
+    hits: Vec<(Option<f64>, u32, bool)>,
+    roots: RootScratch,
+}
+
+/// Seconds spent per fused stage, summed over the rows (thread time).
+#[derive(Clone, Copy, Default)]
+struct StageClock {
+    coefficients: f64,
+    search: f64,
+    polish: f64,
+    shade: f64,
+}
+
+fn render_rows(
+    scene: &Scene,
+    frustum: &Frustum,
+    form: &FrustumForm,
+    f64_search: bool,
+    level: SimdLevel,
+) -> (Frame, PacketCounts) {
+    let width = frustum.width as usize;
+    let n = form.degree() + 1;
+    let mut frame = Frame::new(
+        frustum.width,
+        frustum.height,
+        shade::to_rgba8(scene.background),
+    );
+    let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
+
+    let wall = Instant::now();
+    // Column pass, transposed: H_p[j][k] at (j n + k) W + p.
+    let mut columns = vec![0.0; n * n * width];
+    {
+        let mut h = vec![0.0; n * n];
+        for p in 0..width {
+            crate::ray::column_coefficients(form, frustum.u_of_column(p as u32), &mut h);
+            for (jk, &value) in h.iter().enumerate() {
+                columns[jk * width + p] = value;
+            }
+        }
+    }
+    let columns_seconds = wall.elapsed().as_secs_f64();
+
+    let rows: Vec<RowOut> = frame
+        .rgba
+        .chunks_mut(4 * width)
+        .zip(frame.depth.chunks_mut(width))
+        .zip(frame.normal.chunks_mut(width))
+        .zip(frame.iterations.chunks_mut(width))
+        .zip(frame.flags.chunks_mut(width))
+        .map(|((((rgba, depth), normal), iterations), flags)| RowOut {
+            rgba,
+            depth,
+            normal,
+            iterations,
+            flags,
+        })
+        .collect();
+    let fused = Instant::now();
+    let (stats, counts, clock) = rows
+        .into_par_iter()
+        .enumerate()
+        .map_init(RowScratch::default, |scratch, (r, out)| {
+            render_row(
+                scene, frustum, &lights, &columns, n, r, f64_search, level, scratch, out,
+            )
+        })
+        .reduce(
+            || {
+                (
+                    IterationStats::default(),
+                    PacketCounts::default(),
+                    StageClock::default(),
+                )
+            },
+            |(mut s, mut c, mut k), (s2, c2, k2)| {
+                s.merge(&s2);
+                c.merge(&c2);
+                k.coefficients += k2.coefficients;
+                k.search += k2.search;
+                k.polish += k2.polish;
+                k.shade += k2.shade;
+                (s, c, k)
+            },
+        );
+    let fused_seconds = fused.elapsed().as_secs_f64();
+    frame.stats = stats;
+    // The fused stages overlap on every thread: each gets its share of the wall time in
+    // proportion to the thread time it took.
+    let total = (clock.coefficients + clock.search + clock.polish + clock.shade).max(1e-12);
+    let share = |x: f64| fused_seconds * x / total;
+    frame.timings = vec![
+        StageTiming {
+            stage: "ray_coefficients",
+            seconds: columns_seconds + share(clock.coefficients),
+        },
+        StageTiming {
+            stage: "roots",
+            seconds: share(clock.search),
+        },
+        StageTiming {
+            stage: "polish",
+            seconds: share(clock.polish),
+        },
+        StageTiming {
+            stage: "shade",
+            seconds: share(clock.shade),
+        },
+    ];
+    (frame, counts)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn render_row(
+    scene: &Scene,
+    frustum: &Frustum,
+    lights: &[ResolvedLight],
+    columns: &[f64],
+    n: usize,
+    r: usize,
+    f64_search: bool,
+    level: SimdLevel,
+    scratch: &mut RowScratch,
+    out: RowOut,
+) -> (IterationStats, PacketCounts, StageClock) {
+    let width = frustum.width as usize;
+    let mut stats = IterationStats::default();
+    let mut counts = PacketCounts::default();
+    let mut clock = StageClock::default();
+    let row = r as u32;
+    if scene.background_top.is_some() {
+        let c = scene.background_rgba8(row);
+        for px in out.rgba.chunks_mut(4) {
+            px.copy_from_slice(&c);
+        }
+    }
+    let v = frustum.v_of_row(row);
+
+    // 1. The row's coefficients.
+    let t = Instant::now();
+    let mut bv = [0.0; crate::poly::MAX_DEGREE as usize + 1];
+    bernstein::basis_into(v, &mut bv[..n]);
+    scratch.coeffs.clear();
+    scratch.coeffs.resize(n * width, 0.0);
+    dispatch(
+        level,
+        RowCoefficients {
+            columns,
+            basis: &bv[..n],
+            n,
+            width,
+            out: &mut scratch.coeffs,
+        },
+    );
+
+    // 2. Clip; a ray whose coefficients on [0, 1] share one sign misses; the others are
+    // restricted to their clip interval in packets, and those still of one sign miss too.
+    scratch.pixels.clear();
+    scratch.queue.clear();
+    for p in 0..width {
+        let u = frustum.u_of_column(p as u32);
+        let Some((w0, w1)) = frustum.clip_interval(u, v) else {
+            continue;
+        };
+        counts.searched += 1;
+        let first = scratch.coeffs[p];
+        let one_signed = (1..n).all(|k| {
+            let x = scratch.coeffs[k * width + p];
+            (x > 0.0 && first > 0.0) || (x < 0.0 && first < 0.0)
+        });
+        if one_signed && first != 0.0 {
+            stats.add(0, false, true);
+            continue;
+        }
+        scratch.pixels.push((p as u32, w0, w1));
+        scratch
+            .queue
+            .extend((0..n).map(|k| scratch.coeffs[k * width + p]));
+    }
+    scratch.tolerance.clear();
+    scratch.tolerance.resize(scratch.pixels.len(), 0.0);
+    restrict_queue(
+        level,
+        n,
+        &scratch.pixels,
+        &mut scratch.queue,
+        &mut scratch.tolerance,
+    );
+    // Compact: keep the rays that still change sign (marked by a zero tolerance).
+    let mut kept = 0;
+    for i in 0..scratch.pixels.len() {
+        let keep = scratch.tolerance[i];
+        if keep == 1.0 {
+            stats.add(0, false, true);
+            continue;
+        }
+        let (_, w0, w1) = scratch.pixels[i];
+        scratch.pixels[kept] = scratch.pixels[i];
+        scratch.queue.copy_within(i * n..(i + 1) * n, kept * n);
+        scratch.tolerance[kept] = if keep.is_nan() {
+            f64::NAN
+        } else {
+            search_tolerance(scene.render.tolerance, w1 - w0, f64_search)
+        };
+        kept += 1;
+    }
+    scratch.pixels.truncate(kept);
+    scratch.queue.truncate(kept * n);
+    scratch.tolerance.truncate(kept);
+    counts.queued += scratch.pixels.len() as u64;
+    clock.coefficients += t.elapsed().as_secs_f64();
+
+    // 3. Packet search.
+    let t = Instant::now();
+    scratch.results.clear();
+    scratch
+        .results
+        .resize(scratch.pixels.len(), LaneResult::default());
+    search_queue(
+        level,
+        n,
+        f64_search,
+        &scratch.queue,
+        &scratch.tolerance,
+        scene.render.max_iterations,
+        &mut scratch.results,
+    );
+    clock.search += t.elapsed().as_secs_f64();
+
+    // 4. Polish (or search again in f64).
+    let t = Instant::now();
+    scratch.hits.clear();
+    for (i, &(_, w0, w1)) in scratch.pixels.iter().enumerate() {
+        let c = &scratch.queue[i * n..(i + 1) * n];
+        let res = scratch.results[i];
+        let span = w1 - w0;
+        let mut iterations = res.iterations;
+        let mut converged = true;
+        let polished = match res.status {
+            LaneStatus::Miss => Some(None),
+            LaneStatus::Hit => {
+                let p = polish(c, res, scene.render.tolerance / span);
+                if p.is_none() {
+                    counts.polish_failed += 1;
+                }
+                p.map(|(s, steps)| {
+                    iterations += steps;
+                    Some(w0 + s * span)
+                })
+            }
+            LaneStatus::Unsure | LaneStatus::Idle => {
+                counts.unsure += 1;
+                None
+            }
+        };
+        let w = polished.unwrap_or_else(|| {
+            // The reference's search, as `render_cpu` runs it on this ray.
+            let r = roots::smallest_root(c, w0, w1, &scene.render, &mut scratch.roots);
+            iterations += r.iterations;
+            converged = r.converged;
+            r.root
+        });
+        scratch.hits.push((w, iterations, converged));
+    }
+    clock.polish += t.elapsed().as_secs_f64();
+
+    // 5. Shade.
+    let t = Instant::now();
+    for (&(p, _, _), &(w, iterations, converged)) in scratch.pixels.iter().zip(&scratch.hits) {
+        let p = p as usize;
+        stats.add(iterations, w.is_some(), converged);
+        out.iterations[p] = iterations;
+        if let Some(w) = w {
+            let u = frustum.u_of_column(p as u32);
+            let hit: ShadedHit = render::shade_hit(scene, frustum, lights, u, v, w, 0);
+            out.depth[p] = hit.depth as f32;
+            out.normal[p] = hit.normal.to_array().map(|x| x as f32);
+            out.flags[p].0 |= PixelFlags::HIT | if hit.back { PixelFlags::BACK } else { 0 };
+            out.rgba[4 * p..4 * p + 4].copy_from_slice(&hit.rgba);
+        }
+    }
+    clock.shade += t.elapsed().as_secs_f64();
+    (stats, counts, clock)
+}
+
+/// The packet search's tolerance in s for a ray of span `span` in w: the scene's, but no
+/// finer than the search's float can resolve (the f64 polish then goes to the scene's).
+fn search_tolerance(tolerance: f64, span: f64, f64_search: bool) -> f64 {
+    let floor = if f64_search { 1e-12 } else { 1e-5 };
+    (tolerance / span).max(floor)
+}
+
+/// p(s) and p'(s) of p = Σ c_k B_k^d by de Casteljau (d ≥ 1).
+fn eval_with_derivative(c: &[f64], s: f64) -> (f64, f64) {
+    let n = c.len();
+    let mut b = [0.0; MAX_PACKET_DEGREE + 1];
+    b[..n].copy_from_slice(c);
+    for r in 1..n - 1 {
+        for i in 0..n - r {
+            b[i] += s * (b[i + 1] - b[i]);
+        }
+    }
+    let d = (n - 1) as f64;
+    (b[0] + s * (b[1] - b[0]), d * (b[1] - b[0]))
+}
+
+/// Most steps of [`polish`].
+const POLISH_STEPS: u32 = 60;
+
+/// Refines the packet's estimate in f64: a bracket around it (left of it the search proved
+/// the ray empty) must show a sign change of the f64 polynomial; then Newton steps,
+/// bisection where one would leave the bracket, until a step or the bracket is below
+/// `tolerance` (in s). `None` when the bracket shows no sign change.
+fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64, u32)> {
+    let slack = 4.0 * res.radius + 64.0 * f64::from(f32::EPSILON);
+    let mut l = (res.x - slack)
+        .max(res.lo - 64.0 * f64::from(f32::EPSILON))
+        .max(0.0);
+    let mut h = (res.x + slack).min(1.0);
+    let pl = bernstein::eval(c, l);
+    if pl == 0.0 {
+        return Some((l, 0));
+    }
+    let ph = bernstein::eval(c, h);
+    if ph == 0.0 && l == res.x {
+        return Some((h, 0));
+    }
+    if (pl > 0.0) == (ph > 0.0) && ph != 0.0 {
+        return None;
+    }
+    let left_positive = pl > 0.0;
+    let mut x = res.x.clamp(l, h);
+    for step in 1..=POLISH_STEPS {
+        let (value, slope) = eval_with_derivative(c, x);
+        if value == 0.0 {
+            return Some((x, step));
+        }
+        if (value > 0.0) == left_positive {
+            l = x;
+        } else {
+            h = x;
+        }
+        let newton = x - value / slope;
+        let next = if slope != 0.0 && newton > l && newton < h {
+            newton
+        } else {
+            0.5 * (l + h)
+        };
+        if (next - x).abs() < 0.5 * tolerance || h - l < tolerance {
+            return Some((next.clamp(l, h), step));
+        }
+        x = next;
+    }
+    Some((x, POLISH_STEPS))
+}
+
+/// c_k(p) = Σ_j basis_j · H_p[j][k] for every pixel p of a row.
+struct RowCoefficients<'a> {
+    columns: &'a [f64],
+    basis: &'a [f64],
+    n: usize,
+    width: usize,
+    out: &'a mut [f64],
+}
+
+impl LaneKernel for RowCoefficients<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
+        // Blocks of 8 pixels accumulate in registers over j; H is read once per row.
+        const BLOCK: usize = 8;
+        let (n, w) = (self.n, self.width);
+        for k in 0..n {
+            let mut p = 0;
+            while p < w {
+                let len = BLOCK.min(w - p);
+                let mut acc = [0.0f64; BLOCK];
+                for j in 0..n {
+                    let b = self.basis[j];
+                    let h = &self.columns[(j * n + k) * w + p..(j * n + k) * w + p + len];
+                    if len == BLOCK {
+                        for l in 0..BLOCK {
+                            acc[l] = f64::fma::<FMA>(b, h[l], acc[l]);
+                        }
+                    } else {
+                        for l in 0..len {
+                            acc[l] = f64::fma::<FMA>(b, h[l], acc[l]);
+                        }
+                    }
+                }
+                self.out[k * w + p..k * w + p + len].copy_from_slice(&acc[..len]);
+                p += len;
+            }
+        }
+    }
+}
+
+/// Restricts each queued ray's coefficients (on [0, 1]) to its clip interval [w0, w1] in
+/// place, as [`bernstein::restrict_in_place`] does (two de Casteljau subdivisions, the
+/// second's parameter a ratio of at least 1/2 in the denominator), normalises them to
+/// max |c_k| = 1, and marks each ray in `mark`: 1 when the restricted coefficients share one
+/// sign (a miss), NaN when they are all zero or not finite (for the reference to settle),
+/// else 0.
+struct RestrictQueue<'a, const N: usize> {
+    pixels: &'a [(u32, f64, f64)],
+    queue: &'a mut [f64],
+    mark: &'a mut [f64],
+}
+
+impl<const N: usize> LaneKernel for RestrictQueue<'_, N> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
+        restrict_lanes::<N, L64, FMA>(self);
+    }
+}
+
+#[inline(always)]
+fn restrict_lanes<const N: usize, const L: usize, const FMA: bool>(q: RestrictQueue<'_, N>) {
+    let rays = q.pixels.len();
+    let mut start = 0;
+    while start < rays {
+        let count = L.min(rays - start);
+        let mut c = [[0.0f64; L]; N];
+        let mut first = [0.0f64; L];
+        let mut second = [0.0f64; L];
+        let mut left_first = [true; L];
+        for l in 0..count {
+            let (_, a, b) = q.pixels[start + l];
+            for k in 0..N {
+                c[k][l] = q.queue[(start + l) * N + k];
+            }
+            left_first[l] = b >= 1.0 - a;
+            first[l] = if left_first[l] { b } else { a };
+            second[l] = if left_first[l] {
+                a / b
+            } else {
+                (b - a) / (1.0 - a)
+            };
+        }
+        let (l1, r1) = search::subdivide::<f64, N, L, FMA>(c, &first);
+        for k in 0..N {
+            for l in 0..L {
+                c[k][l] = if left_first[l] { l1[k][l] } else { r1[k][l] };
+            }
+        }
+        let (l2, r2) = search::subdivide::<f64, N, L, FMA>(c, &second);
+        let mut scale = [0.0f64; L];
+        for k in 0..N {
+            for l in 0..L {
+                c[k][l] = if left_first[l] { r2[k][l] } else { l2[k][l] };
+                scale[l] = scale[l].max(c[k][l].abs());
+            }
+        }
+        let mut pos = [true; L];
+        let mut neg = [true; L];
+        for k in 0..N {
+            for l in 0..L {
+                pos[l] &= c[k][l] > 0.0;
+                neg[l] &= c[k][l] < 0.0;
+            }
+        }
+        for l in 0..count {
+            let ray = start + l;
+            let usable = scale[l].is_finite() && scale[l] > 0.0;
+            let inv = if usable { 1.0 / scale[l] } else { 1.0 };
+            for k in 0..N {
+                q.queue[ray * N + k] = c[k][l] * inv;
+            }
+            q.mark[ray] = if pos[l] || neg[l] {
+                1.0
+            } else if usable {
+                0.0
+            } else {
+                f64::NAN
+            };
+        }
+        start += count;
+    }
+}
+
+fn restrict_queue(
+    level: SimdLevel,
+    n: usize,
+    pixels: &[(u32, f64, f64)],
+    queue: &mut [f64],
+    mark: &mut [f64],
+) {
+    macro_rules! by_degree {
+        ($($n:literal)*) => {
+            match n {
+                $($n => dispatch(level, RestrictQueue::<$n> { pixels, queue, mark }),)*
+                _ => unreachable!("degree checked by not_covered"),
+            }
+        };
+    }
+    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
+}
+
+/// The packet search over a queue of rays of N coefficients.
+struct SearchQueue<'a, const N: usize> {
+    f64_search: bool,
+    queue: &'a [f64],
+    tolerance: &'a [f64],
+    max_iterations: u32,
+    out: &'a mut [LaneResult],
+}
+
+impl<const N: usize> LaneKernel for SearchQueue<'_, N> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
+        if self.f64_search {
+            run_queue::<f64, N, L64, FMA>(self);
+        } else {
+            run_queue::<f32, N, L32, FMA>(self);
+        }
+    }
+}
+
+#[inline(always)]
+fn run_queue<T: Real, const N: usize, const L: usize, const FMA: bool>(q: SearchQueue<'_, N>) {
+    let rays = q.tolerance.len();
+    let mut start = 0;
+    while start < rays {
+        let count = L.min(rays - start);
+        let mut c = [[T::ZERO; L]; N];
+        let mut live = [false; L];
+        let mut tol = [T::ONE; L];
+        for l in 0..count {
+            let ray = start + l;
+            // A ray with a NaN tolerance is one the reference must settle.
+            live[l] = !q.tolerance[ray].is_nan();
+            tol[l] = T::from_f64(q.tolerance[ray]);
+            for k in 0..N {
+                c[k][l] = T::from_f64(q.queue[ray * N + k]);
+            }
+        }
+        let mut out = [LaneResult::default(); L];
+        search_packet::<T, N, L, FMA>(&c, live, tol, q.max_iterations, &mut out);
+        q.out[start..start + count].copy_from_slice(&out[..count]);
+        start += count;
+    }
+}
+
+/// Runs the packet search over `queue` (rays of n coefficients each) at `level`.
+fn search_queue(
+    level: SimdLevel,
+    n: usize,
+    f64_search: bool,
+    queue: &[f64],
+    tolerance: &[f64],
+    max_iterations: u32,
+    out: &mut [LaneResult],
+) {
+    macro_rules! by_degree {
+        ($($n:literal)*) => {
+            match n {
+                $($n => dispatch(level, SearchQueue::<$n> {
+                    f64_search,
+                    queue,
+                    tolerance,
+                    max_iterations,
+                    out,
+                }),)*
+                _ => unreachable!("degree checked by not_covered"),
+            }
+        };
+    }
+    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
+}
+
+/// Runs the packet search alone on rays given as coefficient vectors on [0, 1] (each of
+/// `n` coefficients, normalised or not), for tests and benchmarks; returns each lane's
+/// answer.
+pub fn search_rays(
+    level: SimdLevel,
+    n: usize,
+    f64_search: bool,
+    rays: &[f64],
+    tolerance: f64,
+    max_iterations: u32,
+) -> Vec<LaneResult> {
+    assert!((2..=MAX_PACKET_DEGREE + 1).contains(&n) && rays.len() % n == 0);
+    let count = rays.len() / n;
+    let mut queue = Vec::with_capacity(rays.len());
+    for c in rays.chunks(n) {
+        let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let inv = if scale > 0.0 { 1.0 / scale } else { 1.0 };
+        queue.extend(c.iter().map(|x| x * inv));
+    }
+    let tol = vec![tolerance; count];
+    let mut out = vec![LaneResult::default(); count];
+    search_queue(level, n, f64_search, &queue, &tol, max_iterations, &mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gallery;
+
+    fn small(name: &str, size: u32) -> Scene {
+        let mut d = gallery::description(name).expect("gallery");
+        d.image.width = Some(size);
+        d.image.height = Some(size);
+        Scene::new(d, name).expect("valid")
+    }
+
+    /// Every gallery scene, every precision and instruction set: the same hit mask as the
+    /// f64 reference renderer but for grazing pixels (≤ 0.5%, the hard-case catalogue's CPU
+    /// bound), and the same depth to 1e-6 of the depth range on pixels both hit (the
+    /// reference's tolerance 1e-9 in w plus f32 storage, 6e-8, with margin).
+    #[test]
+    fn packet_frames_match_the_reference() {
+        for name in gallery::names() {
+            let scene = small(name, 48);
+            let reference = render::render_cpu(&scene).expect("reference");
+            let fr = scene.frustum().expect("view");
+            for level in SimdLevel::available() {
+                for precision in [Precision::F32, Precision::F64] {
+                    let fast = render_fast_with(
+                        &scene,
+                        &FastOptions {
+                            precision,
+                            level: Some(level),
+                        },
+                    )
+                    .expect("fast");
+                    let e = accuracy::compare(&fast.frame, &reference, &fr);
+                    println!(
+                        "{name} {level:?} {precision:?}: mask {:.3}% depth max {:.2e} {:?}",
+                        e.mask_percent, e.depth_max, fast.counts
+                    );
+                    assert!(
+                        e.mask_percent <= 0.5,
+                        "{name} {level:?} {precision:?}: {e:?}"
+                    );
+                    assert!(e.depth_p99 <= 1e-6, "{name} {level:?} {precision:?}: {e:?}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,325 @@
+//! The packet root search: exact Bézier subdivision on L rays at once, each ray's
+//! coefficients in lane arrays with constant indices, masks instead of branches.
+//!
+//! Per lane it is [`crate::roots::bezier_subdivision`] on [0, 1] (the ray's clip interval,
+//! reparametrised): split the current piece [lo, hi] at its control polygon's first zero x by
+//! one de Casteljau triangle (which yields both halves); keep the left half if its polygon
+//! changes sign, else the right; stop when successive estimates agree to the tolerance. A
+//! piece whose polygon has no sign change holds no zero (convex hull), and the search goes on
+//! with the remainder [hi, 1], the ray's coefficients restricted to it by the same triangle,
+//! so a lane misses only when [lo, 1] proves empty.
+//!
+//! Rounding: the coefficients arrive normalised (max |c_k| = 1), so every piece's coefficients
+//! stay within 1 in magnitude (de Casteljau takes convex combinations) and each triangle adds
+//! at most about 2N ε to each of them. A lane tracks that bound; a piece counts as empty only
+//! if its coefficients share a sign by more than the bound. When one does not, the lane
+//! reports [`LaneStatus::Unsure`] and the caller searches that ray in f64; so an f32 search
+//! never turns a sign change of the f64 polynomial into a miss by rounding.
+
+use super::lanes::Real;
+
+/// How a lane's search ended.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(u8)]
+pub enum LaneStatus {
+    /// Not a ray (padding of the last packet).
+    #[default]
+    Idle,
+    /// [0, 1] proved empty.
+    Miss,
+    /// A zero near `x`: within `radius` of it, and right of `lo`.
+    Hit,
+    /// Rounding could have hidden a zero, or the iteration cap stopped the search: the
+    /// caller decides in f64.
+    Unsure,
+}
+
+/// One lane's answer, in the ray's local parameter s ∈ [0, 1].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LaneResult {
+    pub status: LaneStatus,
+    pub x: f64,
+    /// Everything left of `lo` proved empty.
+    pub lo: f64,
+    /// How far the zero may be from `x`: the last step, at least the tolerance.
+    pub radius: f64,
+    pub iterations: u32,
+}
+
+#[inline(always)]
+fn lerp<T: Real, const FMA: bool>(a: T, b: T, t: T) -> T {
+    T::fma::<FMA>(t, b - a, a)
+}
+
+/// A mask from a condition.
+#[inline(always)]
+fn m<T: Real>(c: bool) -> T::Mask {
+    if c { T::TRUE } else { T::Mask::default() }
+}
+
+/// Whether a mask is set.
+#[inline(always)]
+fn on<T: Real>(m: T::Mask) -> bool {
+    m != T::Mask::default()
+}
+
+/// `a` where the mask is set, else `b`.
+#[inline(always)]
+fn pick<T: Real>(mask: T::Mask, a: T, b: T) -> T {
+    if on::<T>(mask) { a } else { b }
+}
+
+/// One de Casteljau triangle per lane: the coefficients of each lane's polynomial on
+/// [0, t] and on [t, 1], both reparametrised to [0, 1].
+#[inline(always)]
+pub fn subdivide<T: Real, const N: usize, const L: usize, const FMA: bool>(
+    mut b: [[T; L]; N],
+    t: &[T; L],
+) -> ([[T; L]; N], [[T; L]; N]) {
+    let mut left = b;
+    let mut right = b;
+    for r in 1..N {
+        for i in 0..N - r {
+            for l in 0..L {
+                b[i][l] = lerp::<T, FMA>(b[i][l], b[i + 1][l], t[l]);
+            }
+        }
+        for l in 0..L {
+            left[r][l] = b[0][l];
+            right[N - 1 - r][l] = b[N - 1 - r][l];
+        }
+    }
+    (left, right)
+}
+
+/// Whether each lane's coefficients share one sign strictly.
+#[inline(always)]
+fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N]) -> [T::Mask; L] {
+    let mut pos = [T::TRUE; L];
+    let mut neg = [T::TRUE; L];
+    for k in 0..N {
+        for l in 0..L {
+            pos[l] = pos[l] & m::<T>(c[k][l] > T::ZERO);
+            neg[l] = neg[l] & m::<T>(c[k][l] < T::ZERO);
+        }
+    }
+    let mut out = [T::Mask::default(); L];
+    for l in 0..L {
+        out[l] = pos[l] | neg[l];
+    }
+    out
+}
+
+/// Searches the L rays of `c` (coefficient k of lane l at `c[k][l]`, normalised, on [0, 1])
+/// for their smallest zeros; `live` marks the lanes that hold rays, `tolerance` is per lane
+/// (in s). Every lane's answer goes to `out`.
+#[inline(always)]
+pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
+    c: &[[T; L]; N],
+    live: [bool; L],
+    tolerance: [T; L],
+    max_iterations: u32,
+    out: &mut [LaneResult; L],
+) {
+    // Status codes in the float type, so that every lane array has one width.
+    const IDLE: f64 = 0.0;
+    const MISS: f64 = 1.0;
+    const HIT: f64 = 2.0;
+    const UNSURE: f64 = 3.0;
+    let (miss_code, hit_code, unsure_code) =
+        (T::from_f64(MISS), T::from_f64(HIT), T::from_f64(UNSURE));
+    let zero_mask = T::Mask::default();
+    let d = N - 1;
+    let inv_d = T::ONE / T::from_usize(d);
+    let d_f = T::from_usize(d);
+    let eps = T::EPSILON;
+    let cap = T::from_f64(f64::from(max_iterations));
+    let start_error = T::from_usize(2) * eps;
+    let step_error = T::from_usize(2 * N) * eps;
+    let mut piece = *c;
+    let mut lo = [T::ZERO; L];
+    let mut hi = [T::ONE; L];
+    let mut previous = [T::ZERO; L];
+    let mut has_previous = [zero_mask; L];
+    let mut error = [start_error; L];
+    let mut iterations = [T::ZERO; L];
+    let mut done = [zero_mask; L];
+    let mut status = [T::from_f64(IDLE); L];
+    let mut x_out = [T::ZERO; L];
+    let mut radius = [T::ZERO; L];
+    for l in 0..L {
+        done[l] = m::<T>(!live[l]);
+    }
+    loop {
+        if done.iter().all(|&x| on::<T>(x)) {
+            break;
+        }
+        // The control polygon's first zero: the smallest k with c_k = 0 or c_{k-1} c_k < 0,
+        // and the smallest |c_k| (for the emptiness bound).
+        let mut found = [zero_mask; L];
+        let mut at_zero = [zero_mask; L];
+        let mut k_sel = [T::ZERO; L];
+        let mut before = [T::ZERO; L];
+        let mut at = [T::ZERO; L];
+        let mut min_abs = [T::ZERO; L];
+        for l in 0..L {
+            let z = m::<T>(piece[0][l] == T::ZERO);
+            found[l] = z;
+            at_zero[l] = z;
+            min_abs[l] = piece[0][l].abs();
+        }
+        for k in 1..N {
+            let kf = T::from_usize(k);
+            for l in 0..L {
+                let (p, q) = (piece[k - 1][l], piece[k][l]);
+                let z = m::<T>(q == T::ZERO);
+                let change = (m::<T>(p < T::ZERO) & m::<T>(q > T::ZERO))
+                    | (m::<T>(p > T::ZERO) & m::<T>(q < T::ZERO));
+                let take = !found[l] & (z | change);
+                k_sel[l] = pick(take, kf, k_sel[l]);
+                before[l] = pick(take, p, before[l]);
+                at[l] = pick(take, q, at[l]);
+                at_zero[l] = (take & z) | (!take & at_zero[l]);
+                found[l] = found[l] | take;
+                let a = q.abs();
+                min_abs[l] = pick(m::<T>(a < min_abs[l]), a, min_abs[l]);
+            }
+        }
+        // x = τ_k - c_k (τ_k - τ_{k-1}) / (c_k - c_{k-1}), τ_k = k/d in the piece.
+        let mut x = [T::ZERO; L];
+        let mut s = [T::ZERO; L];
+        let mut width = [T::ZERO; L];
+        for l in 0..L {
+            let frac = pick(at_zero[l], T::ZERO, at[l] / (at[l] - before[l]));
+            let hi_t = k_sel[l] * inv_d;
+            let lo_t = pick(
+                m::<T>(k_sel[l] > T::ZERO),
+                (k_sel[l] - T::ONE) * inv_d,
+                T::ZERO,
+            );
+            let local = (k_sel[l] - frac) * inv_d;
+            let local = pick(
+                m::<T>(local < lo_t),
+                lo_t,
+                pick(m::<T>(local > hi_t), hi_t, local),
+            );
+            width[l] = hi[l] - lo[l];
+            x[l] = T::fma::<FMA>(width[l], local, lo[l]);
+            s[l] = pick(
+                m::<T>(local < eps),
+                eps,
+                pick(m::<T>(local > T::ONE - eps), T::ONE - eps, local),
+            );
+        }
+        // Decide each lane: done (with its status), restart on [hi, 1], or split at x. All
+        // lanes evaluate every condition on masks of the float's width, so this stays
+        // vector code.
+        let mut restart = [zero_mask; L];
+        let mut split = [zero_mask; L];
+        for l in 0..L {
+            let active = !done[l];
+            let step = (x[l] - previous[l]).abs();
+            let converged =
+                (has_previous[l] & m::<T>(step < tolerance[l])) | m::<T>(width[l] < tolerance[l]);
+            let capped = m::<T>(iterations[l] >= cap);
+            let empty = !found[l];
+            let unsure_empty = empty & m::<T>(min_abs[l] <= error[l]);
+            let miss = empty & !unsure_empty & m::<T>(hi[l] >= T::ONE);
+            let go_on = empty & !unsure_empty & !miss;
+            let zero_left = found[l] & m::<T>(k_sel[l] == T::ZERO);
+            let searching = found[l] & !zero_left;
+            let conv_hit = searching & converged;
+            let zero_right = searching & !converged & m::<T>(k_sel[l] == d_f) & at_zero[l];
+            let split_on = searching & !converged & !zero_right;
+            let unsure = unsure_empty | ((split_on | go_on) & capped);
+            let hit = zero_left | conv_hit | zero_right;
+            let finish = active & (unsure | miss | hit);
+            restart[l] = active & go_on & !capped;
+            split[l] = active & split_on & !capped;
+            let r = pick(
+                has_previous[l] & m::<T>(step > tolerance[l]),
+                step,
+                tolerance[l],
+            );
+            let r = pick(m::<T>(width[l] < r), width[l], r);
+            let xv = pick(zero_left, lo[l], pick(zero_right, hi[l], x[l]));
+            let code = pick(hit, hit_code, pick(miss, miss_code, unsure_code));
+            status[l] = pick(finish, code, status[l]);
+            x_out[l] = pick(finish, pick(unsure_empty, lo[l], xv), x_out[l]);
+            radius[l] = pick(finish & conv_hit, r, radius[l]);
+            done[l] = done[l] | finish;
+        }
+        if !restart.iter().chain(split.iter()).any(|&x| on::<T>(x)) {
+            continue;
+        }
+        // One de Casteljau triangle per lane: the restart lanes subdivide the ray at hi (a
+        // hair to the left, so that rounding of hi never skips a sliver), the split lanes
+        // their piece at x.
+        let mut t = [T::ZERO; L];
+        let mut b = piece;
+        for l in 0..L {
+            let back = hi[l] - T::from_usize(4) * eps;
+            t[l] = pick(
+                restart[l],
+                pick(m::<T>(back > T::ZERO), back, T::ZERO),
+                s[l],
+            );
+        }
+        for k in 0..N {
+            for l in 0..L {
+                b[k][l] = pick(restart[l], c[k][l], b[k][l]);
+            }
+        }
+        let (left, right) = subdivide::<T, N, L, FMA>(b, &t);
+        // Go right past a left half whose polygon keeps one sign (the classical rule: no
+        // sign change, no zero); its last coefficient p(x) = 0 keeps the left half.
+        let left_signed = one_signed(&left);
+        let mut keep_left = [zero_mask; L];
+        let mut take_right = [zero_mask; L];
+        for l in 0..L {
+            keep_left[l] = split[l] & !left_signed[l];
+            take_right[l] = restart[l] | (split[l] & left_signed[l]);
+        }
+        for k in 0..N {
+            for l in 0..L {
+                piece[k][l] = pick(
+                    keep_left[l],
+                    left[k][l],
+                    pick(take_right[l], right[k][l], piece[k][l]),
+                );
+            }
+        }
+        for l in 0..L {
+            let split_at = T::fma::<FMA>(width[l], t[l], lo[l]);
+            let new_lo = pick(restart[l], t[l], split_at);
+            lo[l] = pick(take_right[l], new_lo, lo[l]);
+            hi[l] = pick(restart[l], T::ONE, pick(keep_left[l], split_at, hi[l]));
+            error[l] = pick(
+                restart[l],
+                start_error + step_error,
+                pick(split[l], error[l] + step_error, error[l]),
+            );
+            previous[l] = pick(split[l], x[l], previous[l]);
+            has_previous[l] = !restart[l] & (split[l] | has_previous[l]);
+            iterations[l] = pick(restart[l] | split[l], iterations[l] + T::ONE, iterations[l]);
+        }
+    }
+    for l in 0..L {
+        let code = status[l].to_f64();
+        out[l] = LaneResult {
+            status: if code == MISS {
+                LaneStatus::Miss
+            } else if code == HIT {
+                LaneStatus::Hit
+            } else if code == UNSURE {
+                LaneStatus::Unsure
+            } else {
+                LaneStatus::Idle
+            },
+            x: x_out[l].to_f64(),
+            lo: lo[l].to_f64(),
+            radius: radius[l].to_f64(),
+            iterations: iterations[l].to_f64() as u32,
+        };
+    }
+}

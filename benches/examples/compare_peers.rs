@@ -8,22 +8,26 @@
 //! cargo run --release -p surfcast-benches --example compare_peers -- [--size 512] [NAME ...]
 //! ```
 //!
-//! Times, all wall clock on this machine: surfcast *warm* is the median of 5 frames after one
-//! warm-up frame in this process (`Renderer::render`, image read back included); surfcast
-//! *cold* is the median of 3 whole `surfcast render` processes (start-up, device, shaders,
-//! PNG); surf is the median of 3 `surf-alggeo-nox -q` processes (one core: surf has no
-//! threads); POV-Ray is its own "Trace Time" (both cores) and its whole process, median of 3.
-//! The peers' scene files come from `surfcast_core::peers` (see its docs for the mapping);
-//! the POV-Ray surface is flat white on black and surf's background is black, so their masks
-//! are "not black".
+//! Times, all wall clock on this machine. surfcast *cold* is the whole `surfcast render`
+//! process with the default backend (`auto`: the GPU on hardware, else the CPU fast path), as
+//! a new user runs it; surf is the whole `surf-alggeo-nox -q` process (one core: surf has no
+//! threads). The two run alternately (surfcast, surf, surfcast, surf, …), 5 each, and each
+//! figure is the median. surfcast *warm* is the median of 5 frames after one warm-up frame in
+//! this process, on the backend `auto` chose; on the CPU it is given for the f32 and the f64
+//! search (`--cpu-precision`; the default picks per view). POV-Ray is its own "Trace Time"
+//! (both cores) and its whole process, median of 3. The ratios are surf's time over
+//! surfcast's. The peers' scene files come from `surfcast_core::peers` (see its docs for
+//! the mapping); the POV-Ray surface is flat white on black and surf's background is black,
+//! so their masks are "not black".
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context as _, bail};
-use surfcast_core::{gallery, peers};
-use surfcast_gpu::{Context, Renderer, RendererOptions};
+use surfcast_core::packet::{self, FastOptions, Precision};
+use surfcast_core::{Frame, Scene, gallery, peers};
+use surfcast_gpu::{AutoBackend, Renderer, RendererOptions};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -102,10 +106,26 @@ fn povray_trace_ms(text: &str) -> Option<f64> {
 struct Row {
     name: String,
     degree: u32,
+    /// Warm frame ms: the default, and on the CPU the f32 and f64 searches.
     warm: f64,
+    warm_f32_f64: Option<(f64, f64)>,
     cold: f64,
     surf: Option<(f64, f64)>,
     povray: Option<(f64, f64, f64)>,
+}
+
+/// Median ms of 5 frames after one warm-up.
+fn warm_ms(render: &dyn Fn() -> anyhow::Result<Frame>) -> anyhow::Result<(f64, Frame)> {
+    render()?;
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..5 {
+        let t = Instant::now();
+        let f = render()?;
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        last = Some(f);
+    }
+    Ok((median(times), last.context("a frame")?))
 }
 
 fn main() -> anyhow::Result<()> {
@@ -136,51 +156,78 @@ fn main() -> anyhow::Result<()> {
             "missing peers (apt-get install surf-alggeo povray): surf {has_surf}, povray {has_povray}"
         );
     }
-    let context = Context::new()?;
-    let renderer = Renderer::new(&context, RendererOptions::default())?;
-    println!(
-        "surfcast on {}; {size}x{size}; surf 1 core, POV-Ray both cores",
-        context.adapter_description()
-    );
-    for name in &names {
-        let scene = gallery::scene(name)?.with_size(size, size)?;
-        renderer.render(&scene)?;
-        let mut warm = Vec::new();
-        let mut frame = None;
-        for _ in 0..5 {
-            let t = Instant::now();
-            let f = renderer.render(&scene)?;
-            warm.push(t.elapsed().as_secs_f64() * 1e3);
-            frame = Some(f);
+    let gpu = match surfcast_gpu::auto_backend() {
+        AutoBackend::Gpu(context) => {
+            println!(
+                "surfcast on gpu: {}; {size}x{size}; surf 1 core, POV-Ray both cores",
+                context.adapter_description()
+            );
+            Some(Renderer::new(&context, RendererOptions::default())?)
         }
-        let ours: Vec<bool> = frame
-            .context("a frame")?
-            .flags
-            .iter()
-            .map(|f| f.hit())
-            .collect();
+        AutoBackend::Cpu { reason } => {
+            println!(
+                "surfcast on cpu ({} cores; {reason}); {size}x{size}; surf 1 core, POV-Ray both cores",
+                std::thread::available_parallelism().map_or(1, |n| n.get())
+            );
+            None
+        }
+    };
+    for name in &names {
+        let scene: Scene = gallery::scene(name)?.with_size(size, size)?;
+        let (warm, frame, warm_f32_f64) =
+            match &gpu {
+                Some(renderer) => {
+                    let (ms, frame) = warm_ms(&|| Ok(renderer.render(&scene)?))?;
+                    (ms, frame, None)
+                }
+                None => {
+                    let with = |precision| FastOptions {
+                        precision,
+                        level: None,
+                    };
+                    let (ms, frame) = warm_ms(&|| {
+                        Ok(packet::render_fast_with(&scene, &with(Precision::Auto))?.frame)
+                    })?;
+                    let (ms32, _) = warm_ms(&|| {
+                        Ok(packet::render_fast_with(&scene, &with(Precision::F32))?.frame)
+                    })?;
+                    let (ms64, _) = warm_ms(&|| {
+                        Ok(packet::render_fast_with(&scene, &with(Precision::F64))?.frame)
+                    })?;
+                    (ms, frame, Some((ms32, ms64)))
+                }
+            };
+        let ours: Vec<bool> = frame.flags.iter().map(|f| f.hit()).collect();
+        if std::env::var_os("SURFCAST_PEERS_DEBUG").is_some() {
+            let reference = surfcast_core::render_cpu(&scene)?;
+            let theirs: Vec<bool> = reference.flags.iter().map(|f| f.hit()).collect();
+            let differ = ours.iter().zip(&theirs).filter(|(a, b)| a != b).count();
+            eprintln!("{name}: {differ} pixels differ from the f64 reference's mask");
+        }
         let png = dir.join(format!("{name}.surfcast.png"));
-        let mut cold = Vec::new();
-        for _ in 0..3 {
+        let ppm = dir.join(format!("{name}.surf.ppm"));
+        let pic = dir.join(format!("{name}.pic"));
+        if has_surf {
+            std::fs::write(
+                &pic,
+                peers::surf_script(&scene, &ppm.display().to_string())?,
+            )?;
+        }
+        // Alternating: surfcast, surf, surfcast, surf, ...
+        let (mut cold, mut surf_ms) = (Vec::new(), Vec::new());
+        for _ in 0..5 {
             let mut cmd = Command::new(&surfcast);
             cmd.args(["render", "--gallery", name, "--size"])
                 .arg(format!("{size}x{size}"))
                 .arg("-o")
                 .arg(&png);
             cold.push(timed(&mut cmd)?.0);
+            if has_surf {
+                surf_ms.push(timed(Command::new("surf-alggeo-nox").arg("-q").arg(&pic))?.0);
+            }
         }
         let surf = if has_surf {
-            let ppm = dir.join(format!("{name}.surf.ppm"));
-            let pic = dir.join(format!("{name}.pic"));
-            std::fs::write(
-                &pic,
-                peers::surf_script(&scene, &ppm.display().to_string())?,
-            )?;
-            let mut times = Vec::new();
-            for _ in 0..3 {
-                times.push(timed(Command::new("surf-alggeo-nox").arg("-q").arg(&pic))?.0);
-            }
-            Some((median(times), iou(&ours, &ppm_mask(&ppm)?)))
+            Some((median(surf_ms), iou(&ours, &ppm_mask(&ppm)?)))
         } else {
             None
         };
@@ -210,7 +257,8 @@ fn main() -> anyhow::Result<()> {
         let row = Row {
             name: name.clone(),
             degree: scene.degree(),
-            warm: median(warm),
+            warm,
+            warm_f32_f64,
             cold: median(cold),
             surf,
             povray,
@@ -222,7 +270,11 @@ fn main() -> anyhow::Result<()> {
 
 fn print_row(r: &Row) {
     let surf = r.surf.map_or("   (no surf)".to_string(), |(ms, iou)| {
-        format!("surf {ms:7.1} ms  ×{:6.2}  IoU {iou:.4}", ms / r.warm)
+        format!(
+            "surf {ms:7.1} ms  cold ×{:5.2}  warm ×{:5.2}  IoU {iou:.4}",
+            ms / r.cold,
+            ms / r.warm
+        )
     });
     let povray = r
         .povray
@@ -232,8 +284,11 @@ fn print_row(r: &Row) {
                 trace / r.warm
             )
         });
+    let split = r.warm_f32_f64.map_or(String::new(), |(a, b)| {
+        format!(" (f32 {a:6.1}, f64 {b:6.1})")
+    });
     println!(
-        "{:18} d{:<2}  surfcast warm {:7.1} ms  cold {:7.1} ms  |  {surf}  |  {povray}",
-        r.name, r.degree, r.warm, r.cold
+        "{:18} d{:<2}  surfcast cold {:7.1} ms  warm {:7.1} ms{split}  |  {surf}  |  {povray}",
+        r.name, r.degree, r.cold, r.warm
     );
 }

@@ -207,6 +207,49 @@ pub fn to_rgba8(c: [f64; 3]) -> [u8; 4] {
     [q(c[0]), q(c[1]), q(c[2]), 255]
 }
 
+/// `to_rgba8(linear_to_srgb(c))` without the power function: each channel by binary search
+/// in the 255 linear-light values where the 8-bit sRGB code steps up (found once, by
+/// bisection on the same function), so the result is the same byte for byte (the test
+/// `srgb8_table_matches_the_transfer_function` checks it on a dense sample).
+pub fn linear_to_srgb8(c: [f64; 3]) -> [u8; 4] {
+    static STEPS: std::sync::OnceLock<[f64; 255]> = std::sync::OnceLock::new();
+    let steps = STEPS.get_or_init(|| {
+        let code = |x: f64| to_rgba8(linear_to_srgb([x; 3]))[0];
+        let mut steps = [0.0; 255];
+        for (j, step) in steps.iter_mut().enumerate() {
+            // The smallest x with code(x) > j, to the last bit.
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            while next_up(lo) < hi {
+                let mid = 0.5 * (lo + hi);
+                let mid = if mid <= lo || mid >= hi {
+                    next_up(lo)
+                } else {
+                    mid
+                };
+                if code(mid) > j as u8 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            *step = hi;
+        }
+        steps
+    });
+    let q = |x: f64| {
+        // NaN clamps to 0 in `to_rgba8`'s cast; so it does here.
+        if !(x > 0.0) {
+            return 0u8;
+        }
+        steps.partition_point(|&s| s <= x) as u8
+    };
+    [q(c[0]), q(c[1]), q(c[2]), 255]
+}
+
+fn next_up(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() + 1)
+}
+
 /// Blinn-Phong: ambient·base + Σ_lights L (diffuse·base·max(0, n·l) + specular·max(0, n·h)^s),
 /// h = normalize(l + v), with n the unit normal facing the eye, v the unit vector to the eye
 /// and l the unit vector from `point` to the light. Light i is skipped when bit i of
@@ -220,6 +263,20 @@ pub fn blinn_phong(
     shadowed: u32,
 ) -> [f64; 3] {
     let base = srgb_to_linear(material.color);
+    blinn_phong_on(material, base, lights, point, normal, to_eye, shadowed)
+}
+
+/// [`blinn_phong`] with the material's colour already in linear light (`base` =
+/// `srgb_to_linear(material.color)`), for callers that shade many pixels of one material.
+pub fn blinn_phong_on(
+    material: &Material,
+    base: [f64; 3],
+    lights: &[ResolvedLight],
+    point: Vec3,
+    normal: Vec3,
+    to_eye: Vec3,
+    shadowed: u32,
+) -> [f64; 3] {
     let mut out = base.map(|b| material.ambient * b);
     for (i, light) in lights.iter().enumerate() {
         if shadowed & (1 << i) != 0 {
@@ -244,6 +301,42 @@ pub fn blinn_phong(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn srgb8_table_matches_the_transfer_function() {
+        let reference = |x: f64| to_rgba8(linear_to_srgb([x; 3]))[0];
+        let mut state = 1u64;
+        let mut checked = 0;
+        for i in 0..=200_000u32 {
+            // An even grid over [-0.1, 1.1] and pseudo-random points.
+            let x = -0.1 + 1.2 * f64::from(i) / 200_000.0;
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let y = (state >> 11) as f64 / (1u64 << 53) as f64;
+            for v in [x, y] {
+                assert_eq!(linear_to_srgb8([v; 3])[0], reference(v), "at {v:e}");
+                checked += 1;
+            }
+        }
+        // Around every step, to the last bit.
+        for j in 1..=255u32 {
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            for _ in 0..80 {
+                let mid = 0.5 * (lo + hi);
+                if u32::from(reference(mid)) >= j {
+                    hi = mid
+                } else {
+                    lo = mid
+                }
+            }
+            for v in [lo, hi, next_up(hi), f64::from_bits(hi.to_bits() - 1)] {
+                assert_eq!(linear_to_srgb8([v; 3])[0], reference(v), "at {v:e}");
+            }
+        }
+        assert!(checked > 400_000);
+        assert_eq!(linear_to_srgb8([f64::NAN, 2.0, -1.0])[..3], [0, 255, 0]);
+    }
 
     #[test]
     fn srgb_round_trip_and_lighting_limits() {

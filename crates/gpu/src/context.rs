@@ -162,8 +162,11 @@ impl Context {
 /// The adapter the environment chooses (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`,
 /// `WGPU_POWER_PREF`), without a device.
 async fn adapter_from_env() -> Result<wgpu::Adapter, GpuError> {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    adapter_on(wgpu::InstanceDescriptor::new_without_display_handle_from_env()).await
+}
+
+async fn adapter_on(descriptor: wgpu::InstanceDescriptor) -> Result<wgpu::Adapter, GpuError> {
+    let instance = wgpu::Instance::new(descriptor);
     match std::env::var("WGPU_ADAPTER_NAME") {
         Ok(name) => {
             let wanted = name.to_lowercase();
@@ -210,7 +213,14 @@ pub fn is_hardware(info: &wgpu::AdapterInfo) -> bool {
 /// Never fails: every GPU problem becomes the CPU with its reason.
 pub fn auto_backend() -> AutoBackend {
     pollster::block_on(async {
-        let adapter = match adapter_from_env().await {
+        // GL adapters are never chosen, so unless WGPU_BACKEND asks for backends, only the
+        // primary ones (Vulkan, Metal, DX12) are probed: initialising GL (EGL) costs tens of
+        // milliseconds that a CPU frame does not have to spare.
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            descriptor.backends = wgpu::Backends::PRIMARY;
+        }
+        let adapter = match adapter_on(descriptor).await {
             Ok(a) => a,
             Err(e) => {
                 return AutoBackend::Cpu {

@@ -43,6 +43,7 @@ use crate::frame::{Frame, IterationStats, PixelFlags, StageTiming};
 use crate::render::{self, ShadedHit};
 use crate::roots::{self, RootFinder, RootScratch};
 use crate::scene::Scene;
+use crate::shade::Material;
 use crate::shade::{self, ResolvedLight};
 use crate::vff::FrustumForm;
 use crate::{accuracy, bernstein};
@@ -233,6 +234,7 @@ fn render_rows(
         shade::to_rgba8(scene.background),
     );
     let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
+    let bases = [&scene.front, &scene.back].map(|m: &Material| shade::srgb_to_linear(m.color));
 
     let wall = Instant::now();
     // Column pass, transposed: H_p[j][k] at (j n + k) W + p.
@@ -269,7 +271,7 @@ fn render_rows(
         .enumerate()
         .map_init(RowScratch::default, |scratch, (r, out)| {
             render_row(
-                scene, frustum, &lights, &columns, n, r, f64_search, level, scratch, out,
+                scene, frustum, &lights, &bases, &columns, n, r, f64_search, level, scratch, out,
             )
         })
         .reduce(
@@ -322,6 +324,7 @@ fn render_row(
     scene: &Scene,
     frustum: &Frustum,
     lights: &[ResolvedLight],
+    bases: &[[f64; 3]; 2],
     columns: &[f64],
     n: usize,
     r: usize,
@@ -479,7 +482,7 @@ fn render_row(
         out.iterations[p] = iterations;
         if let Some(w) = w {
             let u = frustum.u_of_column(p as u32);
-            let hit: ShadedHit = render::shade_hit(scene, frustum, lights, u, v, w, 0);
+            let hit = shade_hit(scene, frustum, lights, bases, u, v, w);
             out.depth[p] = hit.depth as f32;
             out.normal[p] = hit.normal.to_array().map(|x| x as f32);
             out.flags[p].0 |= PixelFlags::HIT | if hit.back { PixelFlags::BACK } else { 0 };
@@ -490,6 +493,33 @@ fn render_row(
     (stats, counts, clock)
 }
 
+/// [`render::shade_hit`] with the materials' linear colours given (`bases`: front, back) and
+/// the 8-bit sRGB codes by table ([`shade::linear_to_srgb8`]): the same arithmetic, so the same
+/// bytes, without a power function per channel.
+fn shade_hit(
+    scene: &Scene,
+    frustum: &Frustum,
+    lights: &[ResolvedLight],
+    bases: &[[f64; 3]; 2],
+    u: f64,
+    v: f64,
+    w: f64,
+) -> ShadedHit {
+    let (point, normal, back, to_eye) = render::hit_geometry(&scene.polynomial, frustum, u, v, w);
+    let (material, base) = if back {
+        (&scene.back, bases[1])
+    } else {
+        (&scene.front, bases[0])
+    };
+    let linear = shade::blinn_phong_on(material, base, lights, point, normal, to_eye, 0);
+    ShadedHit {
+        depth: frustum.depth(w),
+        normal,
+        back,
+        rgba: shade::linear_to_srgb8(linear),
+    }
+}
+
 /// The packet search's tolerance in s for a ray of span `span` in w: the scene's, but no
 /// finer than the search's float can resolve (the f64 polish then goes to the scene's).
 fn search_tolerance(tolerance: f64, span: f64, f64_search: bool) -> f64 {
@@ -497,18 +527,77 @@ fn search_tolerance(tolerance: f64, span: f64, f64_search: bool) -> f64 {
     (tolerance / span).max(floor)
 }
 
-/// p(s) and p'(s) of p = Σ c_k B_k^d by de Casteljau (d ≥ 1).
-fn eval_with_derivative(c: &[f64], s: f64) -> (f64, f64) {
-    let n = c.len();
-    let mut b = [0.0; MAX_PACKET_DEGREE + 1];
-    b[..n].copy_from_slice(c);
-    for r in 1..n - 1 {
-        for i in 0..n - r {
-            b[i] += s * (b[i + 1] - b[i]);
+/// p(s) = Σ a_k s^k (1 - s)^(d - k) for a_k = c_k C(d, k) (binomials folded in), by Horner
+/// in s / (1 - s) for s ≤ 1/2 and in (1 - s) / s above: O(d), and as accurate as de
+/// Casteljau's O(d²) on [0, 1] up to a factor of the degree.
+fn horner_bernstein(a: &[f64], s: f64) -> f64 {
+    let d = a.len() - 1;
+    if s <= 0.5 {
+        let r = s / (1.0 - s);
+        let mut acc = a[d];
+        for k in (0..d).rev() {
+            acc = acc * r + a[k];
         }
+        acc * (1.0 - s).powi(d as i32)
+    } else {
+        let r = (1.0 - s) / s;
+        let mut acc = a[0];
+        for &x in &a[1..] {
+            acc = acc * r + x;
+        }
+        acc * s.powi(d as i32)
     }
-    let d = (n - 1) as f64;
-    (b[0] + s * (b[1] - b[0]), d * (b[1] - b[0]))
+}
+
+/// C(n, k) for n, k ≤ 16 (Pascal's triangle, exact in f64).
+const BINOMIALS: [[f64; MAX_PACKET_DEGREE + 1]; MAX_PACKET_DEGREE + 1] = {
+    let mut t = [[0.0; MAX_PACKET_DEGREE + 1]; MAX_PACKET_DEGREE + 1];
+    let mut n = 0;
+    while n <= MAX_PACKET_DEGREE {
+        t[n][0] = 1.0;
+        let mut k = 1;
+        while k <= n {
+            t[n][k] = t[n - 1][k - 1] + if k < n { t[n - 1][k] } else { 0.0 };
+            k += 1;
+        }
+        n += 1;
+    }
+    t
+};
+
+/// A ray polynomial and its derivative ready for [`horner_bernstein`].
+struct ScaledBernstein {
+    value: [f64; MAX_PACKET_DEGREE + 1],
+    slope: [f64; MAX_PACKET_DEGREE],
+    n: usize,
+}
+
+impl ScaledBernstein {
+    fn new(c: &[f64]) -> ScaledBernstein {
+        let n = c.len();
+        let d = n - 1;
+        let mut out = ScaledBernstein {
+            value: [0.0; MAX_PACKET_DEGREE + 1],
+            slope: [0.0; MAX_PACKET_DEGREE],
+            n,
+        };
+        for k in 0..n {
+            out.value[k] = c[k] * BINOMIALS[d][k];
+        }
+        // p' = d Σ (c_{k+1} - c_k) B_k^{d-1}.
+        for k in 0..d {
+            out.slope[k] = d as f64 * (c[k + 1] - c[k]) * BINOMIALS[d - 1][k];
+        }
+        out
+    }
+
+    fn eval(&self, s: f64) -> f64 {
+        horner_bernstein(&self.value[..self.n], s)
+    }
+
+    fn eval_with_derivative(&self, s: f64) -> (f64, f64) {
+        (self.eval(s), horner_bernstein(&self.slope[..self.n - 1], s))
+    }
 }
 
 /// Most steps of [`polish`].
@@ -524,11 +613,12 @@ fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64, u32)> {
         .max(res.lo - 64.0 * f64::from(f32::EPSILON))
         .max(0.0);
     let mut h = (res.x + slack).min(1.0);
-    let pl = bernstein::eval(c, l);
+    let p = ScaledBernstein::new(c);
+    let pl = p.eval(l);
     if pl == 0.0 {
         return Some((l, 0));
     }
-    let ph = bernstein::eval(c, h);
+    let ph = p.eval(h);
     if ph == 0.0 && l == res.x {
         return Some((h, 0));
     }
@@ -538,7 +628,7 @@ fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64, u32)> {
     let left_positive = pl > 0.0;
     let mut x = res.x.clamp(l, h);
     for step in 1..=POLISH_STEPS {
-        let (value, slope) = eval_with_derivative(c, x);
+        let (value, slope) = p.eval_with_derivative(x);
         if value == 0.0 {
             return Some((x, step));
         }
@@ -844,6 +934,30 @@ mod tests {
                         "{name} {level:?} {precision:?}: {e:?}"
                     );
                     assert!(e.depth_p99 <= 1e-6, "{name} {level:?} {precision:?}: {e:?}");
+                    // Shading is the reference's arithmetic at a root within the tolerance:
+                    // a byte may round the other way, by one level, nowhere more.
+                    let worst = fast
+                        .frame
+                        .rgba
+                        .iter()
+                        .zip(&reference.rgba)
+                        .enumerate()
+                        .filter(|(i, _)| {
+                            fast.frame.flags[i / 4].hit() && reference.flags[i / 4].hit()
+                        })
+                        .map(|(_, (a, b))| a.abs_diff(*b))
+                        .max()
+                        .unwrap_or(0);
+                    assert!(
+                        worst <= 1,
+                        "{name} {level:?} {precision:?}: colours differ by {worst}"
+                    );
+                    let background_differs = (0..fast.frame.flags.len())
+                        .filter(|&i| !fast.frame.flags[i].hit() && !reference.flags[i].hit())
+                        .any(|i| {
+                            fast.frame.rgba[4 * i..4 * i + 4] != reference.rgba[4 * i..4 * i + 4]
+                        });
+                    assert!(!background_differs, "{name}: background");
                 }
             }
         }

@@ -16,7 +16,7 @@ fn main() -> anyhow::Result<()> {
     let size: u32 = args.next().map_or(Ok(128), |s| s.parse())?;
     let scene = gallery::scene(&name)?.with_size(size, size)?;
     let frustum = scene.frustum()?;
-    let reference = Renderer::cpu().render(&accuracy::reference_scene(&scene))?;
+    let reference = Renderer::reference().render(&accuracy::reference_scene(&scene))?;
     // Every frame on the GPU (no automatic f64 fallback), without the f64 polish, so the
     // tolerance alone sets the accuracy; the CPU where there is no adapter.
     let renderer = surfcast::Context::new()
@@ -30,7 +30,7 @@ fn main() -> anyhow::Result<()> {
                 },
             )
         })
-        .unwrap_or_else(|_| Renderer::cpu());
+        .unwrap_or_else(|_| Renderer::reference());
     println!("{name} at {size}x{size} on {}", renderer.describe());
     println!("tolerance   mask %   depth p50   depth p99   iterations   ms");
     for tolerance in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {

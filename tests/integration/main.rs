@@ -9,5 +9,6 @@ mod hard_cases;
 mod lighting;
 mod reference;
 mod reuse;
+mod sign_scan;
 mod singular;
 mod soak;

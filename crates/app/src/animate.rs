@@ -224,9 +224,14 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         base.origin,
         base.width,
         base.height,
-        gpu.as_ref().map_or("cpu (f64)".to_string(), |r| r
-            .context()
-            .adapter_description()),
+        gpu.as_ref().map_or(
+            if reference {
+                "cpu (f64 reference)".to_string()
+            } else {
+                "cpu (fast path)".to_string()
+            },
+            |r| r.context().adapter_description()
+        ),
         sorted[sorted.len() / 2] * 1e3,
         passes as f64 / f64::from(n),
     )?;

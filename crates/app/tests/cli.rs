@@ -456,8 +456,9 @@ fn png_difference(a: &Path, b: &Path, levels: u8) -> f64 {
 /// disagree on a hit, and rounding of the shading; the frame comparisons in the tests
 /// package hold the depth and mask figures).
 #[test]
-fn gpu_is_the_default_backend_and_draws_the_cpu_picture() {
-    let Some(ctx) = surfcast_gpu::testing::context_or_skip("gpu_is_the_default_backend") else {
+fn gpu_backend_draws_the_cpu_picture_and_auto_picks_by_adapter() {
+    let Some(ctx) = surfcast_gpu::testing::context_or_skip("gpu_backend_draws_the_cpu_picture")
+    else {
         return;
     };
     let dir = tempfile::tempdir().expect("tempdir");
@@ -470,7 +471,27 @@ fn gpu_is_the_default_backend_and_draws_the_cpu_picture() {
         "96x96",
         "-o",
     ];
-    let o = surfcast(&[&common[..], &[gpu.to_str().expect("utf-8")]].concat());
+    // The default, auto: the GPU on hardware, the CPU fast path on a software adapter.
+    let o = surfcast(&[&common[..], &[cpu.to_str().expect("utf-8")]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    if surfcast_gpu::is_hardware(&ctx.info) {
+        assert!(out.contains("backend auto: gpu ("), "{out}");
+    } else {
+        assert!(
+            out.contains("backend auto: cpu, as the adapter")
+                && out.contains("is a software renderer")
+                && out.contains(" on cpu (f"),
+            "{out}"
+        );
+    }
+    let o = surfcast(
+        &[
+            &common[..],
+            &[gpu.to_str().expect("utf-8"), "--backend", "gpu"],
+        ]
+        .concat(),
+    );
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", stderr(&o));
     let label = if ctx.has_f64() {
@@ -485,6 +506,8 @@ fn gpu_is_the_default_backend_and_draws_the_cpu_picture() {
         "sphere",
         "--size",
         "16x16",
+        "--backend",
+        "gpu",
         "--gpu-precision",
         "f32",
         "-o",
@@ -511,15 +534,17 @@ fn gpu_is_the_default_backend_and_draws_the_cpu_picture() {
     assert!(differ <= 0.01, "{:.2}% of pixels differ", 100.0 * differ);
 }
 
-/// Without any adapter (here: only a backend this platform lacks is allowed) the CPU
-/// renders, after one warning line that says how to get a driver.
+/// Without any adapter (here: only a backend this platform lacks is allowed) `--backend
+/// gpu` renders on the CPU fast path after one warning line that says how to get a driver;
+/// the default, auto, says in its output why it chose the CPU, and warns of nothing.
 #[cfg(target_os = "linux")]
 #[test]
 fn without_an_adapter_the_cpu_renders_after_one_warning() {
     let dir = tempfile::tempdir().expect("tempdir");
     let png = dir.path().join("out.png");
     let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
-        .args(["render", "--gallery", "sphere", "--size", "24x24", "-o"])
+        .args(["render", "--gallery", "sphere", "--size", "24x24"])
+        .args(["--backend", "gpu", "-o"])
         .arg(&png)
         .env("WGPU_BACKEND", "metal")
         .output()
@@ -529,7 +554,22 @@ fn without_an_adapter_the_cpu_renders_after_one_warning() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("warning: no GPU adapter"), "{err}");
     assert!(err.contains("apt-get install mesa-vulkan-drivers"), "{err}");
-    assert!(String::from_utf8_lossy(&o.stdout).contains(" on cpu (f64)"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(" on cpu (f"));
+    assert!(png.exists());
+    std::fs::remove_file(&png).expect("remove");
+    let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+        .args(["render", "--gallery", "sphere", "--size", "24x24", "-o"])
+        .arg(&png)
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .expect("run surfcast");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && stderr(&o).is_empty(),
+        "{}",
+        stderr(&o)
+    );
+    assert!(out.contains("backend auto: cpu, as "), "{out}");
     assert!(png.exists());
 }
 
@@ -540,7 +580,8 @@ fn a_lost_gpu_device_exits_with_status_2_and_writes_nothing() {
     let dir = tempfile::tempdir().expect("tempdir");
     let png = dir.path().join("out.png");
     let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
-        .args(["render", "--gallery", "sphere", "--size", "24x24", "-o"])
+        .args(["render", "--gallery", "sphere", "--size", "24x24"])
+        .args(["--backend", "gpu", "-o"])
         .arg(&png)
         .env("SURFCAST_INJECT_FAULT", "device-lost")
         .output()
@@ -592,6 +633,8 @@ fn explain_lists_the_passes_of_the_scene() {
             "--size",
             "32x32",
             "--explain",
+            "--backend",
+            "gpu",
         ];
         args.extend_from_slice(extra);
         surfcast(&args)
@@ -783,8 +826,9 @@ fn stages_per_frame(stdout: &str) -> f64 {
 }
 
 /// `animate` writes the frames, each carrying its own scene, and an APNG; a parameter sweep
-/// runs from A to B; turning only the lights re-runs fewer stages per frame than a sweep of
-/// the equation's parameter, which re-runs everything.
+/// runs from A to B; on the GPU (which reuses passes between frames) turning only the lights
+/// re-runs fewer stages per frame than a sweep of the equation's parameter, which re-runs
+/// everything.
 #[test]
 fn animate_writes_frames_and_an_apng_and_reuses_stages() {
     let dir = tempfile::tempdir().expect("tempdir");
@@ -799,6 +843,8 @@ fn animate_writes_frames_and_an_apng_and_reuses_stages() {
         "4",
         "--size",
         "32x24",
+        "--backend",
+        "gpu",
         "-o",
         &path("sweep"),
     ]);
@@ -825,6 +871,8 @@ fn animate_writes_frames_and_an_apng_and_reuses_stages() {
         "4",
         "--size",
         "32x24",
+        "--backend",
+        "gpu",
         "-o",
         &path("light"),
     ]);

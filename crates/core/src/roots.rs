@@ -909,4 +909,80 @@ mod tests {
         }
         println!("{}", report.join("\n"));
     }
+    /// A zero right after a root-free piece with two sign variations: a complex pair close
+    /// to the real axis left of the real zero. Subdivision keeps the pair's piece (its
+    /// polygon changes sign twice) until it proves empty, and must then go on with the rest.
+    #[test]
+    fn bezier_goes_on_after_a_root_free_piece() {
+        // The last case is ill conditioned (p' at the zero is about 1e-7 of p's scale): f64
+        // rounding alone moves its zero by about 1e-9.
+        for (re, im, root, tol) in [
+            (0.3, 1e-3, 0.35, 1e-10),
+            (0.2, 1e-2, 0.25, 1e-10),
+            (0.5, 1e-4, 0.5003, 1e-8),
+        ] {
+            let c = planted(&[root, 0.9], &[(re, im)], 1.0);
+            for finder in RootFinder::EXACT {
+                assert_root(finder, &c, root, tol, "after a complex pair");
+            }
+        }
+        // Found by the property test below: subdivision without the restart misses here.
+        let c = planted(
+            &[0.8350107835740282, 1.206653583843894],
+            &[(0.3782033310490714, 1e-4), (0.5034362154646297, 1e-4)],
+            1.0,
+        );
+        for finder in RootFinder::EXACT {
+            assert_root(finder, &c, 0.8350107835740282, 1e-10, "after two pairs");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+
+        /// Planted real zeros with complex pairs anywhere: every exact finder returns the
+        /// smallest zero in [0, 1] (to 1e-9; clusters and double zeros below).
+        #[test]
+        fn exact_finders_find_the_smallest_planted_zero(
+            roots in proptest::collection::vec(-0.5f64..1.5, 1..6),
+            pairs in proptest::collection::vec((0.0f64..1.0, 1e-4f64..0.3), 0..3),
+        ) {
+            let z = roots.iter().copied().filter(|r| (0.0..=1.0).contains(r)).fold(f64::INFINITY, f64::min);
+            // Keep zeros apart (clusters are the next test) and off the ends by 1e-3.
+            let mut sorted = roots.clone();
+            sorted.sort_by(f64::total_cmp);
+            proptest::prop_assume!(sorted.windows(2).all(|w| w[1] - w[0] > 1e-3));
+            proptest::prop_assume!(roots.iter().all(|r| (r.abs() > 1e-3) && ((r - 1.0).abs() > 1e-3)));
+            let c = planted(&roots, &pairs, 1.0);
+            for finder in RootFinder::EXACT {
+                let r = solve(finder, &c);
+                if z.is_finite() {
+                    let x = r.root.unwrap_or(f64::NAN);
+                    proptest::prop_assert!((x - z).abs() < 1e-9, "{finder:?}: {x} vs {z} ({r:?})");
+                } else {
+                    proptest::prop_assert!(r.root.is_none(), "{finder:?}: {r:?} without a zero");
+                }
+            }
+        }
+
+        /// Two zeros 1e-6 apart, and a double zero before a simple one: the first of the pair
+        /// is found (to 1e-7: with p' there about 1e-6 of p's scale, f64 rounding moves the
+        /// zero by about 1e-9, and the finders stop within their tolerance of a point where p
+        /// changes sign); the double zero is found or passed (no sign change there), never
+        /// anything else.
+        #[test]
+        fn exact_finders_on_pairs_and_double_zeros(a in 0.05f64..0.9, gap in 0.02f64..0.09) {
+            let pair = planted(&[a, a + 1e-6, 0.97], &[], 1.0);
+            let double = planted(&[a, a, a + gap], &[(0.5, 0.2)], 1.0);
+            for finder in RootFinder::EXACT {
+                let x = solve(finder, &pair).root.unwrap_or(f64::NAN);
+                proptest::prop_assert!((x - a).abs() < 1e-7, "{finder:?} pair: {x} vs {a}");
+                let x = solve(finder, &double).root.unwrap_or(f64::NAN);
+                proptest::prop_assert!(
+                    (x - a).abs() < 1e-5 || (x - a - gap).abs() < 1e-9,
+                    "{finder:?} double: {x} vs {a} or {}", a + gap
+                );
+            }
+        }
+    }
 }

@@ -82,17 +82,22 @@ pub enum Error {
 /// Renders scenes, on the GPU or on the CPU.
 ///
 /// The GPU renderer keeps its pipelines (one per kernel and degree) between frames; create
-/// one and reuse it. The CPU renderer is the f64 reference: slower, and what the GPU's
-/// results are checked against.
+/// one and reuse it. [`Renderer::auto`] picks what `surfcast render` picks. The CPU fast
+/// path and the f64 reference agree to the reference's tolerance; the reference is what the
+/// others are checked against.
 #[derive(Debug)]
 pub struct Renderer {
     backend: Backend,
+    chosen: Option<String>,
 }
 
 #[derive(Debug)]
 enum Backend {
     Gpu(Box<surfcast_gpu::Renderer>),
-    Cpu,
+    /// The CPU fast path (packets of rays in SIMD registers, f64 polish).
+    Cpu(surfcast_core::packet::FastOptions),
+    /// The f64 reference renderer.
+    Reference,
 }
 
 impl Renderer {
@@ -103,10 +108,37 @@ impl Renderer {
         Renderer::with_options(&Context::new()?, RendererOptions::default())
     }
 
-    /// A GPU renderer where there is an adapter, else the CPU renderer (what the `surfcast`
-    /// command does).
+    /// The renderer `surfcast render` uses by default: the GPU kernels on a hardware
+    /// adapter (discrete, integrated or virtual GPU), the CPU fast path where the only
+    /// adapter is a software one (lavapipe, llvmpipe, SwiftShader), is GL-only, fails to
+    /// create a device, or there is none. [`Renderer::describe`] and [`Renderer::chosen`]
+    /// say which and why.
+    pub fn auto() -> Renderer {
+        match surfcast_gpu::auto_backend() {
+            surfcast_gpu::AutoBackend::Gpu(context) => {
+                let why = format!("hardware adapter {}", context.adapter_description());
+                match Renderer::with_options(&context, RendererOptions::default()) {
+                    Ok(r) => r.because(why),
+                    Err(e) => Renderer::cpu().because(format!("{e}")),
+                }
+            }
+            surfcast_gpu::AutoBackend::Cpu { reason } => Renderer::cpu().because(reason),
+        }
+    }
+
+    /// A GPU renderer where there is an adapter, else the CPU fast path.
     pub fn gpu_or_cpu() -> Renderer {
         Renderer::new().unwrap_or_else(|_| Renderer::cpu())
+    }
+
+    fn because(mut self, why: String) -> Renderer {
+        self.chosen = Some(why);
+        self
+    }
+
+    /// Why [`Renderer::auto`] chose this backend (`None` for the other constructors).
+    pub fn chosen(&self) -> Option<&str> {
+        self.chosen.as_deref()
     }
 
     /// A GPU renderer on the application's own device and queue. Create the device with
@@ -121,13 +153,31 @@ impl Renderer {
     pub fn with_options(context: &Context, options: RendererOptions) -> Result<Renderer, Error> {
         Ok(Renderer {
             backend: Backend::Gpu(Box::new(surfcast_gpu::Renderer::new(context, options)?)),
+            chosen: None,
         })
     }
 
-    /// The f64 CPU reference renderer.
+    /// The CPU fast path: rows of rays fused from coefficients to shading, the root search
+    /// in packets of rays in SIMD registers (f32 where the view allows, else f64), every hit
+    /// polished in f64; the same pictures as [`Renderer::reference`] to its tolerance.
     pub fn cpu() -> Renderer {
+        Renderer::cpu_with(surfcast_core::packet::FastOptions::default())
+    }
+
+    /// The CPU fast path with a chosen search precision or instruction set.
+    pub fn cpu_with(options: surfcast_core::packet::FastOptions) -> Renderer {
         Renderer {
-            backend: Backend::Cpu,
+            backend: Backend::Cpu(options),
+            chosen: None,
+        }
+    }
+
+    /// The f64 CPU reference renderer (one ray at a time, the scene's root finder): what
+    /// every other path is tested against.
+    pub fn reference() -> Renderer {
+        Renderer {
+            backend: Backend::Reference,
+            chosen: None,
         }
     }
 
@@ -135,7 +185,8 @@ impl Renderer {
     pub fn render(&self, scene: &Scene) -> Result<Frame, Error> {
         Ok(match &self.backend {
             Backend::Gpu(r) => r.render(scene)?,
-            Backend::Cpu => surfcast_core::render_cpu(scene)?,
+            Backend::Cpu(options) => surfcast_core::render_fast_with(scene, options)?.frame,
+            Backend::Reference => surfcast_core::render_cpu(scene)?,
         })
     }
 
@@ -149,7 +200,7 @@ impl Renderer {
     ) -> Result<TextureFrame, Error> {
         match &self.backend {
             Backend::Gpu(r) => Ok(r.render_to_texture(scene, target)?),
-            Backend::Cpu => Err(Error::NeedsGpu("render_to_texture")),
+            Backend::Cpu(_) | Backend::Reference => Err(Error::NeedsGpu("render_to_texture")),
         }
     }
 
@@ -158,15 +209,16 @@ impl Renderer {
     pub fn gpu(&self) -> Option<&surfcast_gpu::Renderer> {
         match &self.backend {
             Backend::Gpu(r) => Some(r),
-            Backend::Cpu => None,
+            Backend::Cpu(_) | Backend::Reference => None,
         }
     }
 
-    /// "gpu: ADAPTER" or "cpu (f64)".
+    /// "gpu: ADAPTER", "cpu (packets, f64 polish)" or "cpu (f64 reference)".
     pub fn describe(&self) -> String {
         match &self.backend {
             Backend::Gpu(r) => format!("gpu: {}", r.context().adapter_description()),
-            Backend::Cpu => "cpu (f64)".into(),
+            Backend::Cpu(_) => "cpu (packets, f64 polish)".into(),
+            Backend::Reference => "cpu (f64 reference)".into(),
         }
     }
 }
@@ -182,7 +234,8 @@ mod tests {
             .into();
         assert!(matches!(e, Error::Scene(_)));
         assert!(!e.to_string().contains('\n'), "{e}");
-        assert_eq!(Renderer::cpu().describe(), "cpu (f64)");
-        assert!(Renderer::cpu().gpu().is_none());
+        assert_eq!(Renderer::cpu().describe(), "cpu (packets, f64 polish)");
+        assert_eq!(Renderer::reference().describe(), "cpu (f64 reference)");
+        assert!(Renderer::cpu().gpu().is_none() && Renderer::cpu().chosen().is_none());
     }
 }

@@ -962,4 +962,76 @@ mod tests {
             }
         }
     }
+    /// Bernstein coefficients on [0, 1] of Π (t - r_i) · Π ((t - re)² + im²).
+    fn planted(roots: &[f64], pairs: &[(f64, f64)]) -> Vec<f64> {
+        let mut a = vec![1.0];
+        let mul = |a: &Vec<f64>, f: &[f64]| {
+            let mut out = vec![0.0; a.len() + f.len() - 1];
+            for (i, x) in a.iter().enumerate() {
+                for (j, y) in f.iter().enumerate() {
+                    out[i + j] += x * y;
+                }
+            }
+            out
+        };
+        for &r in roots {
+            a = mul(&a, &[-r, 1.0]);
+        }
+        for &(re, im) in pairs {
+            a = mul(&a, &[re * re + im * im, -2.0 * re, 1.0]);
+        }
+        bernstein::from_power(&a)
+    }
+
+    /// The packet search as a frame runs it on one ray: the packet's answer, polished, or the
+    /// f64 reference where the packet is unsure or its bracket shows no sign change.
+    fn packet_root(level: SimdLevel, f64_search: bool, c: &[f64], tolerance: f64) -> Option<f64> {
+        let n = c.len();
+        let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let c: Vec<f64> = c.iter().map(|x| x / scale).collect();
+        let tol32 = search_tolerance(tolerance, 1.0, f64_search);
+        let res = search_rays(level, n, f64_search, &c, tol32, 200)[0];
+        let settings = crate::RootSettings {
+            tolerance,
+            ..Default::default()
+        };
+        let reference =
+            || roots::smallest_root(&c, 0.0, 1.0, &settings, &mut RootScratch::default()).root;
+        match res.status {
+            LaneStatus::Miss => None,
+            LaneStatus::Hit => polish(&c, res, tolerance).map_or_else(reference, |(x, _)| Some(x)),
+            _ => reference(),
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(120))]
+
+        /// Planted zeros and complex pairs, degrees 1 to 12: at every instruction set, in f32
+        /// and f64, the smallest zero in [0, 1] is found to 1e-9 (or none where there is none),
+        /// as the f64 finders find it.
+        #[test]
+        fn packets_find_the_smallest_planted_zero(
+            roots in proptest::collection::vec(-0.5f64..1.5, 1..7),
+            pairs in proptest::collection::vec((0.0f64..1.0, 1e-3f64..0.3), 0..3),
+        ) {
+            let mut sorted = roots.clone();
+            sorted.sort_by(f64::total_cmp);
+            proptest::prop_assume!(sorted.windows(2).all(|w| w[1] - w[0] > 1e-3));
+            proptest::prop_assume!(roots.iter().all(|r| r.abs() > 1e-3 && (r - 1.0).abs() > 1e-3));
+            let z = roots.iter().copied().filter(|r| (0.0..=1.0).contains(r)).fold(f64::INFINITY, f64::min);
+            let c = planted(&roots, &pairs);
+            for level in SimdLevel::available() {
+                for f64_search in [false, true] {
+                    let x = packet_root(level, f64_search, &c, 1e-10);
+                    if z.is_finite() {
+                        let x = x.unwrap_or(f64::NAN);
+                        proptest::prop_assert!((x - z).abs() < 1e-9, "{level:?} f64 {f64_search}: {x} vs {z}");
+                    } else {
+                        proptest::prop_assert!(x.is_none(), "{level:?} f64 {f64_search}: {x:?} without a zero");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -435,9 +435,9 @@ fn hard_cases_stay_within_their_bounds() {
         )
     });
     println!(
-        "| case | stresses | cpu f64: mask %, depth p99, ms | gpu f32: mask %, depth p99, ms | gpu f32 + f64 polish | gpu default (auto f64) |"
+        "| case | stresses | cpu f64: mask %, depth p99, ms | cpu fast path | gpu f32: mask %, depth p99, ms | gpu f32 + f64 polish | gpu default (auto f64) |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     let fmt =
         |e: &ErrorStats, ms: f64| format!("{:.2}, {:.1e}, {ms:.1}", e.mask_percent, e.depth_p99);
     // GPU bounds are checked after the whole table is printed.
@@ -466,7 +466,18 @@ fn hard_cases_stay_within_their_bounds() {
                 case.cpu,
             );
         }
-        let mut row = format!("| {name} | {} | {} |", case.stresses, fmt(&e_cpu, cpu_ms));
+        // The CPU fast path (packets, f32 or f64 search by the view's risk, f64 polish)
+        // within the same bounds as the reference.
+        let (fast, fast_ms) = timed(|| surfcast_core::render_fast(s).expect("fast"));
+        check_clean(name, "cpu fast", &fast, &reference, cap);
+        let e_fast = accuracy::compare(&fast, &reference, &fr);
+        within(name, "cpu fast", &e_fast, case.cpu);
+        let mut row = format!(
+            "| {name} | {} | {} | {} |",
+            case.stresses,
+            fmt(&e_cpu, cpu_ms),
+            fmt(&e_fast, fast_ms)
+        );
         if let Some((auto, f32_only, polished)) = &renderers {
             let (g32, ms32) = timed(|| f32_only.render(s).expect("gpu"));
             let (g64, ms64) = timed(|| polished.render(s).expect("gpu"));

@@ -53,6 +53,30 @@ impl Renderer {
                 target.height()
             )));
         }
+        if self.options().cpu_texture_frames {
+            let fast = surfcast_core::render_fast_with(scene, &Default::default())?;
+            let t = Instant::now();
+            self.context().queue.write_texture(
+                target.as_image_copy(),
+                &fast.frame.rgba,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * width),
+                    rows_per_image: Some(height),
+                },
+                target.size(),
+            );
+            let mut timings = fast.frame.timings;
+            timings.push(StageTiming {
+                stage: "upload",
+                seconds: t.elapsed().as_secs_f64(),
+            });
+            return Ok(TextureFrame {
+                timings,
+                stats: fast.frame.stats,
+                remedy: None,
+            });
+        }
         let t = Instant::now();
         let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
         let mut timings = vec![StageTiming {

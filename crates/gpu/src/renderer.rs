@@ -70,6 +70,10 @@ pub struct RendererOptions {
     /// limits ([`ConstantSpace::for_limits`]); `Some` forces one (storage fails to create
     /// pipelines on a device that binds too few storage buffers).
     pub constant_space: Option<ConstantSpace>,
+    /// Texture frames ([`Renderer::render_to_texture`]) rendered by the CPU fast path
+    /// (`surfcast_core::packet`) and uploaded, instead of by the kernels: what the viewer
+    /// does on a software adapter (lavapipe), where the CPU path is the faster one.
+    pub cpu_texture_frames: bool,
 }
 
 impl Default for RendererOptions {
@@ -84,6 +88,7 @@ impl Default for RendererOptions {
             roots_workgroup: [8, 8],
             fused_roots: false,
             constant_space: None,
+            cpu_texture_frames: false,
         }
     }
 }

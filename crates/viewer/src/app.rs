@@ -180,6 +180,21 @@ impl ViewerApp {
         app
     }
 
+    /// Draws the view with the GPU kernels (`false`) or the CPU fast path (`true`), whatever
+    /// the adapter; by default the CPU on a software adapter (lavapipe), as `surfcast render
+    /// --backend auto` does. The next frame is drawn the new way.
+    pub fn set_cpu_frames(&mut self, cpu_frames: bool) -> Result<(), String> {
+        let gpu = self.gpu.as_mut().map_err(|e| e.clone())?;
+        gpu.set_cpu_frames(cpu_frames)?;
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// Whether the view is drawn by the CPU fast path.
+    pub fn cpu_frames(&self) -> bool {
+        self.gpu.as_ref().is_ok_and(|g| g.cpu_frames())
+    }
+
     /// Saves the scene to `path` on every valid change from now on.
     pub fn with_autosave(mut self, path: PathBuf) -> Self {
         self.set_autosave(path);

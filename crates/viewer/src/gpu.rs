@@ -12,10 +12,13 @@ use crate::worker::Worker;
 /// The renderer's options in the viewer: the defaults (f64 polish, the f64 CPU fallback
 /// where f32 cannot resolve the view), with passes timed on the wall clock. Measured under
 /// eframe on lavapipe: GPU timestamps read near zero there (roots 2.3 ms where the wall clock
-/// says 163 ms), while the same device reads right from the CLI and under kittest.
-fn renderer_options() -> RendererOptions {
+/// says 163 ms), while the same device reads right from the CLI and under kittest. On a
+/// software adapter (lavapipe, llvmpipe), as `surfcast render --backend auto` does, frames
+/// are drawn by the CPU fast path on the render thread and uploaded into the texture.
+fn renderer_options(cpu_frames: bool) -> RendererOptions {
     RendererOptions {
         gpu_timestamps: false,
+        cpu_texture_frames: cpu_frames,
         ..RendererOptions::default()
     }
 }
@@ -33,6 +36,19 @@ pub struct Gpu {
     spare: Vec<wgpu::Texture>,
     /// The context the worker wakes when a job is done.
     egui_context: egui::Context,
+    /// Frames are drawn by the CPU fast path and uploaded (on a software adapter).
+    cpu_frames: bool,
+}
+
+fn describe(context: &Context, cpu_frames: bool) -> String {
+    if cpu_frames {
+        format!(
+            "{} (frames on the CPU fast path)",
+            context.adapter_description()
+        )
+    } else {
+        context.adapter_description()
+    }
 }
 
 impl Gpu {
@@ -44,13 +60,15 @@ impl Gpu {
             render_state.queue.clone(),
             render_state.adapter.get_info(),
         );
+        let cpu_frames = !surfcast_gpu::is_hardware(&context.info);
         let renderer = Arc::new(
-            Renderer::new(&context, renderer_options())
+            Renderer::new(&context, renderer_options(cpu_frames))
                 .map_err(|e| format!("cannot start the GPU renderer: {e}"))?,
         );
         Ok(Gpu {
             render_state: render_state.clone(),
-            adapter: context.adapter_description(),
+            adapter: describe(&context, cpu_frames),
+            cpu_frames,
             worker: Worker::start(renderer.clone(), ctx.clone()),
             renderer,
             context,
@@ -64,12 +82,24 @@ impl Gpu {
     /// buffers are rebuilt, the shown texture stays.
     pub fn restart(&mut self) -> Result<(), String> {
         let renderer = Arc::new(
-            Renderer::new(&self.context, renderer_options())
+            Renderer::new(&self.context, renderer_options(self.cpu_frames))
                 .map_err(|e| format!("cannot restart the GPU renderer: {e}"))?,
         );
         self.worker = Worker::start(renderer.clone(), self.egui_context.clone());
         self.renderer = renderer;
         Ok(())
+    }
+
+    /// Draws frames with the GPU kernels (`false`) or the CPU fast path (`true`) from now
+    /// on, whatever the adapter (the default: the CPU on a software adapter).
+    pub fn set_cpu_frames(&mut self, cpu_frames: bool) -> Result<(), String> {
+        self.cpu_frames = cpu_frames;
+        self.adapter = describe(&self.context, cpu_frames);
+        self.restart()
+    }
+
+    pub fn cpu_frames(&self) -> bool {
+        self.cpu_frames
     }
 
     pub fn has_f64(&self) -> bool {

@@ -266,6 +266,8 @@ fn the_stats_strip_reports_iterations_and_the_precision_choice_changes_the_passe
     let Some(mut h) = harness("the_stats_strip_reports_iterations") else {
         return;
     };
+    // The precision choice is the GPU kernels': draw with them whatever the adapter.
+    h.state_mut().set_cpu_frames(false).expect("gpu frames");
     settle(&mut h);
     let frame = h.state().shown_frame().cloned().expect("a frame");
     assert!(frame.stats.rays_searched > 0);
@@ -285,6 +287,36 @@ fn the_stats_strip_reports_iterations_and_the_precision_choice_changes_the_passe
     settle(&mut h);
     assert!(
         !h.state().passes().contains(&"polish"),
+        "{:?}",
+        h.state().passes()
+    );
+}
+
+/// On a software adapter (lavapipe) the view is drawn by the CPU fast path, as `surfcast
+/// render --backend auto` renders; on hardware by the kernels. Either way frames arrive.
+#[test]
+fn software_adapters_draw_with_the_cpu_fast_path() {
+    let Some(ctx) = surfcast_gpu::testing::context_or_skip("software_adapters_draw_with_the_cpu")
+    else {
+        return;
+    };
+    let Some(mut h) = harness("software_adapters_draw_with_the_cpu") else {
+        return;
+    };
+    settle(&mut h);
+    let software = !surfcast_gpu::is_hardware(&ctx.info);
+    assert_eq!(h.state().cpu_frames(), software);
+    assert_eq!(
+        h.query_by_label_contains("frames on the CPU fast path")
+            .is_some(),
+        software
+    );
+    let frame = h.state().shown_frame().cloned().expect("a frame");
+    assert!(frame.stats.rays_searched > 0);
+    // The kernels' passes (clip) only where the kernels drew.
+    assert_eq!(
+        h.state().passes().contains(&"clip"),
+        !software,
         "{:?}",
         h.state().passes()
     );

@@ -167,7 +167,7 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
 
     let context = match args.backend {
         Backend::Auto => match surfcast_gpu::auto_backend() {
-            surfcast_gpu::AutoBackend::Gpu(context) => Some(context),
+            surfcast_gpu::AutoBackend::Gpu(context) => Some(*context),
             surfcast_gpu::AutoBackend::Cpu { reason } => {
                 log::info!("backend auto: cpu, as {reason}");
                 None

@@ -679,7 +679,7 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         Backend::Auto => match surfcast_gpu::auto_backend() {
             surfcast_gpu::AutoBackend::Gpu(context) => {
                 chosen = Some(format!("gpu ({})", context.adapter_description()));
-                render_gpu_on(context, &scene, args.explain, args.cull, out)?
+                render_gpu_on(*context, &scene, args.explain, args.cull, out)?
             }
             surfcast_gpu::AutoBackend::Cpu { reason } => {
                 chosen = Some(format!("cpu, as {reason}"));

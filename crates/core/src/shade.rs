@@ -238,7 +238,7 @@ pub fn linear_to_srgb8(c: [f64; 3]) -> [u8; 4] {
     });
     let q = |x: f64| {
         // NaN clamps to 0 in `to_rgba8`'s cast; so it does here.
-        if !(x > 0.0) {
+        if x.is_nan() || x <= 0.0 {
             return 0u8;
         }
         steps.partition_point(|&s| s <= x) as u8

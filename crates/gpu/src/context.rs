@@ -193,7 +193,7 @@ async fn adapter_on(descriptor: wgpu::InstanceDescriptor) -> Result<wgpu::Adapte
 #[derive(Debug)]
 pub enum AutoBackend {
     /// A hardware adapter (discrete, integrated or virtual GPU) with a working device.
-    Gpu(Context),
+    Gpu(Box<Context>),
     /// The CPU fast path: no adapter, a GL-only one, a software one (lavapipe, llvmpipe,
     /// SwiftShader: `DeviceType::Cpu`), or one that failed to create a device.
     Cpu { reason: String },
@@ -246,7 +246,7 @@ pub fn auto_backend() -> AutoBackend {
             };
         }
         match Context::from_adapter(adapter).await {
-            Ok(c) => AutoBackend::Gpu(c),
+            Ok(c) => AutoBackend::Gpu(Box::new(c)),
             Err(e) => AutoBackend::Cpu {
                 reason: format!("{e}"),
             },

@@ -878,7 +878,7 @@ pub fn search_rays(
     tolerance: f64,
     max_iterations: u32,
 ) -> Vec<LaneResult> {
-    assert!((2..=MAX_PACKET_DEGREE + 1).contains(&n) && rays.len() % n == 0);
+    assert!((2..=MAX_PACKET_DEGREE + 1).contains(&n) && rays.len().is_multiple_of(n));
     let count = rays.len() / n;
     let mut queue = Vec::with_capacity(rays.len());
     for c in rays.chunks(n) {

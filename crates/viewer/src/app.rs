@@ -190,6 +190,13 @@ impl ViewerApp {
         Ok(())
     }
 
+    /// Turns the camera as a mouse drag of (dx, dy) points would (for measurements and
+    /// scripted views).
+    pub fn orbit_by(&mut self, dx: f32, dy: f32) {
+        self.orbit.drag(dx, dy);
+        self.set_camera_from_orbit();
+    }
+
     /// Whether the view is drawn by the CPU fast path.
     pub fn cpu_frames(&self) -> bool {
         self.gpu.as_ref().is_ok_and(|g| g.cpu_frames())

@@ -200,6 +200,8 @@ struct RowOut<'a> {
 struct RowScratch {
     /// c_k of pixel p at k·W + p.
     coeffs: Vec<f64>,
+    /// Each pixel's clip interval, (NaN, NaN) for none.
+    intervals: Vec<(f64, f64)>,
     /// Queued rays: pixel, interval, normalised coefficients on it.
     pixels: Vec<(u32, f64, f64)>,
     queue: Vec<f64>,
@@ -367,11 +369,12 @@ fn render_row(
     // restricted to their clip interval in packets, and those still of one sign miss too.
     scratch.pixels.clear();
     scratch.queue.clear();
+    clip_row(level, frustum, v, &mut scratch.intervals);
     for p in 0..width {
-        let u = frustum.u_of_column(p as u32);
-        let Some((w0, w1)) = frustum.clip_interval(u, v) else {
+        let (w0, w1) = scratch.intervals[p];
+        if w0.is_nan() {
             continue;
-        };
+        }
         counts.searched += 1;
         let first = scratch.coeffs[p];
         let one_signed = (1..n).all(|k| {
@@ -517,6 +520,84 @@ fn shade_hit(
         normal,
         back,
         rgba: shade::linear_to_srgb8(linear),
+    }
+}
+
+/// Every pixel's clip interval [w0, w1] of row v, (NaN, NaN) where the ray misses the clip
+/// region: [`Frustum::clip_interval`] for each pixel, in lanes for the clip sphere (the same
+/// operations in the same order, none fused, so the same bits), one pixel at a time for the
+/// other shapes.
+fn clip_row(level: SimdLevel, frustum: &Frustum, v: f64, out: &mut Vec<(f64, f64)>) {
+    let width = frustum.width as usize;
+    out.clear();
+    if frustum.shape == crate::camera::ClipShape::Sphere {
+        out.resize(width, (f64::NAN, f64::NAN));
+        dispatch(level, ClipSphereRow { frustum, v, out });
+        return;
+    }
+    out.extend((0..width).map(|p| {
+        frustum
+            .clip_interval(frustum.u_of_column(p as u32), v)
+            .unwrap_or((f64::NAN, f64::NAN))
+    }));
+}
+
+struct ClipSphereRow<'a> {
+    frustum: &'a Frustum,
+    v: f64,
+    out: &'a mut [(f64, f64)],
+}
+
+impl LaneKernel for ClipSphereRow<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
+        clip_sphere_lanes::<L64>(self);
+    }
+}
+
+#[inline(always)]
+fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
+    let f = k.frustum;
+    let width = f.width as usize;
+    let columns = f64::from(f.width - 1);
+    let s2 = (2.0 * k.v - 1.0) * f.ty;
+    let oc = f.eye - f.clip.center;
+    let c = oc.dot(oc) - f.clip.radius * f.clip.radius;
+    let span = f.z_far - f.z_near;
+    let mut p0 = 0;
+    while p0 < width {
+        let count = L.min(width - p0);
+        let mut w0 = [f64::NAN; L];
+        let mut w1 = [f64::NAN; L];
+        for l in 0..L {
+            let u = (p0 + l) as f64 / columns;
+            let s1 = (2.0 * u - 1.0) * f.tx;
+            // D(u, v) = fwd + right s1 + up s2, as `Frustum::direction` adds it.
+            let dx = f.fwd.x + f.right.x * s1 + f.up.x * s2;
+            let dy = f.fwd.y + f.right.y * s1 + f.up.y * s2;
+            let dz = f.fwd.z + f.right.z * s1 + f.up.z * s2;
+            let a = dx * dx + dy * dy + dz * dz;
+            let half_b = dx * oc.x + dy * oc.y + dz * oc.z;
+            let disc = half_b * half_b - a * c;
+            let sq = disc.sqrt();
+            let q = -(half_b + half_b.signum() * sq);
+            let (z0, z1) = if q == 0.0 {
+                (-sq / a, sq / a)
+            } else {
+                (q / a, c / q)
+            };
+            let (lo, hi) = (z0.min(z1), z0.max(z1));
+            let a0 = ((lo - f.z_near) / span).max(0.0);
+            let a1 = ((hi - f.z_near) / span).min(1.0);
+            let inside = !(disc <= 0.0 || a == 0.0) && a0 < a1;
+            w0[l] = if inside { a0 } else { f64::NAN };
+            w1[l] = if inside { a1 } else { f64::NAN };
+        }
+        for l in 0..count {
+            k.out[p0 + l] = (w0[l], w1[l]);
+        }
+        p0 += count;
     }
 }
 
@@ -962,6 +1043,28 @@ mod tests {
             }
         }
     }
+    /// The lanes' clip intervals are the scalar ones, bit for bit, at every level.
+    #[test]
+    fn clip_rows_equal_clip_interval() {
+        for name in ["sphere", "barth_sextic", "zitrus", "dingdong_unclipped"] {
+            let scene = small(name, 37);
+            let fr = scene.frustum().expect("view");
+            for level in SimdLevel::available() {
+                let mut row = Vec::new();
+                for r in 0..fr.height {
+                    let v = fr.v_of_row(r);
+                    clip_row(level, &fr, v, &mut row);
+                    for p in 0..fr.width {
+                        let expected = fr.clip_interval(fr.u_of_column(p), v);
+                        let got = row[p as usize];
+                        let got = (!got.0.is_nan()).then_some(got);
+                        assert_eq!(got, expected, "{name} {level:?} ({p}, {r})");
+                    }
+                }
+            }
+        }
+    }
+
     /// Bernstein coefficients on [0, 1] of Π (t - r_i) · Π ((t - re)² + im²).
     fn planted(roots: &[f64], pairs: &[(f64, f64)]) -> Vec<f64> {
         let mut a = vec![1.0];

@@ -209,6 +209,11 @@ struct RowScratch {
     results: Vec<LaneResult>,
     /// Per queued ray: the root in w, iterations, converged.
     hits: Vec<(Option<f64>, u32, bool)>,
+    /// First split points of the queued rays.
+    seed: Vec<f64>,
+    /// The last row this thread rendered, and its roots per column (NaN for none).
+    last_row: Option<usize>,
+    roots_above: Vec<f64>,
     roots: RootScratch,
 }
 
@@ -429,12 +434,24 @@ fn render_row(
     scratch
         .results
         .resize(scratch.pixels.len(), LaneResult::default());
+    // Seeds: the root of the same column in the row above, where this thread rendered it.
+    let above = scratch.last_row.is_some_and(|last| last + 1 == r);
+    scratch.seed.clear();
+    for &(p, w0, w1) in &scratch.pixels {
+        let w = if above {
+            scratch.roots_above[p as usize]
+        } else {
+            f64::NAN
+        };
+        scratch.seed.push((w - w0) / (w1 - w0));
+    }
     search_queue(
         level,
         n,
         f64_search,
         &scratch.queue,
         &scratch.tolerance,
+        &scratch.seed,
         scene.render.max_iterations,
         &mut scratch.results,
     );
@@ -476,6 +493,13 @@ fn render_row(
         scratch.hits.push((w, iterations, converged));
     }
     clock.polish += t.elapsed().as_secs_f64();
+
+    scratch.roots_above.clear();
+    scratch.roots_above.resize(width, f64::NAN);
+    for (&(p, _, _), &(w, _, _)) in scratch.pixels.iter().zip(&scratch.hits) {
+        scratch.roots_above[p as usize] = w.unwrap_or(f64::NAN);
+    }
+    scratch.last_row = Some(r);
 
     // 5. Shade.
     let t = Instant::now();
@@ -880,6 +904,8 @@ struct SearchQueue<'a, const N: usize> {
     f64_search: bool,
     queue: &'a [f64],
     tolerance: &'a [f64],
+    /// First split point per ray (NaN for none).
+    seed: &'a [f64],
     max_iterations: u32,
     out: &'a mut [LaneResult],
 }
@@ -905,29 +931,33 @@ fn run_queue<T: Real, const N: usize, const L: usize, const FMA: bool>(q: Search
         let mut c = [[T::ZERO; L]; N];
         let mut live = [false; L];
         let mut tol = [T::ONE; L];
+        let mut seed = [T::from_f64(f64::NAN); L];
         for l in 0..count {
             let ray = start + l;
             // A ray with a NaN tolerance is one the reference must settle.
             live[l] = !q.tolerance[ray].is_nan();
             tol[l] = T::from_f64(q.tolerance[ray]);
+            seed[l] = T::from_f64(q.seed[ray]);
             for k in 0..N {
                 c[k][l] = T::from_f64(q.queue[ray * N + k]);
             }
         }
         let mut out = [LaneResult::default(); L];
-        search_packet::<T, N, L, FMA>(&c, live, tol, q.max_iterations, &mut out);
+        search_packet::<T, N, L, FMA>(&c, live, tol, seed, q.max_iterations, &mut out);
         q.out[start..start + count].copy_from_slice(&out[..count]);
         start += count;
     }
 }
 
 /// Runs the packet search over `queue` (rays of n coefficients each) at `level`.
+#[allow(clippy::too_many_arguments)]
 fn search_queue(
     level: SimdLevel,
     n: usize,
     f64_search: bool,
     queue: &[f64],
     tolerance: &[f64],
+    seed: &[f64],
     max_iterations: u32,
     out: &mut [LaneResult],
 ) {
@@ -938,6 +968,7 @@ fn search_queue(
                     f64_search,
                     queue,
                     tolerance,
+                    seed,
                     max_iterations,
                     out,
                 }),)*
@@ -969,7 +1000,17 @@ pub fn search_rays(
     }
     let tol = vec![tolerance; count];
     let mut out = vec![LaneResult::default(); count];
-    search_queue(level, n, f64_search, &queue, &tol, max_iterations, &mut out);
+    let seed = vec![f64::NAN; count];
+    search_queue(
+        level,
+        n,
+        f64_search,
+        &queue,
+        &tol,
+        &seed,
+        max_iterations,
+        &mut out,
+    );
     out
 }
 
@@ -1088,12 +1129,20 @@ mod tests {
 
     /// The packet search as a frame runs it on one ray: the packet's answer, polished, or the
     /// f64 reference where the packet is unsure or its bracket shows no sign change.
-    fn packet_root(level: SimdLevel, f64_search: bool, c: &[f64], tolerance: f64) -> Option<f64> {
+    fn packet_root(
+        level: SimdLevel,
+        f64_search: bool,
+        c: &[f64],
+        tolerance: f64,
+        seed: f64,
+    ) -> Option<f64> {
         let n = c.len();
         let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let c: Vec<f64> = c.iter().map(|x| x / scale).collect();
         let tol32 = search_tolerance(tolerance, 1.0, f64_search);
-        let res = search_rays(level, n, f64_search, &c, tol32, 200)[0];
+        let mut out = [LaneResult::default()];
+        search_queue(level, n, f64_search, &c, &[tol32], &[seed], 200, &mut out);
+        let res = out[0];
         let settings = crate::RootSettings {
             tolerance,
             ..Default::default()
@@ -1112,11 +1161,12 @@ mod tests {
 
         /// Planted zeros and complex pairs, degrees 1 to 12: at every instruction set, in f32
         /// and f64, the smallest zero in [0, 1] is found to 1e-9 (or none where there is none),
-        /// as the f64 finders find it.
+        /// as the f64 finders find it, with and without a first split point (a neighbour's root).
         #[test]
         fn packets_find_the_smallest_planted_zero(
             roots in proptest::collection::vec(-0.5f64..1.5, 1..7),
             pairs in proptest::collection::vec((0.0f64..1.0, 1e-3f64..0.3), 0..3),
+            seed in 0.0f64..1.0,
         ) {
             let mut sorted = roots.clone();
             sorted.sort_by(f64::total_cmp);
@@ -1125,8 +1175,8 @@ mod tests {
             let z = roots.iter().copied().filter(|r| (0.0..=1.0).contains(r)).fold(f64::INFINITY, f64::min);
             let c = planted(&roots, &pairs);
             for level in SimdLevel::available() {
-                for f64_search in [false, true] {
-                    let x = packet_root(level, f64_search, &c, 1e-10);
+                for (f64_search, seed) in [(false, f64::NAN), (true, f64::NAN), (false, seed), (true, seed)] {
+                    let x = packet_root(level, f64_search, &c, 1e-10, seed);
                     if z.is_finite() {
                         let x = x.unwrap_or(f64::NAN);
                         proptest::prop_assert!((x - z).abs() < 1e-9, "{level:?} f64 {f64_search}: {x} vs {z}");

@@ -118,6 +118,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     c: &[[T; L]; N],
     live: [bool; L],
     tolerance: [T; L],
+    seed: [T; L],
     max_iterations: u32,
     out: &mut [LaneResult; L],
 ) {
@@ -147,8 +148,12 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     let mut status = [T::from_f64(IDLE); L];
     let mut x_out = [T::ZERO; L];
     let mut radius = [T::ZERO; L];
+    // A seed in (0, 1) (a neighbour's root) is the first split point instead of the
+    // polygon's first zero: any split point keeps the search exact, a good one saves steps.
+    let mut seeded = [zero_mask; L];
     for l in 0..L {
         done[l] = m::<T>(!live[l]);
+        seeded[l] = m::<T>(seed[l] > eps) & m::<T>(seed[l] < T::ONE - eps);
     }
     loop {
         if done.iter().all(|&x| on::<T>(x)) {
@@ -216,11 +221,15 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         // vector code.
         let mut restart = [zero_mask; L];
         let mut split = [zero_mask; L];
+        let mut seeded_now = [zero_mask; L];
         for l in 0..L {
             let active = !done[l];
             let step = (x[l] - previous[l]).abs();
-            let converged =
-                (has_previous[l] & m::<T>(step < tolerance[l])) | m::<T>(width[l] < tolerance[l]);
+            let seeding = seeded[l] & found[l] & m::<T>(k_sel[l] > T::ZERO);
+            seeded_now[l] = seeding;
+            let converged = ((has_previous[l] & m::<T>(step < tolerance[l]))
+                | m::<T>(width[l] < tolerance[l]))
+                & !seeding;
             let capped = m::<T>(iterations[l] >= cap);
             let empty = !found[l];
             let unsure_empty = empty & m::<T>(min_abs[l] <= error[l]);
@@ -262,7 +271,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             t[l] = pick(
                 restart[l],
                 pick(m::<T>(back > T::ZERO), back, T::ZERO),
-                s[l],
+                pick(seeded_now[l], seed[l], s[l]),
             );
         }
         for k in 0..N {
@@ -299,8 +308,10 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
                 start_error + step_error,
                 pick(split[l], error[l] + step_error, error[l]),
             );
-            previous[l] = pick(split[l], x[l], previous[l]);
-            has_previous[l] = !restart[l] & (split[l] | has_previous[l]);
+            let estimated = split[l] & !seeded_now[l];
+            previous[l] = pick(estimated, x[l], previous[l]);
+            has_previous[l] = !restart[l] & (estimated | has_previous[l]);
+            seeded[l] = T::Mask::default();
             iterations[l] = pick(restart[l] | split[l], iterations[l] + T::ONE, iterations[l]);
         }
     }

@@ -958,7 +958,11 @@ mod tests {
                 let r = solve(finder, &c);
                 if z.is_finite() {
                     let x = r.root.unwrap_or(f64::NAN);
-                    proptest::prop_assert!((x - z).abs() < 1e-9, "{finder:?}: {x} vs {z} ({r:?})");
+                    // f64 rounding of the coefficients alone moves z by up to about
+                    // ε Σ|c_k| / |p'(z)|: the bound allows that (×1e3) beyond 1e-9.
+                    let slope = bernstein::eval(&bernstein::derivative(&c), z).abs();
+                    let bound = 1e-9 + 1e3 * f64::EPSILON * c.iter().map(|v| v.abs()).sum::<f64>() / slope;
+                    proptest::prop_assert!((x - z).abs() < bound, "{finder:?}: {x} vs {z} ({r:?})");
                 } else {
                     proptest::prop_assert!(r.root.is_none(), "{finder:?}: {r:?} without a zero");
                 }

@@ -1127,6 +1127,13 @@ mod tests {
         bernstein::from_power(&a)
     }
 
+    /// How far f64 rounding of the coefficients alone can move the zero z: 1e3 ε Σ|c_k| /
+    /// |p'(z)| (the first-order perturbation bound, with room for the finders' own rounding).
+    fn conditioning(c: &[f64], z: f64) -> f64 {
+        let slope = bernstein::eval(&bernstein::derivative(c), z).abs();
+        1e3 * f64::EPSILON * c.iter().map(|x| x.abs()).sum::<f64>() / slope
+    }
+
     /// The packet search as a frame runs it on one ray: the packet's answer, polished, or the
     /// f64 reference where the packet is unsure or its bracket shows no sign change.
     fn packet_root(
@@ -1179,7 +1186,8 @@ mod tests {
                     let x = packet_root(level, f64_search, &c, 1e-10, seed);
                     if z.is_finite() {
                         let x = x.unwrap_or(f64::NAN);
-                        proptest::prop_assert!((x - z).abs() < 1e-9, "{level:?} f64 {f64_search}: {x} vs {z}");
+                        let bound = 1e-9 + conditioning(&c, z);
+                        proptest::prop_assert!((x - z).abs() < bound, "{level:?} f64 {f64_search}: {x} vs {z} (bound {bound:e})");
                     } else {
                         proptest::prop_assert!(x.is_none(), "{level:?} f64 {f64_search}: {x:?} without a zero");
                     }

@@ -175,6 +175,7 @@ impl ViewerApp {
 
     fn settings(&mut self, ui: &mut egui::Ui) -> bool {
         let has_f64 = self.gpu.as_ref().is_ok_and(|g| g.has_f64());
+        let cpu_frames = self.cpu_frames();
         let r = &mut self.description.render;
         let mut changed = false;
         let mut finder = r.root_finder.unwrap_or_default();
@@ -217,7 +218,9 @@ impl ViewerApp {
             GpuPrecision::F32 => "f32",
             GpuPrecision::F64Polish => "f32 + f64 polish",
         };
-        ui.add_enabled_ui(has_f64, |ui| {
+        // The choice is the GPU kernels'; the CPU fast path picks f32 or f64 per view and
+        // polishes every hit in f64.
+        ui.add_enabled_ui(has_f64 && !cpu_frames, |ui| {
             egui::ComboBox::from_label("Precision")
                 .selected_text(name(precision))
                 .show_ui(ui, |ui| {
@@ -226,7 +229,11 @@ impl ViewerApp {
                     }
                 })
                 .response
-                .on_disabled_hover_text("the device has no SHADER_F64: roots are f32");
+                .on_disabled_hover_text(if cpu_frames {
+                    "frames on the CPU fast path: f32 or f64 search by the view, every hit polished in f64"
+                } else {
+                    "the device has no SHADER_F64: roots are f32"
+                });
         });
         r.gpu_precision = Some(precision);
         let mut mode = self.description.image.mode.unwrap_or_default();

@@ -859,11 +859,12 @@ fn render_fast(
     let fast = surfcast_core::render_fast_with(scene, options)?;
     let c = &fast.counts;
     log::info!(
-        "cpu fast path: {} rays searched, {} queued, {} unsure and {} unbracketed searched again in f64",
+        "cpu fast path: {} rays searched, {} queued, {} unsure and {} unbracketed searched again in f64 ({} by the reference finder)",
         c.searched,
         c.queued,
         c.unsure,
-        c.polish_failed
+        c.polish_failed,
+        c.reference
     );
     Ok((fast.frame, RanOn::Cpu(fast.path.describe())))
 }

@@ -89,6 +89,9 @@ pub struct PacketCounts {
     pub unsure: u64,
     /// Hits whose f64 bracket showed no sign change, searched again in f64.
     pub polish_failed: u64,
+    /// Of the rays searched again, those the f64 reference finder settled (the rest: f64
+    /// packets).
+    pub reference: u64,
 }
 
 impl PacketCounts {
@@ -97,6 +100,7 @@ impl PacketCounts {
         self.queued += o.queued;
         self.unsure += o.unsure;
         self.polish_failed += o.polish_failed;
+        self.reference += o.reference;
     }
 }
 
@@ -211,6 +215,10 @@ struct RowScratch {
     hits: Vec<(Option<f64>, u32, bool)>,
     /// First split points of the queued rays.
     seed: Vec<f64>,
+    /// Rays to search again (indices into the queue), and their f64 queue.
+    retry: Vec<usize>,
+    retry_queue: Vec<f64>,
+    retry_tolerance: Vec<f64>,
     /// The last row this thread rendered, and its roots per column (NaN for none).
     last_row: Option<usize>,
     roots_above: Vec<f64>,
@@ -457,40 +465,99 @@ fn render_row(
     );
     clock.search += t.elapsed().as_secs_f64();
 
-    // 4. Polish (or search again in f64).
+    // 4. Polish; the rays the f32 packets were unsure of, or whose bracket showed no sign
+    // change, are searched again in f64 packets, and what those cannot settle by the
+    // reference finder.
     let t = Instant::now();
     scratch.hits.clear();
+    scratch.retry.clear();
     for (i, &(_, w0, w1)) in scratch.pixels.iter().enumerate() {
         let c = &scratch.queue[i * n..(i + 1) * n];
         let res = scratch.results[i];
         let span = w1 - w0;
-        let mut iterations = res.iterations;
-        let mut converged = true;
-        let polished = match res.status {
+        let settled = match res.status {
             LaneStatus::Miss => Some(None),
             LaneStatus::Hit => {
                 let p = polish(c, res, scene.render.tolerance / span);
                 if p.is_none() {
                     counts.polish_failed += 1;
                 }
-                p.map(|(s, steps)| {
-                    iterations += steps;
-                    Some(w0 + s * span)
-                })
+                p.map(|(s, steps)| Some((w0 + s * span, steps)))
             }
             LaneStatus::Unsure | LaneStatus::Idle => {
                 counts.unsure += 1;
                 None
             }
         };
-        let w = polished.unwrap_or_else(|| {
-            // The reference's search, as `render_cpu` runs it on this ray.
-            let r = roots::smallest_root(c, w0, w1, &scene.render, &mut scratch.roots);
-            iterations += r.iterations;
-            converged = r.converged;
-            r.root
-        });
-        scratch.hits.push((w, iterations, converged));
+        match settled {
+            Some(w) => scratch.hits.push((
+                w.map(|(w, _)| w),
+                res.iterations + w.map_or(0, |(_, steps)| steps),
+                true,
+            )),
+            None => {
+                scratch.retry.push(i);
+                scratch.hits.push((None, res.iterations, true));
+            }
+        }
+    }
+    if !f64_search && !scratch.retry.is_empty() {
+        scratch.retry_queue.clear();
+        scratch.retry_tolerance.clear();
+        for &i in &scratch.retry {
+            let (_, w0, w1) = scratch.pixels[i];
+            scratch
+                .retry_queue
+                .extend_from_slice(&scratch.queue[i * n..(i + 1) * n]);
+            scratch
+                .retry_tolerance
+                .push(if scratch.tolerance[i].is_nan() {
+                    f64::NAN
+                } else {
+                    search_tolerance(scene.render.tolerance, w1 - w0, true)
+                });
+        }
+        let seeds = vec![f64::NAN; scratch.retry.len()];
+        let mut results = vec![LaneResult::default(); scratch.retry.len()];
+        search_queue(
+            level,
+            n,
+            true,
+            &scratch.retry_queue,
+            &scratch.retry_tolerance,
+            &seeds,
+            scene.render.max_iterations,
+            &mut results,
+        );
+        let mut still = Vec::new();
+        for (&i, res) in scratch.retry.iter().zip(&results) {
+            let (_, w0, w1) = scratch.pixels[i];
+            let span = w1 - w0;
+            let c = &scratch.queue[i * n..(i + 1) * n];
+            let hit = &mut scratch.hits[i];
+            hit.1 += res.iterations;
+            match res.status {
+                LaneStatus::Miss => hit.0 = None,
+                LaneStatus::Hit => match polish(c, *res, scene.render.tolerance / span) {
+                    Some((s, steps)) => {
+                        hit.0 = Some(w0 + s * span);
+                        hit.1 += steps;
+                    }
+                    None => still.push(i),
+                },
+                LaneStatus::Unsure | LaneStatus::Idle => still.push(i),
+            }
+        }
+        scratch.retry = still;
+    }
+    for &i in &scratch.retry {
+        // The reference's search, as `render_cpu` runs it on this ray.
+        let (_, w0, w1) = scratch.pixels[i];
+        let c = &scratch.queue[i * n..(i + 1) * n];
+        let r = roots::smallest_root(c, w0, w1, &scene.render, &mut scratch.roots);
+        counts.reference += 1;
+        let hit = &mut scratch.hits[i];
+        *hit = (r.root, hit.1 + r.iterations, r.converged);
     }
     clock.polish += t.elapsed().as_secs_f64();
 

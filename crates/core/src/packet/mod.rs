@@ -1141,6 +1141,20 @@ mod tests {
                         worst <= 1,
                         "{name} {level:?} {precision:?}: colours differ by {worst}"
                     );
+                    // Normals: 1 − n·n_ref, worst over the pixels both hit.
+                    let normal_error = (0..fast.frame.flags.len())
+                        .filter(|&i| fast.frame.flags[i].hit() && reference.flags[i].hit())
+                        .map(|i| {
+                            let (a, b) = (fast.frame.normal[i], reference.normal[i]);
+                            1.0 - f64::from(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+                        })
+                        .fold(0.0f64, f64::max);
+                    // Both normals are stored in f32 and the roots agree to the tolerance:
+                    // 1 − n·n_ref of a few ε32 at most.
+                    assert!(
+                        normal_error <= 1e-5,
+                        "{name} {level:?} {precision:?}: normals {normal_error:e}"
+                    );
                     let background_differs = (0..fast.frame.flags.len())
                         .filter(|&i| !fast.frame.flags[i].hit() && !reference.flags[i].hit())
                         .any(|i| {

@@ -187,6 +187,12 @@ impl Frustum {
     /// `None` when the ray misses it (or only touches it). Without clipping it is [0, 1].
     pub fn clip_interval(&self, u: f64, v: f64) -> Option<(f64, f64)> {
         let (z0, z1) = self.clip_span(self.eye, self.direction(u, v))?;
+        self.w_interval(z0, z1)
+    }
+
+    /// The depths [z0, z1] as frustum coordinates, cut to [0, 1]; `None` when nothing is left.
+    #[inline(always)]
+    pub(crate) fn w_interval(&self, z0: f64, z1: f64) -> Option<(f64, f64)> {
         let span = self.z_far - self.z_near;
         let w0 = ((z0 - self.z_near) / span).max(0.0);
         let w1 = ((z1 - self.z_near) / span).min(1.0);
@@ -203,22 +209,8 @@ impl Frustum {
         match self.shape {
             ClipShape::Sphere => {
                 let oc = o - self.clip.center;
-                let a = d.dot(d);
-                let half_b = d.dot(oc);
                 let c = oc.dot(oc) - self.clip.radius * self.clip.radius;
-                let disc = half_b * half_b - a * c;
-                if disc <= 0.0 || a == 0.0 {
-                    return None;
-                }
-                let sq = disc.sqrt();
-                // q has the sign of -half_b, so neither formula subtracts nearly equal numbers.
-                let q = -(half_b + half_b.signum() * sq);
-                let (z0, z1) = if q == 0.0 {
-                    (-sq / a, sq / a)
-                } else {
-                    (q / a, c / q)
-                };
-                Some((z0.min(z1), z0.max(z1)))
+                sphere_span(d.dot(d), d.dot(oc), c)
             }
             ClipShape::Box { min, max } => {
                 let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
@@ -243,6 +235,26 @@ impl Frustum {
             ClipShape::None => Some((f64::NEG_INFINITY, f64::INFINITY)),
         }
     }
+}
+
+/// The roots t0 < t1 of a t² + 2 half_b t + c (the line o + t d against a sphere: a = d·d,
+/// half_b = d·(o − centre), c = |o − centre|² − R²), or `None` without two; by the
+/// cancellation-free form of the roots.
+#[inline(always)]
+pub(crate) fn sphere_span(a: f64, half_b: f64, c: f64) -> Option<(f64, f64)> {
+    let disc = half_b * half_b - a * c;
+    if disc <= 0.0 || a == 0.0 {
+        return None;
+    }
+    let sq = disc.sqrt();
+    // q has the sign of -half_b, so neither formula subtracts nearly equal numbers.
+    let q = -(half_b + half_b.signum() * sq);
+    let (z0, z1) = if q == 0.0 {
+        (-sq / a, sq / a)
+    } else {
+        (q / a, c / q)
+    };
+    Some((z0.min(z1), z0.max(z1)))
 }
 
 #[cfg(test)]

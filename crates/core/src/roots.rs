@@ -579,11 +579,11 @@ pub fn sign_marching(c: &[f64], a: f64, b: f64, steps: u32) -> RootResult {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Bernstein coefficients on [0, 1] of lead · Π (t - r_i) · Π ((t - re)^2 + im^2).
-    fn planted(roots: &[f64], complex: &[(f64, f64)], lead: f64) -> Vec<f64> {
+    pub(crate) fn planted(roots: &[f64], complex: &[(f64, f64)], lead: f64) -> Vec<f64> {
         let mut a = vec![lead];
         let mul = |a: &Vec<f64>, f: &[f64]| {
             let mut out = vec![0.0; a.len() + f.len() - 1];

@@ -141,14 +141,6 @@ impl SimdLevel {
             SimdLevel::Neon => "neon",
         }
     }
-
-    /// Rays per packet in f32 and in f64.
-    pub fn lanes(self) -> (usize, usize) {
-        match self {
-            SimdLevel::Avx512 => (16, 8),
-            _ => (8, 4),
-        }
-    }
 }
 
 /// A kernel generic over its lane counts and FMA use, run at one [`SimdLevel`].

@@ -517,20 +517,23 @@ fn render_row(
                     search_tolerance(scene.render.tolerance, w1 - w0, true)
                 });
         }
-        let seeds = vec![f64::NAN; scratch.retry.len()];
-        let mut results = vec![LaneResult::default(); scratch.retry.len()];
+        let count = scratch.retry.len();
+        scratch.seed.clear();
+        scratch.seed.resize(count, f64::NAN);
+        scratch.results.clear();
+        scratch.results.resize(count, LaneResult::default());
         search_queue(
             level,
             n,
             true,
             &scratch.retry_queue,
             &scratch.retry_tolerance,
-            &seeds,
+            &scratch.seed,
             scene.render.max_iterations,
-            &mut results,
+            &mut scratch.results,
         );
         let mut still = Vec::new();
-        for (&i, res) in scratch.retry.iter().zip(&results) {
+        for (&i, res) in scratch.retry.iter().zip(&scratch.results) {
             let (_, w0, w1) = scratch.pixels[i];
             let span = w1 - w0;
             let c = &scratch.queue[i * n..(i + 1) * n];
@@ -655,7 +658,6 @@ fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
     let s2 = (2.0 * k.v - 1.0) * f.ty;
     let oc = f.eye - f.clip.center;
     let c = oc.dot(oc) - f.clip.radius * f.clip.radius;
-    let span = f.z_far - f.z_near;
     let mut p0 = 0;
     while p0 < width {
         let count = L.min(width - p0);
@@ -670,20 +672,9 @@ fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
             let dz = f.fwd.z + f.right.z * s1 + f.up.z * s2;
             let a = dx * dx + dy * dy + dz * dz;
             let half_b = dx * oc.x + dy * oc.y + dz * oc.z;
-            let disc = half_b * half_b - a * c;
-            let sq = disc.sqrt();
-            let q = -(half_b + half_b.signum() * sq);
-            let (z0, z1) = if q == 0.0 {
-                (-sq / a, sq / a)
-            } else {
-                (q / a, c / q)
-            };
-            let (lo, hi) = (z0.min(z1), z0.max(z1));
-            let a0 = ((lo - f.z_near) / span).max(0.0);
-            let a1 = ((hi - f.z_near) / span).min(1.0);
-            let inside = !(disc <= 0.0 || a == 0.0) && a0 < a1;
-            w0[l] = if inside { a0 } else { f64::NAN };
-            w1[l] = if inside { a1 } else { f64::NAN };
+            let interval =
+                crate::camera::sphere_span(a, half_b, c).and_then(|(z0, z1)| f.w_interval(z0, z1));
+            (w0[l], w1[l]) = interval.unwrap_or((f64::NAN, f64::NAN));
         }
         for l in 0..count {
             k.out[p0 + l] = (w0[l], w1[l]);
@@ -921,14 +912,7 @@ fn restrict_lanes<const N: usize, const L: usize, const FMA: bool>(q: RestrictQu
                 scale[l] = scale[l].max(c[k][l].abs());
             }
         }
-        let mut pos = [true; L];
-        let mut neg = [true; L];
-        for k in 0..N {
-            for l in 0..L {
-                pos[l] &= c[k][l] > 0.0;
-                neg[l] &= c[k][l] < 0.0;
-            }
-        }
+        let signed = search::one_signed::<f64, N, L>(&c);
         for l in 0..count {
             let ray = start + l;
             let usable = scale[l].is_finite() && scale[l] > 0.0;
@@ -936,7 +920,7 @@ fn restrict_lanes<const N: usize, const L: usize, const FMA: bool>(q: RestrictQu
             for k in 0..N {
                 q.queue[ray * N + k] = c[k][l] * inv;
             }
-            q.mark[ray] = if pos[l] || neg[l] {
+            q.mark[ray] = if signed[l] != 0 {
                 1.0
             } else if usable {
                 0.0
@@ -1187,27 +1171,6 @@ mod tests {
         }
     }
 
-    /// Bernstein coefficients on [0, 1] of Π (t - r_i) · Π ((t - re)² + im²).
-    fn planted(roots: &[f64], pairs: &[(f64, f64)]) -> Vec<f64> {
-        let mut a = vec![1.0];
-        let mul = |a: &Vec<f64>, f: &[f64]| {
-            let mut out = vec![0.0; a.len() + f.len() - 1];
-            for (i, x) in a.iter().enumerate() {
-                for (j, y) in f.iter().enumerate() {
-                    out[i + j] += x * y;
-                }
-            }
-            out
-        };
-        for &r in roots {
-            a = mul(&a, &[-r, 1.0]);
-        }
-        for &(re, im) in pairs {
-            a = mul(&a, &[re * re + im * im, -2.0 * re, 1.0]);
-        }
-        bernstein::from_power(&a)
-    }
-
     /// How far f64 rounding of the coefficients alone can move the zero z: 1e3 ε Σ|c_k| /
     /// |p'(z)| (the first-order perturbation bound, with room for the finders' own rounding).
     fn conditioning(c: &[f64], z: f64) -> f64 {
@@ -1261,7 +1224,7 @@ mod tests {
             proptest::prop_assume!(sorted.windows(2).all(|w| w[1] - w[0] > 1e-3));
             proptest::prop_assume!(roots.iter().all(|r| r.abs() > 1e-3 && (r - 1.0).abs() > 1e-3));
             let z = roots.iter().copied().filter(|r| (0.0..=1.0).contains(r)).fold(f64::INFINITY, f64::min);
-            let c = planted(&roots, &pairs);
+            let c = crate::roots::tests::planted(&roots, &pairs, 1.0);
             for level in SimdLevel::available() {
                 for (f64_search, seed) in [(false, f64::NAN), (true, f64::NAN), (false, seed), (true, seed)] {
                     let x = packet_root(level, f64_search, &c, 1e-10, seed);

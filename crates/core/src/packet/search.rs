@@ -94,7 +94,7 @@ pub fn subdivide<T: Real, const N: usize, const L: usize, const FMA: bool>(
 
 /// Whether each lane's coefficients share one sign strictly.
 #[inline(always)]
-fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N]) -> [T::Mask; L] {
+pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N]) -> [T::Mask; L] {
     let mut pos = [T::TRUE; L];
     let mut neg = [T::TRUE; L];
     for k in 0..N {

@@ -478,9 +478,11 @@ fn gpu_backend_draws_the_cpu_picture_and_auto_picks_by_adapter() {
     if surfcast_gpu::is_hardware(&ctx.info) {
         assert!(out.contains("backend auto: gpu ("), "{out}");
     } else {
+        // Either the software adapter was probed, or (Linux without a GPU device node) it
+        // was never made.
         assert!(
-            out.contains("backend auto: cpu, as the adapter")
-                && out.contains("is a software renderer")
+            out.contains("backend auto: cpu, as ")
+                && out.contains("software renderer")
                 && out.contains(" on cpu (f"),
             "{out}"
         );

@@ -210,7 +210,9 @@ pub fn is_hardware(info: &wgpu::AdapterInfo) -> bool {
 }
 
 /// The automatic choice: the GPU kernels on a hardware adapter, the CPU fast path otherwise.
-/// Never fails: every GPU problem becomes the CPU with its reason.
+/// Never fails: every GPU problem becomes the CPU with its reason. On Linux without a GPU
+/// device node no instance is created at all (unless `WGPU_BACKEND` is set): see
+/// `no_gpu_device_node`.
 pub fn auto_backend() -> AutoBackend {
     pollster::block_on(async {
         // GL adapters are never chosen, so unless WGPU_BACKEND asks for backends, only the
@@ -219,6 +221,9 @@ pub fn auto_backend() -> AutoBackend {
         let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         if std::env::var_os("WGPU_BACKEND").is_none() {
             descriptor.backends = wgpu::Backends::PRIMARY;
+            if let Some(reason) = no_gpu_device_node() {
+                return AutoBackend::Cpu { reason };
+            }
         }
         let adapter = match adapter_on(descriptor).await {
             Ok(a) => a,
@@ -254,6 +259,42 @@ pub fn auto_backend() -> AutoBackend {
     })
 }
 
+/// Where a Linux machine has no GPU device node, the reason why no hardware adapter can exist.
+///
+/// Every hardware Vulkan driver on Linux opens a device node: a DRM render node
+/// (`/dev/dri/renderD*`: Mesa's radv, anv, nvk, turnip, panvk, v3dv and the rest),
+/// `/dev/nvidia*` (NVIDIA's own driver) or `/dev/dxg` (WSL's GPU paravirtualisation). Where
+/// none exists, the only adapters left are software ones (lavapipe, SwiftShader), which auto
+/// would refuse anyway, so the instance (about 25 ms and 50 MB to create with lavapipe
+/// installed) is never made. Other systems, and Linux machines with a node, are probed.
+fn no_gpu_device_node() -> Option<String> {
+    if !cfg!(target_os = "linux") {
+        return None;
+    }
+    if has_gpu_device_node(std::path::Path::new("/dev")) {
+        return None;
+    }
+    Some(
+        "this machine has no GPU device node (/dev/dri/renderD*, /dev/nvidia*, /dev/dxg), \
+         so any adapter would be a software renderer"
+            .to_owned(),
+    )
+}
+
+/// Whether the device directory `dev` holds a GPU node ([`no_gpu_device_node`]).
+fn has_gpu_device_node(dev: &std::path::Path) -> bool {
+    let has = |dir: &std::path::Path, prefixes: &[&str]| {
+        std::fs::read_dir(dir).is_ok_and(|entries| {
+            entries.flatten().any(|e| {
+                let name = e.file_name();
+                let name = name.to_string_lossy();
+                prefixes.iter().any(|p| name.starts_with(p))
+            })
+        })
+    };
+    has(&dev.join("dri"), &["renderD", "card"]) || has(dev, &["nvidia", "dxg"])
+}
+
 fn describe(info: &wgpu::AdapterInfo) -> String {
     format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
 }
@@ -261,4 +302,26 @@ fn describe(info: &wgpu::AdapterInfo) -> String {
 /// Logs the adapter once per process through the `log` facade (the CLI prints it itself).
 fn log_adapter(info: &wgpu::AdapterInfo) {
     log::info!("surfcast-gpu: adapter {}", describe(info));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::has_gpu_device_node;
+
+    #[test]
+    fn device_nodes_that_mean_a_hardware_gpu_may_exist() {
+        let dev = std::env::temp_dir().join(format!("surfcast-dev-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dev);
+        std::fs::create_dir_all(dev.join("dri/by-path")).unwrap();
+        std::fs::write(dev.join("null"), b"").unwrap();
+        // A `dri` folder with no render or card node (a container's leftover) is no GPU.
+        assert!(!has_gpu_device_node(&dev));
+        for node in ["dri/renderD128", "dri/card0", "nvidia0", "nvidiactl", "dxg"] {
+            std::fs::write(dev.join(node), b"").unwrap();
+            assert!(has_gpu_device_node(&dev), "{node}");
+            std::fs::remove_file(dev.join(node)).unwrap();
+        }
+        assert!(!has_gpu_device_node(&dev.join("missing")));
+        std::fs::remove_dir_all(&dev).unwrap();
+    }
 }

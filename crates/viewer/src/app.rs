@@ -9,7 +9,7 @@ use std::time::Instant;
 use eframe::egui;
 use surfcast_core::accuracy::ErrorStats;
 use surfcast_core::frame::IterationStats;
-use surfcast_core::scene::{Scene, SceneDescription};
+use surfcast_core::scene::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, Scene, SceneDescription};
 use surfcast_gpu::TEXTURE_WIDTH_ALIGNMENT;
 
 use crate::gpu::Gpu;
@@ -674,12 +674,10 @@ impl ViewerApp {
         // Half resolution while dragging, refined when the mouse stops.
         let scale = self.resolution_scale * if self.interacting { 0.5 } else { 1.0 };
         let pixels = available * ppp * scale;
-        // Texture copies need widths in multiples of 64 pixels: the width is rounded up and
-        // the height scaled with it, so the texture fills the panel with square pixels.
-        let width =
-            (pixels.x.max(1.0) as u32).div_ceil(TEXTURE_WIDTH_ALIGNMENT) * TEXTURE_WIDTH_ALIGNMENT;
-        let height = ((pixels.y * width as f32 / pixels.x.max(1.0)).round() as u32).max(2);
-        self.request_view([width, height]);
+        if let Ok(gpu) = &self.gpu {
+            let size = view_texture_size([pixels.x, pixels.y], gpu.max_texture_side());
+            self.request_view(size);
+        }
         if self.error_view.on && !self.reference_is_current() {
             let aspect = available.x / available.y.max(1.0);
             self.compute_reference(aspect);
@@ -782,5 +780,72 @@ impl eframe::App for ViewerApp {
             ui.ctx()
                 .request_repaint_after(std::time::Duration::from_secs_f64(1.05));
         }
+    }
+}
+
+/// The view's texture size for a panel of `pixels` (physical pixels, any values, even zero,
+/// negative or NaN while a window is being made or shrunk), at most `max_side` a side.
+///
+/// Texture copies need widths in multiples of [`TEXTURE_WIDTH_ALIGNMENT`]: the width is
+/// rounded up and the height scaled with it, so the texture fills the panel with square
+/// pixels. A panel narrower than that alignment would scale its height by up to 64×, so the
+/// height is clamped too (the image is then shown letterboxed), as is the pixel count
+/// ([`MAX_IMAGE_PIXELS`]).
+pub fn view_texture_size(pixels: [f32; 2], max_side: u32) -> [u32; 2] {
+    let clean = |x: f32| if x.is_finite() { x.max(1.0) } else { 1.0 };
+    let (px, py) = (clean(pixels[0]), clean(pixels[1]));
+    let max_side = max_side.min(MAX_IMAGE_SIDE).max(TEXTURE_WIDTH_ALIGNMENT);
+    let max_width = max_side / TEXTURE_WIDTH_ALIGNMENT * TEXTURE_WIDTH_ALIGNMENT;
+    let width = ((px.ceil() as u32).div_ceil(TEXTURE_WIDTH_ALIGNMENT) * TEXTURE_WIDTH_ALIGNMENT)
+        .min(max_width);
+    let max_height = max_side.min((MAX_IMAGE_PIXELS / u64::from(width)) as u32);
+    let height = (f64::from(py) * f64::from(width) / f64::from(px)).round();
+    let height = (height.min(f64::from(max_height)) as u32).max(2);
+    [width, height]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{TEXTURE_WIDTH_ALIGNMENT, view_texture_size};
+    use surfcast_core::scene::MAX_IMAGE_PIXELS;
+
+    #[test]
+    fn view_textures_fit_the_device_for_any_panel() {
+        let sides = [
+            f32::NAN,
+            f32::NEG_INFINITY,
+            -40.0,
+            0.0,
+            0.4,
+            1.0,
+            2.5,
+            13.0,
+            63.0,
+            64.0,
+            65.0,
+            200.0,
+            300.0,
+            767.3,
+            4000.0,
+            9000.0,
+            20000.0,
+            1e9,
+            f32::INFINITY,
+        ];
+        for max_side in [2048, 8192, 16384, 32768] {
+            for &x in &sides {
+                for &y in &sides {
+                    let [w, h] = view_texture_size([x, y], max_side);
+                    let at = format!("panel {x}×{y}, limit {max_side}: {w}×{h}");
+                    assert_eq!(w % TEXTURE_WIDTH_ALIGNMENT, 0, "{at}");
+                    assert!(w >= TEXTURE_WIDTH_ALIGNMENT && h >= 2, "{at}");
+                    assert!(w <= max_side && h <= max_side, "{at}");
+                    assert!(u64::from(w) * u64::from(h) <= MAX_IMAGE_PIXELS, "{at}");
+                }
+            }
+        }
+        // Ordinary panels keep their aspect with square pixels.
+        assert_eq!(view_texture_size([768.0, 654.0], 8192), [768, 654]);
+        assert_eq!(view_texture_size([700.0, 350.0], 8192), [704, 352]);
     }
 }

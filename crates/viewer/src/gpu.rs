@@ -106,6 +106,11 @@ impl Gpu {
         self.context.has_f64()
     }
 
+    /// The largest side a texture of this device may have.
+    pub fn max_texture_side(&self) -> u32 {
+        self.render_state.device.limits().max_texture_dimension_2d
+    }
+
     /// A texture to draw a frame of `size` into: a spare one of that size, else a new one.
     pub fn view_texture(&mut self, size: [u32; 2]) -> wgpu::Texture {
         self.spare

@@ -322,6 +322,12 @@ impl ViewerApp {
         self.shown.as_ref()
     }
 
+    /// The size of the view's texture on screen, if one is shown.
+    pub fn shown_texture_size(&self) -> Option<[u32; 2]> {
+        let gpu = self.gpu.as_ref().ok()?;
+        gpu.shown.as_ref().map(|(t, _)| [t.width(), t.height()])
+    }
+
     /// How many view frames have reached the screen.
     pub fn renders(&self) -> u64 {
         self.renders

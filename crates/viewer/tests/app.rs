@@ -410,3 +410,47 @@ fn snapshots_of_the_image() {
     settle(&mut h);
     h.snapshot("torus_normals");
 }
+
+/// A window of any size, resized to anything (1×1 included), keeps running, and its texture
+/// is never larger than the device allows (a 300×200 window once asked for 64×11776).
+#[test]
+fn any_window_size_keeps_running() {
+    let Some(ctx) = surfcast_gpu::testing::context_or_skip("any_window_size_keeps_running")
+    else {
+        return;
+    };
+    let max_side = ctx.device.limits().max_texture_dimension_2d;
+    let Some(mut h) = build(
+        "any_window_size_keeps_running",
+        egui::vec2(300.0, 200.0),
+        true,
+    ) else {
+        return;
+    };
+    settle(&mut h);
+    let sizes = [
+        (200.0, 200.0),
+        (250.0, 250.0),
+        (1.0, 1.0),
+        (2.0, 700.0),
+        (700.0, 2.0),
+        (64.0, 3000.0),
+        (1500.0, 1100.0),
+        (90.0, 60.0),
+        (300.0, 200.0),
+    ];
+    for (x, y) in sizes {
+        h.set_size(egui::vec2(x, y));
+        settle(&mut h);
+        if let Some([w, height]) = h.state().shown_texture_size() {
+            assert!(w <= max_side && height <= max_side, "{x}×{y}: {w}×{height}");
+        }
+        assert!(h.state().gpu_error().is_none(), "{x}×{y}: {:?}", h.state().gpu_error());
+    }
+    // With the panels hidden the image has the whole window again and renders.
+    h.state_mut().set_panels(false);
+    h.set_size(egui::vec2(320.0, 240.0));
+    let renders = h.state().renders();
+    settle(&mut h);
+    assert!(h.state().renders() > renders, "the view renders after the soak");
+}

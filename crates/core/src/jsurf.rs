@@ -47,6 +47,11 @@ use crate::scene::{MaterialPatch, SceneDescription, SceneError, SurfaceSection};
 use crate::shade::{Light, LightSpace};
 use crate::vec3::Vec3;
 
+/// The most lines a `.jsurf` file may have (SURFER writes about 60): the properties map
+/// holds an entry of about 100 bytes per line, so this bounds its memory as
+/// [`crate::scene::MAX_TOML_NODES`] bounds a TOML scene's.
+pub const MAX_JSURF_LINES: usize = 65_536;
+
 /// Lights jsurf reads (`light_*_0` to `light_*_7`).
 const LIGHTS: usize = 8;
 
@@ -222,6 +227,12 @@ fn similarity_scale(m: &Mat4) -> Result<f64, String> {
 /// Reads `.jsurf` text (`origin` names it in errors) into a scene description; see the module
 /// documentation for the mapping.
 pub fn from_jsurf(text: &str, origin: &str) -> Result<SceneDescription, SceneError> {
+    if let Some((index, _)) = text.lines().enumerate().nth(MAX_JSURF_LINES) {
+        return Err(SceneError::Invalid {
+            origin: format!("{origin}:{}", index + 1),
+            message: format!("more than {MAX_JSURF_LINES} lines: this is not a SURFER file"),
+        });
+    }
     let props = parse_properties(text);
     let invalid = |line: usize, message: String| SceneError::Invalid {
         origin: if line > 0 {

@@ -272,6 +272,15 @@ pub struct Scene {
 impl SceneDescription {
     /// Parses TOML text; `origin` names the source in error messages.
     pub fn from_toml(text: &str, origin: &str) -> Result<SceneDescription, SceneError> {
+        check_toml_structure(text).map_err(|(at, message)| {
+            let (line, column) = line_column(text, at);
+            SceneError::Toml {
+                origin: origin.to_string(),
+                line,
+                column,
+                message,
+            }
+        })?;
         toml::from_str(text).map_err(|e| {
             let (line, column) = e
                 .span()
@@ -326,7 +335,15 @@ impl SceneDescription {
             origin: origin.to_string(),
             source: std::io::Error::other(message),
         };
-        let mut decoder = png::Decoder::new(reader);
+        // The chunks before the image data are held compressed, within `PNG_CHUNK_BYTES`;
+        // the scene is inflated only up to one byte past its limit, so a zlib bomb costs
+        // at most that much memory and the time to inflate 8 MiB.
+        let mut decoder = png::Decoder::new_with_limits(
+            reader,
+            png::Limits {
+                bytes: PNG_CHUNK_BYTES,
+            },
+        );
         decoder.set_ignore_text_chunk(false);
         let png = decoder.read_info().map_err(|e| read(e.to_string()))?;
         let text = png
@@ -334,9 +351,22 @@ impl SceneDescription {
             .utf8_text
             .iter()
             .find(|chunk| chunk.keyword == SCENE_KEYWORD)
-            .map(|chunk| chunk.get_text())
+            .map(|chunk| {
+                let mut chunk = chunk.clone();
+                match chunk.decompress_text_with_limit(MAX_SCENE_BYTES as usize + 1) {
+                    Err(png::DecodingError::Format(e))
+                        if e.to_string().contains("decompression space") =>
+                    {
+                        Err(format!(
+                            "its scene is longer than the {MAX_SCENE_BYTES} bytes allowed"
+                        ))
+                    }
+                    Err(e) => Err(e.to_string()),
+                    Ok(()) => chunk.get_text().map_err(|e| e.to_string()),
+                }
+            })
             .transpose()
-            .map_err(|e| read(e.to_string()))?;
+            .map_err(read)?;
         let Some(text) = text else {
             return Err(SceneError::Invalid {
                 origin: origin.to_string(),
@@ -372,6 +402,74 @@ impl SceneDescription {
 /// Scene files longer than this (8 MiB: the longest equation and room for the rest) are
 /// refused.
 pub const MAX_SCENE_BYTES: u64 = 8 << 20;
+
+/// The most lines, tables, arrays, keys and array elements a scene's TOML may hold. A scene
+/// uses a few dozen; the toml crate keeps a node of 200–300 bytes for each (comment lines
+/// included) before the scene's schema is checked, so without this an 8 MiB file of `a={}`
+/// lines took 540 MB.
+pub const MAX_TOML_NODES: usize = 65_536;
+
+/// Refuses TOML with more than [`MAX_TOML_NODES`] structural tokens (`{`, `[`, `=`, `,`
+/// and line ends outside strings and comments), before the toml crate builds its tree: the byte offset
+/// and message of the refusal.
+fn check_toml_structure(text: &str) -> Result<(), (usize, String)> {
+    let bytes = text.as_bytes();
+    let mut nodes = 0;
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'#' => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            quote @ (b'"' | b'\'') => {
+                let triple = bytes[i..].starts_with(if quote == b'"' { b"\"\"\"" } else { b"'''" });
+                let width = if triple { 3 } else { 1 };
+                i += width;
+                while i < bytes.len() {
+                    if quote == b'"' && bytes[i] == b'\\' {
+                        i += 2;
+                        continue;
+                    }
+                    if bytes[i] == quote
+                        && bytes[i..].len() >= width
+                        && bytes[i..i + width].iter().all(|&b| b == quote)
+                    {
+                        break;
+                    }
+                    if !triple && bytes[i] == b'\n' {
+                        break;
+                    }
+                    i += 1;
+                }
+                i += width;
+                continue;
+            }
+            b'{' | b'[' | b'=' | b',' | b'\n' => {
+                nodes += 1;
+                if nodes > MAX_TOML_NODES {
+                    return Err((
+                        i,
+                        format!(
+                            "more than {MAX_TOML_NODES} lines, tables, arrays, keys and \
+                             elements: this is not a surfcast scene"
+                        ),
+                    ));
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    Ok(())
+}
+
+/// What a PNG's chunks before its image data may hold in memory while its scene is read
+/// (the png crate's allocation limit): room for a scene of [`MAX_SCENE_BYTES`] stored
+/// uncompressed, and its copies.
+pub const PNG_CHUNK_BYTES: usize = 4 * MAX_SCENE_BYTES as usize;
 
 /// The UTF-8 text of `path`, refused if longer than `limit` bytes. At most `limit + 1` bytes
 /// are read, so a device or pipe that never ends (`/dev/zero`) is refused too.

@@ -415,8 +415,7 @@ fn snapshots_of_the_image() {
 /// is never larger than the device allows (a 300×200 window once asked for 64×11776).
 #[test]
 fn any_window_size_keeps_running() {
-    let Some(ctx) = surfcast_gpu::testing::context_or_skip("any_window_size_keeps_running")
-    else {
+    let Some(ctx) = surfcast_gpu::testing::context_or_skip("any_window_size_keeps_running") else {
         return;
     };
     let max_side = ctx.device.limits().max_texture_dimension_2d;
@@ -445,12 +444,19 @@ fn any_window_size_keeps_running() {
         if let Some([w, height]) = h.state().shown_texture_size() {
             assert!(w <= max_side && height <= max_side, "{x}×{y}: {w}×{height}");
         }
-        assert!(h.state().gpu_error().is_none(), "{x}×{y}: {:?}", h.state().gpu_error());
+        assert!(
+            h.state().gpu_error().is_none(),
+            "{x}×{y}: {:?}",
+            h.state().gpu_error()
+        );
     }
     // With the panels hidden the image has the whole window again and renders.
     h.state_mut().set_panels(false);
     h.set_size(egui::vec2(320.0, 240.0));
     let renders = h.state().renders();
     settle(&mut h);
-    assert!(h.state().renders() > renders, "the view renders after the soak");
+    assert!(
+        h.state().renders() > renders,
+        "the view renders after the soak"
+    );
 }

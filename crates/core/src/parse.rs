@@ -20,8 +20,15 @@ use std::collections::{BTreeMap, HashMap};
 
 use crate::poly::{MAX_DEGREE, Polynomial};
 
-/// Deeper nesting than this is refused, so that no input can overflow the stack.
+/// Deeper nesting than this is refused, so that no input can overflow the stack: levels of
+/// parentheses, function calls, unary signs and exponents (`x^y^z` nests), counted together.
 const MAX_NESTING: usize = 200;
+
+/// The most term operations (a pair of terms multiplied, or a term added) an equation's
+/// expansion may take: 64 times the largest single power, `(x+y+z+1)^32` (about 975 000).
+/// The degree bound alone bounds one power, not a sum of many: 1000 copies of that power
+/// would take minutes, and are refused within a fraction of a second.
+pub const MAX_EXPANSION_WORK: u64 = 64 << 20;
 
 /// Longer equation text than this (1 MiB) is refused before it is read: the parser is
 /// linear in the length, and no surface needs more.
@@ -81,6 +88,7 @@ pub fn parse_equation_about(
         depth: 0,
         end: text.len(),
         origin,
+        work: 0,
     };
     let lhs = parser.sum()?;
     let value = if parser.eat(&Tok::Equals) {
@@ -299,13 +307,31 @@ impl Value {
     }
 
     /// The product; the caller has checked the degree bound.
+    ///
+    /// The terms are summed in a dense cube indexed by exponent, in the order a map keyed by
+    /// exponent would sum them (the pairs in the order of `self`'s terms, then `other`'s),
+    /// so the coefficients are the same bits, at a few nanoseconds a pair.
     fn mul(&self, other: &Value) -> Value {
-        let mut poly = BTreeMap::new();
+        let side = (self.degree + other.degree + 1) as usize;
+        let index = |e: [u32; 3]| (e[0] as usize * side + e[1] as usize) * side + e[2] as usize;
+        let mut dense = vec![0.0f64; side * side * side];
+        let mut present = vec![false; side * side * side];
+        let b: Vec<([u32; 3], f64)> = other.poly.iter().map(|(e, c)| (*e, *c)).collect();
         for (ea, ca) in &self.poly {
-            for (eb, cb) in &other.poly {
-                let e = [ea[0] + eb[0], ea[1] + eb[1], ea[2] + eb[2]];
-                *poly.entry(e).or_insert(0.0) += ca * cb;
+            for &(eb, cb) in &b {
+                let i = index([ea[0] + eb[0], ea[1] + eb[1], ea[2] + eb[2]]);
+                dense[i] += ca * cb;
+                present[i] = true;
             }
+        }
+        let mut poly = BTreeMap::new();
+        for i in (0..dense.len()).filter(|&i| present[i]) {
+            let e = [
+                (i / (side * side)) as u32,
+                (i / side % side) as u32,
+                (i % side) as u32,
+            ];
+            poly.insert(e, dense[i]);
         }
         let mut v = Value {
             poly,
@@ -333,6 +359,8 @@ struct Parser<'a> {
     end: usize,
     /// The variables stand for origin + X.
     origin: [f64; 3],
+    /// Term operations of the expansion so far (bounded by [`MAX_EXPANSION_WORK`]).
+    work: u64,
 }
 
 impl Parser<'_> {
@@ -353,6 +381,21 @@ impl Parser<'_> {
         }
     }
 
+    /// Counts `terms` term operations of the expansion, refusing past the bound.
+    fn charge(&mut self, at: usize, terms: usize) -> Result<(), ParseError> {
+        self.work += terms as u64;
+        if self.work > MAX_EXPANSION_WORK {
+            return err(
+                at,
+                format!(
+                    "expanding the equation takes more than {MAX_EXPANSION_WORK} term \
+                     operations; factor it or use fewer large powers"
+                ),
+            );
+        }
+        Ok(())
+    }
+
     fn enter(&mut self) -> Result<(), ParseError> {
         self.depth += 1;
         if self.depth > MAX_NESTING {
@@ -362,20 +405,22 @@ impl Parser<'_> {
     }
 
     fn sum(&mut self) -> Result<Value, ParseError> {
-        self.enter()?;
         let mut acc = self.product()?;
         loop {
             let at = self.offset();
             if self.eat(&Tok::Plus) {
-                acc = acc.add_scaled(self.product()?, 1.0);
+                let term = self.product()?;
+                self.charge(at, term.poly.len())?;
+                acc = acc.add_scaled(term, 1.0);
             } else if self.eat(&Tok::Minus) {
-                acc = acc.add_scaled(self.product()?, -1.0);
+                let term = self.product()?;
+                self.charge(at, term.poly.len())?;
+                acc = acc.add_scaled(term, -1.0);
             } else {
                 break;
             }
             acc.check_finite(at)?;
         }
-        self.depth -= 1;
         Ok(acc)
     }
 
@@ -388,6 +433,7 @@ impl Parser<'_> {
                 if acc.degree + rhs.degree > MAX_DEGREE {
                     return err(at, degree_message(f64::from(acc.degree + rhs.degree)));
                 }
+                self.charge(at, acc.poly.len() * rhs.poly.len())?;
                 acc = acc.mul(&rhs);
             } else if self.eat(&Tok::Slash) {
                 let divisor_at = self.offset();
@@ -406,16 +452,17 @@ impl Parser<'_> {
     }
 
     fn unary(&mut self) -> Result<Value, ParseError> {
-        self.enter()?;
-        let v = if self.eat(&Tok::Minus) {
-            self.unary()?.scale(-1.0)
+        let sign = if self.eat(&Tok::Minus) {
+            -1.0
         } else if self.eat(&Tok::Plus) {
-            self.unary()?
+            1.0
         } else {
-            self.power()?
+            return self.power();
         };
+        self.enter()?;
+        let v = self.unary()?;
         self.depth -= 1;
-        Ok(v)
+        Ok(if sign < 0.0 { v.scale(-1.0) } else { v })
     }
 
     fn power(&mut self) -> Result<Value, ParseError> {
@@ -425,7 +472,10 @@ impl Parser<'_> {
             return Ok(base);
         }
         let exp_at = self.offset();
+        // x^y^z is right associative: each exponent nests a level.
+        self.enter()?;
         let exponent = self.unary()?;
+        self.depth -= 1;
         let Some(e) = exponent.as_constant() else {
             return err(exp_at, "exponent must be a non-negative integer");
         };
@@ -448,10 +498,12 @@ impl Parser<'_> {
         let mut square = base;
         while n > 0 {
             if n & 1 == 1 {
+                self.charge(at, result.poly.len() * square.poly.len())?;
                 result = result.mul(&square);
             }
             n >>= 1;
             if n > 0 {
+                self.charge(at, square.poly.len() * square.poly.len())?;
                 square = square.mul(&square);
             }
         }
@@ -472,7 +524,9 @@ impl Parser<'_> {
             }
             Tok::Open => {
                 self.pos += 1;
+                self.enter()?;
                 let v = self.sum()?;
+                self.depth -= 1;
                 if !self.eat(&Tok::Close) {
                     return err(self.offset(), "expected ')'");
                 }
@@ -500,7 +554,9 @@ impl Parser<'_> {
             if !self.eat(&Tok::Open) {
                 return err(self.offset(), format!("expected '(' after {name}"));
             }
+            self.enter()?;
             let arg = self.sum()?;
+            self.depth -= 1;
             if !self.eat(&Tok::Close) {
                 return err(self.offset(), "expected ')'");
             }
@@ -633,6 +689,50 @@ mod tests {
     }
 
     #[test]
+    fn expansion_work_is_bounded() {
+        // The largest single power expands, and 64 of them still do.
+        let power = "(x+y+z+1)^32";
+        assert_eq!(parse(power).expect("valid").terms().len(), 6545);
+        // 1000 of them (13 KB) are refused, early: well before the last copy is expanded.
+        let many = vec![power; 1000].join("+");
+        let t = std::time::Instant::now();
+        let e = parse(&many).expect_err("too much work");
+        assert!(e.message.contains("term operations"), "{e}");
+        assert!(
+            e.offset < many.len() / 5,
+            "refused at {} of {}",
+            e.offset,
+            many.len()
+        );
+        // Not a timed test: a generous sanity bound, far above the ~0.1 s it takes.
+        assert!(t.elapsed().as_secs() < 20, "{:?}", t.elapsed());
+    }
+
+    /// The dense product sums in the order a map keyed by exponent does: the same bits.
+    #[test]
+    fn products_are_the_same_bits_as_by_map() {
+        let p = parse("(0.1*x+0.7*y-0.3*z+1.3)^5*(x-0.2*y*z+0.11)^3").expect("valid");
+        let a = parse("(0.1*x+0.7*y-0.3*z+1.3)^5").expect("valid");
+        let b = parse("(x-0.2*y*z+0.11)^3").expect("valid");
+        let mut by_map: BTreeMap<[u32; 3], f64> = BTreeMap::new();
+        for ta in a.terms() {
+            for tb in b.terms() {
+                let e = [0, 1, 2].map(|k| ta.exponents[k] + tb.exponents[k]);
+                *by_map.entry(e).or_insert(0.0) += ta.coefficient * tb.coefficient;
+            }
+        }
+        by_map.retain(|_, c| *c != 0.0);
+        assert_eq!(p.terms().len(), by_map.len());
+        for t in p.terms() {
+            assert_eq!(
+                t.coefficient.to_bits(),
+                by_map[&t.exponents].to_bits(),
+                "{t:?}"
+            );
+        }
+    }
+
+    #[test]
     fn error_messages_and_offsets() {
         let cases: &[(&str, usize, &str)] = &[
             ("x^2 + q", 6, "unknown name 'q'"),
@@ -684,6 +784,18 @@ mod tests {
         );
         let text = format!("{}x", "-".repeat(100_000));
         assert!(parse(&text).is_err());
+        // The limit is what SECURITY.md says: 200 levels of parentheses, function calls and
+        // unary operators, counted together.
+        let nested = |n: usize| format!("{}x{}", "(".repeat(n), ")".repeat(n));
+        assert!(parse(&nested(MAX_NESTING)).is_ok());
+        assert!(parse(&nested(MAX_NESTING + 1)).is_err());
+        assert!(parse(&format!("{}x", "-".repeat(MAX_NESTING))).is_ok());
+        assert!(parse(&format!("{}x", "-".repeat(MAX_NESTING + 1))).is_err());
+        let text = format!("x^{}1", "1^".repeat(100_000));
+        assert!(parse(&text).is_err());
+        let calls = |n: usize| format!("x+{}1{}", "sqrt(".repeat(n), ")".repeat(n));
+        assert!(parse(&calls(MAX_NESTING)).is_ok());
+        assert!(parse(&calls(MAX_NESTING + 1)).is_err());
     }
 
     #[test]

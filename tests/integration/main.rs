@@ -3,6 +3,7 @@
 
 mod accuracy;
 mod antialias;
+mod constant_factor;
 mod cull;
 mod gpu_vs_cpu;
 mod hard_cases;

@@ -97,6 +97,35 @@ impl Polynomial {
             .fold(0.0, f64::max)
     }
 
+    /// f scaled by a power of two so that its largest coefficient lies in [1, 2), with the
+    /// exponent k of the factor 2^k. The zero set does not depend on a constant factor, but
+    /// f32 and f64 arithmetic does: 1e-300 f underflows in f32 (every ray then "hits"), 1e307
+    /// f overflows in the frustum form. A power of two scales exactly, so every float result
+    /// of the renderer is the unscaled one's times 2^k, bit for bit (below the subnormal
+    /// range, where tiny coefficients next to huge ones lose bits that could not matter).
+    pub fn normalized(&self) -> (Polynomial, i32) {
+        let max = self.max_abs_coefficient();
+        if max == 0.0 || !max.is_finite() {
+            return (self.clone(), 0);
+        }
+        // max = m 2^e with m in [1, 2); subnormals have e below -1022.
+        let e = if max >= f64::MIN_POSITIVE {
+            ((max.to_bits() >> 52) & 0x7ff) as i32 - 1023
+        } else {
+            -1023 - (max.to_bits().leading_zeros() as i32 - 12)
+        };
+        let k = -e;
+        // 2^k in two factors: 2^1074 alone is not a finite f64.
+        let (k1, k2) = (k / 2, k - k / 2);
+        let (f1, f2) = (2f64.powi(k1), 2f64.powi(k2));
+        let scaled = Polynomial::from_terms(
+            self.terms
+                .iter()
+                .map(|t| (t.exponents, t.coefficient * f1 * f2)),
+        );
+        (scaled, k)
+    }
+
     /// Multiplies every coefficient by `s`.
     pub fn scaled(&self, s: f64) -> Polynomial {
         Polynomial::from_terms(self.terms.iter().map(|t| (t.exponents, t.coefficient * s)))
@@ -221,6 +250,34 @@ impl std::fmt::Display for Polynomial {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn normalized_scales_by_a_power_of_two_into_one_to_two() {
+        for (c, k) in [
+            (3.0, -1),
+            (1.0, 0),
+            (0.75, 1),
+            (1e300, -996),
+            (1e-300, 997),
+            (5e-324, 1074),
+        ] {
+            let p = Polynomial::from_terms([([1, 0, 0], c), ([0, 0, 0], -c / 8.0)]);
+            let (n, scale) = p.normalized();
+            assert_eq!(scale, k, "{c:e}");
+            let max = n.max_abs_coefficient();
+            assert!((1.0..2.0).contains(&max), "{c:e}: {max}");
+            // Exact: the coefficients' ratios are unchanged (down to subnormal -c/8).
+            if c > 1e-300 {
+                let t = n.terms();
+                assert_eq!(
+                    t[0].coefficient / t[1].coefficient,
+                    p.terms()[0].coefficient / p.terms()[1].coefficient
+                );
+            }
+        }
+        let zero = Polynomial::from_terms([]);
+        assert_eq!(zero.normalized().1, 0);
+    }
 
     #[test]
     fn gradient_matches_central_differences() {

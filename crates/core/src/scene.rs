@@ -555,7 +555,9 @@ impl Scene {
             .map_err(|source| SceneError::Equation {
                 origin: origin.to_string(),
                 source,
-            })?;
+            })?
+            .normalized()
+            .0;
         let target = d.camera.target.map_or(clip.center, Vec3::from_array);
         let eye = d.camera.eye.map_or_else(
             || target + Vec3::new(0.0, 0.0, 3.0 * clip.radius),

@@ -12,6 +12,8 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::Args;
+use surfcast_core::frame::ApngWriter;
+use surfcast_core::output::StagedFile;
 use surfcast_core::scene::SceneDescription;
 use surfcast_core::shade::{Light, LightSpace};
 use surfcast_core::{Frame, Scene, Vec3, render_cpu};
@@ -54,7 +56,8 @@ pub(crate) struct AnimateArgs {
     overrides: Overrides,
 }
 
-/// Most bytes of frames held for animation.png (they are written at the end).
+/// Most bytes of frames animation.png may hold (uncompressed): frames are streamed into it,
+/// so this bounds the file, not memory.
 const MAX_APNG_BYTES: u64 = 1 << 30;
 
 /// `v` turned by `angle` radians about the unit `axis` (Rodrigues).
@@ -135,6 +138,9 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
             bail!("{flag}: expected a finite number of degrees");
         }
     }
+    if matches!(args.backend, Backend::Auto | Backend::Gpu) {
+        surfcast_gpu::check_backend_env().map_err(anyhow::Error::msg)?;
+    }
     if args.output.exists() && !args.output.is_dir() {
         bail!("-o {}: not a directory", args.output.display());
     }
@@ -164,6 +170,12 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         .collect::<anyhow::Result<_>>()?;
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
+    refuse_to_overwrite_inputs(&args, n)?;
+    let apng_path = args.output.join("animation.png");
+    // Staged before any work, committed with the frames once all were written.
+    let mut apng_staged = (!args.no_apng)
+        .then(|| StagedFile::create(&apng_path))
+        .transpose()?;
 
     let context = match args.backend {
         Backend::Auto => match surfcast_gpu::auto_backend() {
@@ -185,7 +197,12 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
     let reference = args.backend == Backend::Reference;
     let mut cache = surfcast_gpu::FrameCache::new();
     let mut progress = Progress::new(u64::from(n), "frames");
-    let mut images: Vec<Vec<u8>> = Vec::new();
+    let mut apng_out = apng_staged.as_mut().map(StagedFile::writer).transpose()?;
+    let mut apng = apng_out
+        .as_mut()
+        .map(|out| ApngWriter::new(out, &apng_path, base.width, base.height, n, args.fps))
+        .transpose()?;
+    let mut staged_frames = Vec::with_capacity(n as usize);
     let (mut seconds, mut passes) = (Vec::new(), 0usize);
     for (i, scene) in scenes.iter().enumerate() {
         let t = Instant::now();
@@ -200,21 +217,26 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         let ran = frame.timings.len();
         passes += ran;
         let path = frame_path(&args.output, i);
-        frame.write_png_with_scene(&path, &scene.description)?;
+        let mut staged = StagedFile::create(&path)?;
+        frame.write_png_with_scene_to(&mut staged, &scene.description)?;
+        staged_frames.push(staged);
+        if let Some(apng) = &mut apng {
+            apng.push(&frame.rgba)?;
+        }
         progress.step(&format!(
             "{} ({:.0} ms, {ran} stages)",
             path.display(),
             seconds[i] * 1e3
         ));
-        if !args.no_apng {
-            images.push(frame.rgba);
-        }
     }
     progress.finish();
-    let apng = args.output.join("animation.png");
-    if !args.no_apng {
-        Frame::write_apng(&apng, base.width, base.height, &images, args.fps)?;
+    apng.map(ApngWriter::finish).transpose()?;
+    if let (Some(staged), Some(out)) = (&mut apng_staged, apng_out) {
+        staged.finish(out)?;
     }
+    // Every frame and the animation were written: only now do they replace what was there.
+    surfcast_core::output::commit_all(staged_frames.into_iter().chain(apng_staged).collect())?;
+    let apng = apng_path;
     let mut sorted = seconds.clone();
     sorted.sort_by(f64::total_cmp);
     writeln!(
@@ -246,6 +268,34 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
             format!(" and {} ({} fps)", apng.display(), args.fps)
         }
     )?;
+    Ok(())
+}
+
+/// An input (the scene file, the equation file) that is one of the outputs in DIR would be
+/// destroyed: refused before any work, as `render` refuses it.
+fn refuse_to_overwrite_inputs(args: &AnimateArgs, n: u32) -> anyhow::Result<()> {
+    let Ok(dir) = std::fs::canonicalize(&args.output) else {
+        return Ok(());
+    };
+    let inputs = [args.scene.as_ref(), args.overrides.equation_file.as_ref()];
+    for input in inputs.into_iter().flatten() {
+        let Ok(resolved) = std::fs::canonicalize(input) else {
+            continue;
+        };
+        let is_output = resolved.parent() == Some(dir.as_path())
+            && (0..n as usize)
+                .map(|i| frame_path(&dir, i))
+                .chain((!args.no_apng).then(|| dir.join("animation.png")))
+                .any(|p| p == resolved);
+        if is_output {
+            bail!(
+                "{}: that input would be overwritten by this animation's output in -o {}; \
+                 refusing",
+                input.display(),
+                args.output.display()
+            );
+        }
+    }
     Ok(())
 }
 

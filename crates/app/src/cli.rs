@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use surfcast_core::output::StagedFile;
 use surfcast_core::scene::SceneDescription;
 use surfcast_core::{RootFinder, Scene, gallery, render_cpu};
 
@@ -134,7 +135,7 @@ pub(crate) struct Overrides {
     equation: Option<String>,
     /// Read the equation from a file.
     #[arg(long, value_name = "FILE")]
-    equation_file: Option<PathBuf>,
+    pub(crate) equation_file: Option<PathBuf>,
     /// Set a parameter of the equation (repeatable); `animate` also takes NAME=A..B, a
     /// sweep from A in the first frame to B in the last.
     #[arg(long = "param", value_name = "NAME=VALUE", value_parser = parse_param)]
@@ -488,9 +489,13 @@ pub(crate) fn load_scene_parts(
         ),
         (None, Some(name)) => (gallery::description(name)?, format!("gallery:{name}")),
         (None, None) => match &equation {
+            // Errors name where the equation came from: its file, or the command line.
             Some(e) => (
                 SceneDescription::from_equation(e),
-                "command line".to_string(),
+                o.equation_file
+                    .as_ref()
+                    .filter(|_| o.equation.is_none())
+                    .map_or("command line".to_string(), |p| p.display().to_string()),
             ),
             None => bail!("nothing to render: give a scene file, --gallery NAME or --equation"),
         },
@@ -592,6 +597,7 @@ fn view(args: RenderArgs) -> anyhow::Result<()> {
     if args.output.is_some() || args.exr.is_some() {
         bail!("view shows the scene in a window; export from the viewer or use `surfcast render`");
     }
+    surfcast_gpu::check_backend_env().map_err(anyhow::Error::msg)?;
     let nothing_given = args.scene.is_none()
         && args.gallery.is_none()
         && args.overrides.equation.is_none()
@@ -652,6 +658,13 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         check_extension(p, "exr", "--exr")?;
     }
     refuse_to_overwrite_inputs(&args)?;
+    if matches!(args.backend, Backend::Auto | Backend::Gpu) {
+        surfcast_gpu::check_backend_env().map_err(anyhow::Error::msg)?;
+    }
+    // Staged before any work: a missing or read-only directory fails at once, and the
+    // outputs replace their targets together, only once all were written.
+    let mut png = args.output.as_deref().map(StagedFile::create).transpose()?;
+    let mut exr = args.exr.as_deref().map(StagedFile::create).transpose()?;
     let t_parse = Instant::now();
     let scene = load_scene(&args)?;
     let parse_ms = t_parse.elapsed().as_secs_f64() * 1e3;
@@ -707,12 +720,13 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     let render_ms = t_render.elapsed().as_secs_f64() * 1e3;
 
     let t_write = Instant::now();
-    if let Some(p) = &args.output {
-        frame.write_png_with_scene(p, &scene.description)?;
+    if let Some(staged) = &mut png {
+        frame.write_png_with_scene_to(staged, &scene.description)?;
     }
-    if let Some(p) = &args.exr {
-        frame.write_exr(p)?;
+    if let Some(staged) = &mut exr {
+        frame.write_exr_to(staged)?;
     }
+    surfcast_core::output::commit_all(png.into_iter().chain(exr).collect())?;
     let write_ms = t_write.elapsed().as_secs_f64() * 1e3;
 
     let r = &scene.render;

@@ -10,12 +10,21 @@ mod progress;
 
 use std::process::ExitCode;
 
+/// The longest error line printed, in characters.
+const MAX_LINE_CHARS: usize = 1000;
+
 fn main() -> ExitCode {
     quiet_wayland_probe();
+    remove_staged_outputs_on_signals();
     match cli::run(std::env::args_os()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(cli::Failure::Usage(message)) => {
-            eprintln!("{message}");
+            // Usage errors quote the arguments: escaped, and each line shortened.
+            let lines: Vec<String> = message
+                .lines()
+                .map(|l| surfcast_core::quote::for_terminal(l, MAX_LINE_CHARS))
+                .collect();
+            eprintln!("{}", lines.join("\n"));
             ExitCode::from(2)
         }
         Err(cli::Failure::Error(e)) => {
@@ -30,6 +39,9 @@ fn main() -> ExitCode {
                     line.push_str(&cause);
                 }
             }
+            // The line quotes input (equations, keys, file names): no control character
+            // reaches the terminal, and a megabyte key makes no megabyte line.
+            let line = surfcast_core::quote::for_terminal(&line, MAX_LINE_CHARS);
             eprintln!("surfcast: error: {line}");
             ExitCode::from(2)
         }
@@ -51,3 +63,40 @@ fn quiet_wayland_probe() {
         }
     }
 }
+
+/// SIGINT, SIGTERM and SIGHUP end the process, but first remove the temporary files of the
+/// outputs being written (their targets stay as they were): the signals are blocked in every
+/// thread (threads inherit the mask, so this runs before any is made) and waited for by one
+/// thread, which cleans up in ordinary code, not in a signal handler, then exits with
+/// 128 + the signal's number, as a shell reports a death by that signal.
+#[cfg(unix)]
+fn remove_staged_outputs_on_signals() {
+    // SAFETY: sigset_t is plain data that sigemptyset initialises; pthread_sigmask and
+    // sigwait get a valid set; called before any other thread exists.
+    #[allow(unsafe_code)]
+    unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+            libc::sigaddset(&mut set, signal);
+        }
+        if libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut()) != 0 {
+            return;
+        }
+        let waiter = std::thread::Builder::new()
+            .name("surfcast-signals".into())
+            .spawn(move || {
+                let mut signal = 0;
+                if libc::sigwait(&set, &mut signal) == 0 {
+                    surfcast_core::output::remove_staged_files();
+                    std::process::exit(128 + signal);
+                }
+            });
+        if waiter.is_err() {
+            libc::pthread_sigmask(libc::SIG_UNBLOCK, &set, std::ptr::null_mut());
+        }
+    }
+}
+
+#[cfg(not(unix))]
+fn remove_staged_outputs_on_signals() {}

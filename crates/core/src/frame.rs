@@ -1,9 +1,9 @@
 //! A rendered frame: the RGBA8 image and the per-pixel AOV buffers (DESIGN §2.5), with the
 //! per-stage timings and root-finder statistics, and its PNG and EXR writers.
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+
+use crate::output::{StagedFile, write_atomically};
 
 /// The PNG writers' compression: the png crate's `Fast` (fdeflate with the Up filter),
 /// chosen by the `cpu_frame` benchmark (`png_write`): see the README for time and size.
@@ -284,6 +284,18 @@ impl Frame {
         path: &Path,
         scene: &crate::scene::SceneDescription,
     ) -> Result<(), OutputError> {
+        let mut staged = StagedFile::create(path)?;
+        self.write_png_with_scene_to(&mut staged, scene)?;
+        staged.commit()
+    }
+
+    /// [`Frame::write_png_with_scene`] into a staged output, committed by the caller (with
+    /// the run's other outputs: [`crate::output::commit_all`]).
+    pub fn write_png_with_scene_to(
+        &self,
+        staged: &mut StagedFile,
+        scene: &crate::scene::SceneDescription,
+    ) -> Result<(), OutputError> {
         let software = format!("surfcast {}", env!("CARGO_PKG_VERSION"));
         let toml = scene.to_toml();
         let mut text = vec![
@@ -294,7 +306,7 @@ impl Frame {
         if let Some(title) = &scene.surface.title {
             text.push(("Title", title.as_str()));
         }
-        self.write_png_with_text(path, &text)
+        staged.write(|file| self.encode_png(file, &text, PNG_COMPRESSION))
     }
 
     /// Writes the RGBA8 image as a PNG with `text` as (keyword, UTF-8 text) chunks (`iTXt`,
@@ -336,37 +348,16 @@ impl Frame {
         }
     }
 
-    /// Writes `frames` (RGBA8 images of `width` × `height`, in order) as an animated PNG
-    /// (APNG) that plays at `fps` and loops, completely or not at all. Viewers without APNG
-    /// support show the first frame.
-    pub fn write_apng(
-        path: &Path,
-        width: u32,
-        height: u32,
-        frames: &[Vec<u8>],
-        fps: u16,
-    ) -> Result<(), OutputError> {
-        write_atomically(path, |file| {
-            let count = u32::try_from(frames.len()).map_err(|e| e.to_string())?;
-            let mut encoder = png::Encoder::new(file, width, height);
-            encoder.set_color(png::ColorType::Rgba);
-            encoder.set_depth(png::BitDepth::Eight);
-            encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-            encoder.set_animated(count, 0).map_err(|e| e.to_string())?;
-            encoder
-                .set_frame_delay(1, fps.max(1))
-                .map_err(|e| e.to_string())?;
-            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-            for rgba in frames {
-                writer.write_image_data(rgba).map_err(|e| e.to_string())?;
-            }
-            writer.finish().map_err(|e| e.to_string())
-        })
-    }
-
     /// Writes the AOVs as f32 channels of an EXR: `Z`, `N.x`, `N.y`, `N.z`, `iterations`, and
     /// 0/1 flag channels `hit`, `back`, `singular`, `edge`. Completely or not at all.
     pub fn write_exr(&self, path: &Path) -> Result<(), OutputError> {
+        let mut staged = StagedFile::create(path)?;
+        self.write_exr_to(&mut staged)?;
+        staged.commit()
+    }
+
+    /// [`Frame::write_exr`] into a staged output, committed by the caller.
+    pub fn write_exr_to(&self, staged: &mut StagedFile) -> Result<(), OutputError> {
         use exr::prelude::*;
         let size = (self.width as usize, self.height as usize);
         let flag = |bit: u8| -> Vec<f32> {
@@ -398,8 +389,63 @@ impl Frame {
             channels,
         );
         let image = Image::from_layer(layer);
-        write_atomically(path, |file| {
-            image.write().to_buffered(file).map_err(|e| e.to_string())
+        staged.write(|file| image.write().to_buffered(file).map_err(|e| e.to_string()))
+    }
+}
+
+/// An animated PNG (APNG) written frame by frame into a stream, so that no frame is held
+/// after it is written; it plays at `fps` and loops. Viewers without APNG support show the
+/// first frame.
+#[allow(missing_debug_implementations)]
+pub struct ApngWriter<'a> {
+    writer: png::Writer<&'a mut std::io::BufWriter<std::fs::File>>,
+    path: PathBuf,
+}
+
+impl<'a> ApngWriter<'a> {
+    /// Starts an APNG of `frames` RGBA8 images of `width` × `height` in `out` (the stream of
+    /// the staged output `path`).
+    pub fn new(
+        out: &'a mut std::io::BufWriter<std::fs::File>,
+        path: &Path,
+        width: u32,
+        height: u32,
+        frames: u32,
+        fps: u16,
+    ) -> Result<ApngWriter<'a>, OutputError> {
+        let encode = |e: png::EncodingError| OutputError::Encode {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let mut encoder = png::Encoder::new(out, width, height);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        encoder.set_compression(PNG_COMPRESSION);
+        encoder.set_animated(frames, 0).map_err(encode)?;
+        encoder.set_frame_delay(1, fps.max(1)).map_err(encode)?;
+        Ok(ApngWriter {
+            writer: encoder.write_header().map_err(encode)?,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Appends the next frame.
+    pub fn push(&mut self, rgba: &[u8]) -> Result<(), OutputError> {
+        self.writer
+            .write_image_data(rgba)
+            .map_err(|e| OutputError::Encode {
+                path: self.path.clone(),
+                message: e.to_string(),
+            })
+    }
+
+    /// Ends the stream (every frame announced must have been pushed).
+    pub fn finish(self) -> Result<(), OutputError> {
+        let path = self.path;
+        self.writer.finish().map_err(|e| OutputError::Encode {
+            path,
+            message: e.to_string(),
         })
     }
 }
@@ -409,45 +455,6 @@ impl Frame {
 pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     use std::io::Write as _;
     write_atomically(path, |out| out.write_all(bytes).map_err(|e| e.to_string()))
-}
-
-/// Writes through `write` into a temporary file beside `path`, then renames it over `path`, so
-/// `path` is either the complete new file or untouched.
-fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<File>) -> Result<(), String>,
-) -> Result<(), OutputError> {
-    let io = |source: std::io::Error| OutputError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| io(std::io::Error::other("not a file name")))?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut out = BufWriter::new(File::create(&tmp).map_err(io)?);
-        write(&mut out).map_err(|message| OutputError::Encode {
-            path: path.to_path_buf(),
-            message,
-        })?;
-        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
-        file.sync_all().map_err(io)?;
-        drop(file);
-        std::fs::rename(&tmp, path).map_err(io)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 #[cfg(test)]

@@ -240,7 +240,8 @@ pub fn from_jsurf(text: &str, origin: &str) -> Result<SceneDescription, SceneErr
         } else {
             origin.to_string()
         },
-        message,
+        // Messages quote keys and values: never raw control characters, never megabytes.
+        message: crate::quote::for_terminal(&message, 400),
     };
     let get = |key: &str| props.get(key).map(|(v, line)| (v.trim(), *line));
     let numbers = |key: &str, n: usize| -> Result<Option<Vec<f64>>, SceneError> {
@@ -332,7 +333,16 @@ pub fn from_jsurf(text: &str, origin: &str) -> Result<SceneDescription, SceneErr
     let fov_y_deg = match camera_type {
         "PERSPECTIVE_CAMERA" => number("camera_fov_y")?.unwrap_or(60.0),
         "ORTHOGRAPHIC_CAMERA" => {
-            let height = number("camera_height")?.unwrap_or(2.0) * view_scale;
+            let height = number("camera_height")?.unwrap_or(2.0);
+            // A view of no height (or a negative one) puts the eye at the centre (or
+            // behind it): refused, naming the key.
+            if !(height > 0.0 && height.is_finite()) {
+                return Err(invalid(
+                    line_of("camera_height"),
+                    format!("camera_height = {height}: expected a positive number"),
+                ));
+            }
+            let height = height * view_scale;
             let distance = 0.5 * height / (0.5 * ORTHOGRAPHIC_FOV_DEG).to_radians().tan();
             let depth = (centre - eye).dot(fwd);
             eye = eye + fwd * (depth - distance);

@@ -46,7 +46,9 @@ pub struct ParseError {
 fn err<T>(offset: usize, message: impl Into<String>) -> Result<T, ParseError> {
     Err(ParseError {
         offset,
-        message: message.into(),
+        // Messages quote the input (a name, a character): never raw control characters,
+        // never megabytes.
+        message: crate::quote::for_terminal(&message.into(), 400),
     })
 }
 
@@ -220,7 +222,10 @@ fn tokenize(text: &str) -> Result<Vec<Token>, ParseError> {
             });
         } else {
             let c = text[start..].chars().next().unwrap_or('?');
-            return err(start, format!("unexpected character '{c}'"));
+            return err(
+                start,
+                format!("unexpected character '{}'", c.escape_debug()),
+            );
         }
     }
     Ok(tokens)

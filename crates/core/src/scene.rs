@@ -106,10 +106,13 @@ pub struct SurfaceSection {
 #[serde(deny_unknown_fields)]
 pub struct CameraSection {
     /// Default: the target moved back along +z by 3 clip radii.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub eye: Option<[f64; 3]>,
     /// Default: the clip centre.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub target: Option<[f64; 3]>,
     /// Default: +y.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub up: Option<[f64; 3]>,
     /// Default: the clip sphere fills 90% of the image height.
     pub fov_y_deg: Option<f64>,
@@ -121,12 +124,15 @@ pub struct ClipSection {
     /// Default: a sphere.
     pub kind: Option<ClipKind>,
     /// Sphere and no clipping: the bounding sphere's centre; default the origin.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub center: Option<[f64; 3]>,
     /// Sphere and no clipping: its radius; default 2.
     pub radius: Option<f64>,
     /// Box: its lowest corner.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub min: Option<[f64; 3]>,
     /// Box: its highest corner.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub max: Option<[f64; 3]>,
 }
 
@@ -152,8 +158,10 @@ pub struct ImageSection {
     /// Default 512.
     pub height: Option<u32>,
     /// sRGB in [0, 1]; default white. With `background_top`, the colour of the bottom row.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub background: Option<[f64; 3]>,
     /// A vertical gradient: the top row's colour, blended to `background` in linear light.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub background_top: Option<[f64; 3]>,
     /// What the image shows: "shaded" (default), "depth", "normals", "iterations", "flags".
     pub mode: Option<crate::frame::ViewMode>,
@@ -194,6 +202,7 @@ pub struct MaterialSection {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialPatch {
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub color: Option<[f64; 3]>,
     pub ambient: Option<f64>,
     pub diffuse: Option<f64>,
@@ -290,7 +299,7 @@ impl SceneDescription {
                 origin: origin.to_string(),
                 line,
                 column,
-                message: e.message().replace('\n', " "),
+                message: crate::quote::for_terminal(&e.message().replace('\n', " "), 400),
             }
         })
     }
@@ -319,10 +328,18 @@ impl SceneDescription {
     /// the chunks before the image data are read.
     pub fn from_png(path: &Path) -> Result<SceneDescription, SceneError> {
         let origin = path.display().to_string();
-        let file = std::fs::File::open(path).map_err(|source| SceneError::Read {
+        let read = |source| SceneError::Read {
             origin: origin.clone(),
             source,
-        })?;
+        };
+        // A PNG is read with seeks, which a FIFO or device cannot do (and opening a FIFO
+        // without a writer would block).
+        if !std::fs::metadata(path).map_err(read)?.is_file() {
+            return Err(read(std::io::Error::other(
+                "not a regular file (a PNG scene must be a file)",
+            )));
+        }
+        let file = std::fs::File::open(path).map_err(read)?;
         SceneDescription::from_png_reader(std::io::BufReader::new(file), &origin)
     }
 
@@ -399,6 +416,41 @@ impl SceneDescription {
     }
 }
 
+/// Deserialisers of the scene's 3-vectors (points, directions, colours) that take exactly
+/// three numbers: serde's `[f64; 3]` reads the first three of a longer TOML array and
+/// ignores the rest, so `eye = [0, 5, 1, 2]` rendered, and `up = [0, 1, 0, "junk"]` too.
+pub(crate) mod triple {
+    use serde::{Deserialize, Deserializer, de::Error};
+
+    fn exactly_three<E: Error>(v: Vec<f64>) -> Result<[f64; 3], E> {
+        <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
+            E::custom(format!(
+                "expected an array of 3 numbers, found {} elements",
+                v.len()
+            ))
+        })
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+        exactly_three(Vec::<f64>::deserialize(d)?)
+    }
+
+    pub fn option<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
+        Option::<Vec<f64>>::deserialize(d)?
+            .map(exactly_three)
+            .transpose()
+    }
+}
+
+/// The smallest and largest clip radius: the view's quantities (squared distances, the
+/// frustum form's scales) stay within f64's range between them.
+pub const MIN_CLIP_RADIUS: f64 = 1e-100;
+pub const MAX_CLIP_RADIUS: f64 = 1e100;
+
+/// The farthest the eye may be from the clip centre, in clip radii: beyond it the clip
+/// region subtends less than f64's resolution of a direction (1e-16).
+pub const MAX_EYE_DISTANCE_IN_RADII: f64 = 1e12;
+
 /// Scene files longer than this (8 MiB: the longest equation and room for the rest) are
 /// refused.
 pub const MAX_SCENE_BYTES: u64 = 8 << 20;
@@ -473,19 +525,47 @@ pub const PNG_CHUNK_BYTES: usize = 4 * MAX_SCENE_BYTES as usize;
 
 /// The UTF-8 text of `path`, refused if longer than `limit` bytes. At most `limit + 1` bytes
 /// are read, so a device or pipe that never ends (`/dev/zero`) is refused too.
+///
+/// A path that is not a regular file (a FIFO, as from `<(…)`, or a device) is read on a
+/// thread of its own, for at most [`NON_FILE_READ_TIMEOUT`]: opening a FIFO that has no
+/// writer blocks forever, and then the read fails instead of hanging.
 pub fn read_limited(path: &Path, limit: u64) -> std::io::Result<String> {
-    use std::io::Read;
-    let mut text = String::new();
-    std::fs::File::open(path)?
-        .take(limit + 1)
-        .read_to_string(&mut text)?;
-    if text.len() as u64 > limit {
-        return Err(std::io::Error::other(format!(
-            "longer than the {limit} bytes allowed"
-        )));
+    let read = move |path: &Path| -> std::io::Result<String> {
+        use std::io::Read;
+        let mut text = String::new();
+        std::fs::File::open(path)?
+            .take(limit + 1)
+            .read_to_string(&mut text)?;
+        if text.len() as u64 > limit {
+            return Err(std::io::Error::other(format!(
+                "longer than the {limit} bytes allowed"
+            )));
+        }
+        Ok(text)
+    };
+    if std::fs::metadata(path)?.is_file() {
+        return read(path);
     }
-    Ok(text)
+    let (send, receive) = std::sync::mpsc::channel();
+    let owned = path.to_path_buf();
+    std::thread::Builder::new()
+        .name("surfcast-read".into())
+        .spawn(move || {
+            let _ = send.send(read(&owned));
+        })?;
+    receive
+        .recv_timeout(NON_FILE_READ_TIMEOUT)
+        .unwrap_or_else(|_| {
+            Err(std::io::Error::other(format!(
+                "not a regular file, and nothing could be read from it within {} s (a pipe \
+                 with no writer?)",
+                NON_FILE_READ_TIMEOUT.as_secs()
+            )))
+        })
 }
+
+/// How long [`read_limited`] waits for a path that is not a regular file.
+pub const NON_FILE_READ_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// 1-based line and column of a byte offset.
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
@@ -550,11 +630,33 @@ impl Scene {
             }
         }
         let (clip, clip_shape) = clip_region(&d.clip).map_err(invalid)?;
+        // The view is computed in f64 (and f32 on the GPU) relative to the clip region:
+        // sizes and places beyond these make every derived quantity underflow or overflow,
+        // and the errors would name fields the user never set.
+        if clip.radius > 0.0
+            && clip.radius.is_finite()
+            && !(MIN_CLIP_RADIUS..=MAX_CLIP_RADIUS).contains(&clip.radius)
+        {
+            return Err(invalid(format!(
+                "clip.radius = {:e}: it must lie in [{MIN_CLIP_RADIUS:e}, {MAX_CLIP_RADIUS:e}]",
+                clip.radius
+            )));
+        }
         // f is expanded about the bounding sphere's centre, where it is drawn.
         let polynomial = parse_equation_about(&d.surface.equation, &params, clip.center.to_array())
-            .map_err(|source| SceneError::Equation {
-                origin: origin.to_string(),
-                source,
+            .map_err(|source| {
+                if clip.center != Vec3::ZERO && source.message.contains("overflows") {
+                    invalid(format!(
+                        "clip.center = {:?}: the equation expanded about the clip centre \
+                         overflows f64 ({source}); move the surface nearer the origin",
+                        clip.center.to_array()
+                    ))
+                } else {
+                    SceneError::Equation {
+                        origin: origin.to_string(),
+                        source,
+                    }
+                }
             })?
             .normalized()
             .0;
@@ -563,6 +665,16 @@ impl Scene {
             || target + Vec3::new(0.0, 0.0, 3.0 * clip.radius),
             Vec3::from_array,
         );
+        // Compared per axis first: the length of (1e300, 0, 0) overflows.
+        let offset = eye - clip.center;
+        let far = MAX_EYE_DISTANCE_IN_RADII * clip.radius;
+        if offset.x.abs().max(offset.y.abs()).max(offset.z.abs()) > far || offset.length() > far {
+            return Err(invalid(format!(
+                "camera.eye = {:?} is more than {MAX_EYE_DISTANCE_IN_RADII:e} clip radii from \
+                 the clip centre: the clip region would be smaller than f64 can resolve",
+                eye.to_array()
+            )));
+        }
         let fov_y_deg = d.camera.fov_y_deg.unwrap_or_else(|| {
             let dist = (clip.center - eye).length();
             if dist > clip.radius * 1.05 {

@@ -63,10 +63,15 @@ pub enum LightSpace {
 #[serde(deny_unknown_fields)]
 pub struct Light {
     /// Direction from the surface towards the light (need not be unit length).
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub direction: Option<[f64; 3]>,
     /// Position of a point light.
+    #[serde(default, deserialize_with = "crate::scene::triple::option")]
     pub position: Option<[f64; 3]>,
-    #[serde(default = "white")]
+    #[serde(
+        default = "white",
+        deserialize_with = "crate::scene::triple::deserialize"
+    )]
     pub color: [f64; 3],
     #[serde(default = "one")]
     pub intensity: f64,

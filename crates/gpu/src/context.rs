@@ -166,6 +166,7 @@ async fn adapter_from_env() -> Result<wgpu::Adapter, GpuError> {
 }
 
 async fn adapter_on(descriptor: wgpu::InstanceDescriptor) -> Result<wgpu::Adapter, GpuError> {
+    check_backend_env().map_err(GpuError::NoAdapter)?;
     let instance = wgpu::Instance::new(descriptor);
     match std::env::var("WGPU_ADAPTER_NAME") {
         Ok(name) => {
@@ -186,6 +187,38 @@ async fn adapter_on(descriptor: wgpu::InstanceDescriptor) -> Result<wgpu::Adapte
             })
             .await
             .map_err(|e| GpuError::NoAdapter(e.to_string())),
+    }
+}
+
+/// Checks `WGPU_BACKEND`, where set: every comma-separated name must be one wgpu knows
+/// (`vulkan`/`vk`, `dx12`/`d3d12`, `metal`/`mtl`, `gl`/`gles`/`opengl`, `webgpu`, `noop`).
+/// wgpu itself only logs a warning for an unknown name and then finds no adapter, which
+/// reads as "no GPU" rather than as the typo it is.
+pub fn check_backend_env() -> Result<(), String> {
+    let Some(value) = std::env::var_os("WGPU_BACKEND") else {
+        return Ok(());
+    };
+    let value = value.to_string_lossy();
+    const KNOWN: &[&str] = &[
+        "vulkan", "vk", "dx12", "d3d12", "metal", "mtl", "opengl", "gles", "gl", "webgpu", "noop",
+    ];
+    let unknown: Vec<&str> = value
+        .split(',')
+        .map(str::trim)
+        .filter(|name| !KNOWN.contains(&name.to_lowercase().as_str()))
+        .collect();
+    if unknown.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "WGPU_BACKEND={}: unknown backend {}; expected vulkan, metal, dx12 or gl",
+            surfcast_core::quote::quoted(&value),
+            unknown
+                .iter()
+                .map(|u| format!("'{}'", surfcast_core::quote::quoted(u)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
     }
 }
 
@@ -214,6 +247,9 @@ pub fn is_hardware(info: &wgpu::AdapterInfo) -> bool {
 /// device node no instance is created at all (unless `WGPU_BACKEND` is set): see
 /// `no_gpu_device_node`.
 pub fn auto_backend() -> AutoBackend {
+    if let Err(reason) = check_backend_env() {
+        return AutoBackend::Cpu { reason };
+    }
     pollster::block_on(async {
         // GL adapters are never chosen, so unless WGPU_BACKEND asks for backends, only the
         // primary ones (Vulkan, Metal, DX12) are probed: initialising GL (EGL) costs tens of

@@ -26,7 +26,7 @@ pub mod roofline;
 pub mod shaders;
 pub mod testing;
 
-pub use context::{AutoBackend, Context, auto_backend, is_hardware};
+pub use context::{AutoBackend, Context, auto_backend, check_backend_env, is_hardware};
 pub use present::{TEXTURE_WIDTH_ALIGNMENT, TextureFrame};
 pub use renderer::{F32_TOLERANCE_FLOOR, Renderer, RendererOptions, ShadeOutput};
 pub use reuse::FrameCache;

@@ -668,7 +668,9 @@ impl Scene {
         // Compared per axis first: the length of (1e300, 0, 0) overflows.
         let offset = eye - clip.center;
         let far = MAX_EYE_DISTANCE_IN_RADII * clip.radius;
-        if offset.x.abs().max(offset.y.abs()).max(offset.z.abs()) > far || offset.length() > far {
+        let beyond =
+            offset.x.abs().max(offset.y.abs()).max(offset.z.abs()) > far || offset.length() > far;
+        if clip.radius > 0.0 && beyond {
             return Err(invalid(format!(
                 "camera.eye = {:?} is more than {MAX_EYE_DISTANCE_IN_RADII:e} clip radii from \
                  the clip centre: the clip region would be smaller than f64 can resolve",

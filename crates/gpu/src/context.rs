@@ -348,16 +348,16 @@ mod tests {
     fn device_nodes_that_mean_a_hardware_gpu_may_exist() {
         let dev = std::env::temp_dir().join(format!("surfcast-dev-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dev);
-        std::fs::create_dir_all(dev.join("dri/by-path")).unwrap();
-        std::fs::write(dev.join("null"), b"").unwrap();
+        std::fs::create_dir_all(dev.join("dri/by-path")).expect("temporary dev folder");
+        std::fs::write(dev.join("null"), b"").expect("temporary dev folder");
         // A `dri` folder with no render or card node (a container's leftover) is no GPU.
         assert!(!has_gpu_device_node(&dev));
         for node in ["dri/renderD128", "dri/card0", "nvidia0", "nvidiactl", "dxg"] {
-            std::fs::write(dev.join(node), b"").unwrap();
+            std::fs::write(dev.join(node), b"").expect("temporary dev folder");
             assert!(has_gpu_device_node(&dev), "{node}");
-            std::fs::remove_file(dev.join(node)).unwrap();
+            std::fs::remove_file(dev.join(node)).expect("temporary dev folder");
         }
         assert!(!has_gpu_device_node(&dev.join("missing")));
-        std::fs::remove_dir_all(&dev).unwrap();
+        std::fs::remove_dir_all(&dev).expect("temporary dev folder");
     }
 }

@@ -800,7 +800,7 @@ impl eframe::App for ViewerApp {
 pub fn view_texture_size(pixels: [f32; 2], max_side: u32) -> [u32; 2] {
     let clean = |x: f32| if x.is_finite() { x.max(1.0) } else { 1.0 };
     let (px, py) = (clean(pixels[0]), clean(pixels[1]));
-    let max_side = max_side.min(MAX_IMAGE_SIDE).max(TEXTURE_WIDTH_ALIGNMENT);
+    let max_side = max_side.clamp(TEXTURE_WIDTH_ALIGNMENT, MAX_IMAGE_SIDE);
     let max_width = max_side / TEXTURE_WIDTH_ALIGNMENT * TEXTURE_WIDTH_ALIGNMENT;
     let width = ((px.ceil() as u32).div_ceil(TEXTURE_WIDTH_ALIGNMENT) * TEXTURE_WIDTH_ALIGNMENT)
         .min(max_width);

@@ -111,8 +111,8 @@ struct RenderArgs {
     /// one output line says which and why).
     #[arg(long, value_enum, default_value = "auto")]
     backend: Backend,
-    /// Float type of the CPU fast path's root search (`auto`: f32, the faster; rays f32
-    /// rounding could mislead are searched again in f64, and every hit is polished in f64).
+    /// Float type of the CPU fast path's root search (`auto`: f32 where the view's f32 risk
+    /// estimate allows, else f64; every hit is polished in f64).
     #[arg(long, value_enum, default_value = "auto")]
     cpu_precision: CpuPrecision,
     /// Print the passes the frame runs (what each reads and writes, and why) before rendering.

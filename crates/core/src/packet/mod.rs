@@ -11,8 +11,8 @@
 //!    restricted to [w0, w1] (de Casteljau, f64) share one sign; the rest are normalised to
 //!    max |c_k| = 1 and queued;
 //! 3. search: the queue in packets of L rays ([`search::search_packet`], exact Bézier
-//!    subdivision with the restart on the remainder), in f32 unless f64 is asked for
-//!    ([`Precision`]); a lane rounding could mislead is searched again in f64 packets;
+//!    subdivision with the restart on the remainder), in f32 where the frame's
+//!    [`crate::accuracy::f32_risk`] allows and in f64 where it does not;
 //! 4. polish: each hit refined in f64 on the f64 coefficients by safeguarded Newton within a
 //!    bracket around the packet's estimate, which must show a sign change of the f64
 //!    polynomial; a ray without one, or one the packet search was unsure of, is searched
@@ -38,7 +38,6 @@ pub use lanes::SimdLevel;
 use lanes::{LaneKernel, Real, dispatch};
 use search::{LaneResult, LaneStatus, search_packet};
 
-use crate::bernstein;
 use crate::camera::{Frustum, ViewError};
 use crate::frame::{Frame, IterationStats, PixelFlags, StageTiming};
 use crate::render::{self, ShadedHit};
@@ -47,6 +46,7 @@ use crate::scene::Scene;
 use crate::shade::Material;
 use crate::shade::{self, ResolvedLight};
 use crate::vff::FrustumForm;
+use crate::{accuracy, bernstein};
 
 /// The highest degree with a specialised packet kernel; above it the reference renders.
 pub const MAX_PACKET_DEGREE: usize = 16;
@@ -54,11 +54,9 @@ pub const MAX_PACKET_DEGREE: usize = 16;
 /// The float type of the packet search.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Precision {
-    /// The fastest exact choice: f32. The f32 search certifies itself (a lane that rounding
-    /// could mislead is searched again in f64), so precision costs only time here, and f32
-    /// measured faster than or as fast as f64 on every gallery surface (README). Unlike the
-    /// GPU path, no [`accuracy::f32_risk`] estimate is needed: that models f32 *coefficient*
-    /// passes, and the fast path computes its coefficients in f64.
+    /// f32 where [`accuracy::f32_risk`] says f32 is safe for the view, else f64. (Taking f32
+    /// everywhere, faster on every gallery surface, broke the hard case of two spheres 1e-4
+    /// apart: f32 packets returned the far side's root there, depth error 0.65 of the range.)
     #[default]
     Auto,
     F32,
@@ -169,7 +167,19 @@ pub fn render_fast_with(scene: &Scene, options: &FastOptions) -> Result<FastFram
         stage: "frustum_form",
         seconds: t0.elapsed().as_secs_f64(),
     }];
-    let f64_search = options.precision == Precision::F64;
+    let f64_search = match options.precision {
+        Precision::F32 => false,
+        Precision::F64 => true,
+        Precision::Auto => {
+            let t = Instant::now();
+            let risky = accuracy::f32_risk(&form, &frustum).needs_f64(true);
+            timings.push(StageTiming {
+                stage: "f32_risk",
+                seconds: t.elapsed().as_secs_f64(),
+            });
+            risky
+        }
+    };
     let level = options.level.unwrap_or_else(SimdLevel::detected);
     let (mut frame, counts) = render_rows(scene, &frustum, &form, f64_search, level);
     timings.append(&mut frame.timings);

@@ -17,6 +17,7 @@
 //! ```
 
 mod context;
+pub mod generated;
 pub mod graph;
 pub mod layout;
 mod present;

@@ -384,15 +384,31 @@ impl Kernel {
     /// also sets the `DEGREE` override, so loop bounds are constants too. On lavapipe the
     /// smaller private arrays make the roots pass about 30% faster (measured on the Barth
     /// sextic, see ARCHITECTURE.md).
+    ///
+    /// Bézier subdivision's roots pass is generated per degree instead, with the ray in
+    /// registers ([`crate::generated`]).
     pub fn source_for_degree(self, degree: u32) -> String {
         let n = degree + 1;
+        let source = match self {
+            Kernel::RootsBezierSubdivision if (1..=crate::layout::MAX_DEGREE).contains(&degree) => {
+                let mut imported = Vec::new();
+                let mut out = String::new();
+                expand_text(
+                    &crate::generated::roots_bezier_subdivision(degree),
+                    &mut imported,
+                    &mut out,
+                );
+                out
+            }
+            _ => self.source(),
+        };
         let sizes = [
             ("MAX_COEFFS", n),
             ("WINDOW", 3 * n),
             ("WINDOW_KNOTS", 4 * n),
             ("TILE_SLICE", n * n),
         ];
-        self.source()
+        source
             .lines()
             .map(|line| {
                 for (name, value) in sizes {
@@ -457,7 +473,12 @@ fn file(path: &str) -> &'static str {
 
 fn expand(path: &str, imported: &mut Vec<String>, out: &mut String) {
     imported.push(path.to_owned());
-    for line in file(path).lines() {
+    expand_text(file(path), imported, out);
+}
+
+/// `text` with its `#import` lines replaced (each file once, as [`expand`]).
+fn expand_text(text: &str, imported: &mut Vec<String>, out: &mut String) {
+    for line in text.lines() {
         match line.trim().strip_prefix("#import ") {
             Some(dep) => {
                 let dep = dep.trim();

@@ -385,22 +385,26 @@ impl Kernel {
     /// smaller private arrays make the roots pass about 30% faster (measured on the Barth
     /// sextic, see ARCHITECTURE.md).
     ///
-    /// Bézier subdivision's roots pass is generated per degree instead, with the ray in
-    /// registers ([`crate::generated`]).
+    /// The clip pass and Bézier subdivision's roots pass are generated per degree instead,
+    /// with the ray in registers ([`crate::generated`]).
     pub fn source_for_degree(self, degree: u32) -> String {
         let n = degree + 1;
-        let source = match self {
-            Kernel::RootsBezierSubdivision if (1..=crate::layout::MAX_DEGREE).contains(&degree) => {
+        let generated = match self {
+            _ if !(1..=crate::layout::MAX_DEGREE).contains(&degree) => None,
+            Kernel::RootsBezierSubdivision => {
+                Some(crate::generated::roots_bezier_subdivision(degree))
+            }
+            Kernel::Clip => Some(crate::generated::clip(degree)),
+            _ => None,
+        };
+        let source = match generated {
+            Some(text) => {
                 let mut imported = Vec::new();
                 let mut out = String::new();
-                expand_text(
-                    &crate::generated::roots_bezier_subdivision(degree),
-                    &mut imported,
-                    &mut out,
-                );
+                expand_text(&text, &mut imported, &mut out);
                 out
             }
-            _ => self.source(),
+            None => self.source(),
         };
         let sizes = [
             ("MAX_COEFFS", n),

@@ -74,8 +74,11 @@ pub(crate) enum Backend {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum CpuPrecision {
+    /// f32 where the view's f32 risk estimate allows, else f64.
     Auto,
+    /// f32 packets of 8 rays (AVX2); rays they cannot settle are searched again in f64.
     F32,
+    /// f64 packets of 4 rays.
     F64,
 }
 
@@ -130,7 +133,8 @@ struct RenderArgs {
 /// Scene fields that can be set from the command line (they replace the scene's values).
 #[derive(Args, Debug, Default)]
 pub(crate) struct Overrides {
-    /// The surface's equation, e.g. "x^2+y^2+z^2-1" or "x^2 = y^2*z".
+    /// The surface's equation, e.g. "x^2+y^2+z^2-1" or "x^2 = y^2*z". With a scene file or
+    /// --gallery it replaces the scene's equation; the scene's camera, clip and the rest stay.
     #[arg(long, allow_hyphen_values = true, conflicts_with = "equation_file")]
     equation: Option<String>,
     /// Read the equation from a file.
@@ -143,24 +147,40 @@ pub(crate) struct Overrides {
     /// Image size (for `view`: the window's size).
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<(u32, u32)>,
+    /// The camera's position, in the equation's coordinates (default: the target moved back
+    /// along +z by 3 clip radii).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     eye: Option<[f64; 3]>,
+    /// The point the camera looks at, the image's centre (default: the clip centre).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     target: Option<[f64; 3]>,
+    /// The direction that is up in the image; it need not be at right angles to the view
+    /// (default: 0,1,0).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     up: Option<[f64; 3]>,
     /// Vertical field of view in degrees (between the top and bottom rows' rays).
     #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     fov: Option<f64>,
+    /// Radius of the clip sphere, in the equation's units: only the surface inside is drawn
+    /// (default: 2; gallery scenes set their own).
     #[arg(long, value_name = "R", allow_negative_numbers = true)]
     clip_radius: Option<f64>,
+    /// Centre of the clip sphere; f is expanded about it (default: the origin).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
     clip_center: Option<[f64; 3]>,
+    /// Lowest corner of a clip box (with --clip-max; implies --clip-kind box).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    clip_min: Option<[f64; 3]>,
+    /// Highest corner of a clip box (with --clip-min; implies --clip-kind box).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
+    clip_max: Option<[f64; 3]>,
     /// Colour of the side ∇f points to, sRGB in [0, 1].
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     front_color: Option<[f64; 3]>,
+    /// Colour of the other side, sRGB in [0, 1] (default: 0.36,0.56,0.86, a blue).
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     back_color: Option<[f64; 3]>,
+    /// Colour of pixels that miss the surface, sRGB in [0, 1] (default: 1,1,1, white).
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     background: Option<[f64; 3]>,
     /// What the image shows: the shaded surface, or depth, normals, iterations or flags.
@@ -169,7 +189,8 @@ pub(crate) struct Overrides {
     /// Top row's colour of a vertical background gradient down to --background.
     #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
     background_top: Option<[f64; 3]>,
-    /// Clip region: sphere (default), box (needs the scene's clip.min and clip.max) or none.
+    /// Clip region: sphere (default), box (with --clip-min and --clip-max, or the scene's
+    /// clip.min and clip.max) or none. Choosing one drops the other shape's keys.
     #[arg(long, value_enum)]
     clip_kind: Option<ClipKindArg>,
     /// Every light casts hard shadows; `--no-shadows` turns them all off.
@@ -183,12 +204,16 @@ pub(crate) struct Overrides {
     transparency: bool,
     #[arg(long, hide = true)]
     no_transparency: bool,
+    /// How each ray's first root is found (default: knot-insertion). The CPU fast path
+    /// searches by its own exact packet method whichever exact finder is named.
     #[arg(long, value_enum)]
     root_finder: Option<FinderArg>,
     /// Root-finder tolerance in the frustum's w (0 = near, 1 = far).
     #[arg(long, allow_negative_numbers = true)]
     tolerance: Option<f64>,
-    #[arg(long)]
+    /// Most steps of the root search per ray; a ray that reaches it is counted as stopped at
+    /// the cap (default: 200).
+    #[arg(long, value_name = "N")]
     max_iterations: Option<u32>,
     /// Steps of `--root-finder sign-marching`.
     #[arg(long, value_name = "N")]
@@ -223,23 +248,33 @@ pub(crate) struct Overrides {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum ModeArg {
+    /// The lit surface (the default).
     Shaded,
+    /// Depth as grey, near light and far dark.
     Depth,
+    /// Normals as colours, (n + 1) / 2 per channel.
     Normals,
+    /// The root finder's iterations per pixel, as a heat map.
     Iterations,
+    /// Per-pixel flags (hit, back, singular, edge) as colours.
     Flags,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum PrecisionArg {
+    /// Roots in f32 only.
     F32,
+    /// Roots in f32, each hit polished by Newton steps in f64 (where the device has f64).
     F64Polish,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum ClipKindArg {
+    /// A sphere: --clip-center, --clip-radius.
     Sphere,
+    /// An axis-aligned box: --clip-min, --clip-max.
     Box,
+    /// No clipping: the frustum between the near and far planes.
     None,
 }
 
@@ -255,9 +290,14 @@ impl From<ClipKindArg> for surfcast_core::scene::ClipKind {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum FinderArg {
+    /// Mørken–Reimers knot insertion: exact, converges quadratically.
     KnotInsertion,
+    /// Bézier subdivision at the control polygon's first zero: exact, fewest steps.
     BezierSubdivision,
+    /// Sign-variation isolation, then Illinois regula falsi: exact.
     Hybrid,
+    /// Fixed steps looking for a sign change (--marching-steps): the baseline, not exact
+    /// (misses roots without a sign change between steps).
     SignMarching,
 }
 
@@ -500,8 +540,22 @@ pub(crate) fn load_scene_parts(
             None => bail!("nothing to render: give a scene file, --gallery NAME or --equation"),
         },
     };
+    // With a scene or gallery entry, the equation replaces the scene's (camera, clip and the
+    // rest stay), and the label says so.
+    let origin = match (&equation, scene.is_some() || gallery_name.is_some()) {
+        (Some(_), true) => {
+            let from = match &o.equation_file {
+                Some(path) if o.equation.is_none() => path.display().to_string(),
+                _ => "--equation".to_string(),
+            };
+            format!("{origin} with the equation of {from}")
+        }
+        _ => origin,
+    };
     if let Some(e) = equation {
         d.surface.equation = e;
+        d.surface.name = None;
+        d.surface.title = None;
     }
     for (name, value) in &o.params {
         d.surface.parameters.insert(name.clone(), value.at(0.0));
@@ -518,6 +572,22 @@ pub(crate) fn load_scene_parts(
     set(&mut d.camera.eye, o.eye);
     set(&mut d.camera.target, o.target);
     set(&mut d.camera.up, o.up);
+    // A shape chosen here replaces the scene's: the other shape's keys go with it.
+    let kind = o
+        .clip_kind
+        .or_else(|| (o.clip_min.is_some() || o.clip_max.is_some()).then_some(ClipKindArg::Box));
+    if let Some(k) = kind {
+        d.clip.kind = Some(k.into());
+        if k == ClipKindArg::Box {
+            d.clip.center = None;
+            d.clip.radius = None;
+        } else {
+            d.clip.min = None;
+            d.clip.max = None;
+        }
+    }
+    set(&mut d.clip.min, o.clip_min);
+    set(&mut d.clip.max, o.clip_max);
     set(&mut d.clip.center, o.clip_center);
     set(&mut d.image.background, o.background);
     set(&mut d.image.background_top, o.background_top);
@@ -530,9 +600,6 @@ pub(crate) fn load_scene_parts(
             ModeArg::Iterations => ViewMode::Iterations,
             ModeArg::Flags => ViewMode::Flags,
         });
-    }
-    if let Some(k) = o.clip_kind {
-        d.clip.kind = Some(k.into());
     }
     if o.shadows || o.no_shadows {
         if d.lights.is_empty() {
@@ -936,4 +1003,43 @@ fn render_gpu_on(
             polished,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory as _;
+
+    /// Every flag of every subcommand says what it does (and `--root-finder` what each value
+    /// does): `surfcast help render` once listed eight flags with no text.
+    #[test]
+    fn every_flag_and_value_has_help() {
+        let cli = super::Cli::command();
+        for sub in cli.get_subcommands() {
+            for arg in sub.get_arguments().filter(|a| !a.is_hide_set()) {
+                let name = arg.get_id().as_str();
+                if name == "help" || name == "version" {
+                    continue;
+                }
+                let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
+                assert!(
+                    help.trim().len() > 10,
+                    "{} --{name}: no help",
+                    sub.get_name()
+                );
+                let values = if arg.get_action().takes_values() {
+                    arg.get_possible_values()
+                } else {
+                    Vec::new()
+                };
+                for value in values {
+                    assert!(
+                        value.get_help().is_some(),
+                        "{} --{name} {}: no help",
+                        sub.get_name(),
+                        value.get_name()
+                    );
+                }
+            }
+        }
+    }
 }

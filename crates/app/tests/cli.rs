@@ -931,3 +931,51 @@ fn animate_writes_frames_and_an_apng_and_reuses_stages() {
         "a sweep needs `surfcast animate`",
     );
 }
+
+/// Flags replace the scene's fields: `--equation` with `--gallery` replaces the equation and
+/// says so; `--clip-kind box` (or `--clip-min`/`--clip-max`) replaces a gallery scene's clip
+/// sphere instead of complaining about its centre.
+#[test]
+fn flags_say_what_they_override() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("o.png");
+    let o = surfcast(&[
+        "render",
+        "--gallery",
+        "torus",
+        "--equation",
+        "x^2+y^2+z^2-1",
+        "--size",
+        "32x32",
+        "--backend",
+        "cpu",
+        "-o",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("gallery:torus with the equation of --equation (degree 2"),
+        "{text}"
+    );
+    let o = surfcast(&[
+        "render",
+        "--gallery",
+        "torus",
+        "--clip-min",
+        "-1,-1,-0.2",
+        "--clip-max",
+        "1,1,0.2",
+        "--size",
+        "32x32",
+        "--backend",
+        "cpu",
+        "-o",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_bad_input(
+        &["render", "--gallery", "torus", "--clip-kind", "box"],
+        "needs min and max (--clip-min, --clip-max)",
+    );
+}

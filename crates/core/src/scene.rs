@@ -951,7 +951,9 @@ fn clip_region(c: &ClipSection) -> Result<(ClipSphere, ClipShape), String> {
                 return unused("radius", "box");
             }
             let (Some(min), Some(max)) = (c.min, c.max) else {
-                return Err("clip kind = \"box\" needs min and max".into());
+                return Err(
+                    "clip kind = \"box\" needs min and max (--clip-min, --clip-max)".into(),
+                );
             };
             let (min, max) = (Vec3::from_array(min), Vec3::from_array(max));
             if !(min.is_finite()

@@ -158,7 +158,8 @@ fn save_open_export_and_autosave() {
     let scene = dir.path().join("torus.toml");
     h.state_mut().save_scene(&scene).expect("saves");
     let saved = surfcast_core::scene::SceneDescription::from_file(&scene).expect("parses");
-    assert!(saved.surface.equation.contains("0.84"));
+    assert!(saved.surface.equation.contains("R^2-r^2"), "{saved:?}");
+    assert_eq!(saved.surface.parameters.get("r"), Some(&0.4));
     // Open another scene file, then export it.
     let sphere = dir.path().join("sphere.toml");
     std::fs::write(&sphere, "[surface]\nequation = \"x^2+y^2+z^2-1\"\n").expect("writes");
@@ -328,6 +329,13 @@ fn parameters_get_sliders_that_animate() {
         return;
     };
     settle(&mut h);
+    // The gallery's torus has its radii as parameters: each gets a slider at once.
+    for name in ["R", "r"] {
+        assert!(
+            h.query_by_label(&format!("animate {name}")).is_some(),
+            "no slider for the torus's {name}"
+        );
+    }
     h.get_by_label("Equation").focus();
     h.run();
     h.get_by_label("Equation").type_text("+a*x");

@@ -923,6 +923,11 @@ pub(crate) fn gpu_context_or_warn() -> anyhow::Result<Option<surfcast_gpu::Conte
             );
             Ok(None)
         }
+        // A GL-only adapter, or one that fails to create a device: the CPU, as promised.
+        Err(surfcast_gpu::GpuError::Device(why)) => {
+            eprintln!("surfcast: warning: cannot use the GPU ({why}); rendering on the CPU");
+            Ok(None)
+        }
         Err(e) => Err(e).context("GPU backend"),
     }
 }

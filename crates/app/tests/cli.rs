@@ -979,3 +979,45 @@ fn flags_say_what_they_override() {
         "needs min and max (--clip-min, --clip-max)",
     );
 }
+
+/// Without a usable Vulkan adapter (the driver hidden, or GL only) every backend still
+/// renders, on the CPU, with at most one warning line: the README's first command works on a
+/// machine with Mesa's EGL and no Vulkan driver.
+#[test]
+fn no_vulkan_driver_still_renders_on_the_cpu() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    for (backend, env) in [
+        ("auto", ("VK_ICD_FILENAMES", "/nonexistent")),
+        ("gpu", ("VK_ICD_FILENAMES", "/nonexistent")),
+        ("auto", ("WGPU_BACKEND", "gl")),
+        ("gpu", ("WGPU_BACKEND", "gl")),
+    ] {
+        let out = dir.path().join(format!("{backend}-{}.png", env.0));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_surfcast"))
+            .args([
+                "render",
+                "--gallery",
+                "sphere",
+                "--size",
+                "32x32",
+                "--backend",
+                backend,
+            ])
+            .arg("-o")
+            .arg(&out)
+            .env(env.0, env.1)
+            .output()
+            .expect("run");
+        let err = stderr(&o);
+        assert!(o.status.success(), "{backend} {env:?}: {err}");
+        assert!(err.lines().count() <= 1, "{backend} {env:?}: {err}");
+        if backend == "gpu" {
+            assert!(err.contains("rendering on the CPU"), "{err}");
+        }
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains(" on cpu ("),
+            "{backend} {env:?}"
+        );
+        assert!(out.exists());
+    }
+}

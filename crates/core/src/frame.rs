@@ -227,6 +227,7 @@ pub struct Remedy {
 /// render picture.png` and the viewer read it back.
 pub const SCENE_KEYWORD: &str = "surfcast-scene";
 
+/// Why a file (PNG, EXR, scene, report) could not be written; the target is left as it was.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum OutputError {

@@ -320,7 +320,7 @@ pub fn from_jsurf(text: &str, origin: &str) -> Result<SceneDescription, SceneErr
     let view_scale = similarity_scale(&to_surface).map_err(|why| {
         invalid(
             line_of("camera_transform"),
-            format!("the camera and rotation transforms {why}"),
+            format!("the product of the camera and rotation transforms {why}"),
         )
     })?;
     let point = |v: [f64; 4]| Vec3::new(v[0], v[1], v[2]);

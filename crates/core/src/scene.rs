@@ -241,11 +241,11 @@ pub enum SceneError {
         column: usize,
         message: String,
     },
-    #[error("{origin}: equation: {source}")]
+    #[error("{}equation: {source}", prefix(origin))]
     Equation { origin: String, source: ParseError },
-    #[error("{origin}: {source}")]
+    #[error("{}{source}", prefix(origin))]
     View { origin: String, source: ViewError },
-    #[error("{origin}: {message}")]
+    #[error("{}{message}", prefix(origin))]
     Invalid { origin: String, message: String },
 }
 
@@ -451,6 +451,15 @@ pub const MAX_CLIP_RADIUS: f64 = 1e100;
 /// region subtends less than f64's resolution of a direction (1e-16).
 pub const MAX_EYE_DISTANCE_IN_RADII: f64 = 1e12;
 
+/// `"{origin}: "`, or nothing for a scene made from an equation alone.
+fn prefix(origin: &str) -> String {
+    if origin.is_empty() {
+        String::new()
+    } else {
+        format!("{origin}: ")
+    }
+}
+
 /// Scene files longer than this (8 MiB: the longest equation and room for the rest) are
 /// refused.
 pub const MAX_SCENE_BYTES: u64 = 8 << 20;
@@ -592,7 +601,8 @@ impl Scene {
     /// The scene of `equation` with every default (a 512 × 512 image; resize it with
     /// [`Scene::with_size`]).
     pub fn from_equation(equation: &str) -> Result<Scene, SceneError> {
-        Scene::new(SceneDescription::from_equation(equation), "equation")
+        // Errors read "the equation: unknown name 'q' at 6", not "equation: equation: …".
+        Scene::new(SceneDescription::from_equation(equation), "")
     }
 
     /// The same scene at `width` × `height` pixels (its description says so too), without

@@ -167,3 +167,30 @@ fn a_key_with_a_newline_stays_one_line() {
     assert!(!err.contains('\n'), "{err}");
     assert!(err.contains("surface_parameter_a\\nb"), "{err}");
 }
+
+/// The SURFER files the project ships (`docs/surfer/`, used by the guide) load, and each
+/// shows its surface.
+#[test]
+fn the_shipped_surfer_files_render() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/surfer");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).expect("docs/surfer") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_none_or(|e| e != "jsurf") {
+            continue;
+        }
+        let d = SceneDescription::from_file(&path).unwrap_or_else(|e| panic!("{e}"));
+        let scene = Scene::new(d, &path.display().to_string())
+            .and_then(|s| s.with_size(48, 48))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let frame = render_cpu(&scene).expect("renders");
+        assert!(
+            frame.hit_fraction() > 0.1,
+            "{}: {}",
+            path.display(),
+            frame.hit_fraction()
+        );
+        count += 1;
+    }
+    assert_eq!(count, 3);
+}

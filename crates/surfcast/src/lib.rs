@@ -233,9 +233,16 @@ mod tests {
             .expect_err("unknown name")
             .into();
         assert!(matches!(e, Error::Scene(_)));
-        assert!(!e.to_string().contains('\n'), "{e}");
+        assert_eq!(e.to_string(), "equation: unknown name 'q' at 6");
         assert_eq!(Renderer::cpu().describe(), "cpu (packets, f64 polish)");
         assert_eq!(Renderer::reference().describe(), "cpu (f64 reference)");
         assert!(Renderer::cpu().gpu().is_none() && Renderer::cpu().chosen().is_none());
     }
 }
+
+/// The README's and the user guide's code blocks, compiled (and, unless marked `no_run`, run)
+/// as doctests, so that what a newcomer copies builds.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+#[doc = include_str!("../../../docs/guide.md")]
+pub struct ReadmeAndGuide;

@@ -105,6 +105,8 @@ struct RenderArgs {
     #[arg(long, value_name = "NAME", conflicts_with = "scene")]
     gallery: Option<String>,
     /// Output PNG (it carries the scene: `surfcast render OUT.png` renders it again).
+    /// Without -o and --exr: NAME.png in the current directory, NAME the gallery entry's or
+    /// the scene or equation file's name (else `surface`).
     #[arg(short = 'o', long = "output", value_name = "OUT.png")]
     output: Option<PathBuf>,
     /// Output EXR with channels Z, N.x, N.y, N.z, iterations, hit, back, singular, edge.
@@ -717,7 +719,43 @@ fn refuse_to_overwrite_inputs(args: &RenderArgs) -> anyhow::Result<()> {
 /// Frames of at least this many pixels (2048 × 2048) show progress while they render.
 const LARGE_RENDER_PIXELS: u64 = 1 << 22;
 
-fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
+/// Where `render` writes without `-o` or `--exr`, as POV-Ray does: `NAME.png` in the current
+/// directory, NAME the gallery entry's, the scene file's or the equation file's stem, else
+/// `surface`; `NAME-render.png` where that would be the input itself (a PNG scene).
+fn default_output(args: &RenderArgs) -> PathBuf {
+    let stem = |p: &Path| {
+        p.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .filter(|s| !s.is_empty())
+    };
+    let name = args
+        .gallery
+        .clone()
+        .or_else(|| args.scene.as_deref().and_then(stem))
+        .or_else(|| args.overrides.equation_file.as_deref().and_then(stem))
+        .unwrap_or_else(|| "surface".into());
+    let plain = PathBuf::from(format!("{name}.png"));
+    let is_input = |candidate: &Path| {
+        let resolved = std::fs::canonicalize(candidate).ok();
+        [args.scene.as_ref(), args.overrides.equation_file.as_ref()]
+            .into_iter()
+            .flatten()
+            .any(|input| resolved.is_some() && std::fs::canonicalize(input).ok() == resolved)
+    };
+    if is_input(&plain) {
+        PathBuf::from(format!("{name}-render.png"))
+    } else {
+        plain
+    }
+}
+
+fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
+    // Never work for nothing: without an output the picture goes to NAME.png, and the
+    // summary says so.
+    let defaulted = args.output.is_none() && args.exr.is_none();
+    if defaulted {
+        args.output = Some(default_output(&args));
+    }
     if let Some(p) = &args.output {
         check_extension(p, "png", "-o")?;
     }
@@ -868,7 +906,11 @@ fn render(args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         stages.join(", ")
     )?;
     for p in [&args.output, &args.exr].into_iter().flatten() {
-        writeln!(out, "  wrote {}", p.display())?;
+        if defaulted {
+            writeln!(out, "  wrote {} (no -o given)", p.display())?;
+        } else {
+            writeln!(out, "  wrote {}", p.display())?;
+        }
     }
     Ok(())
 }

@@ -3,8 +3,18 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+/// The binary, run in a scratch directory of this test process: a render without `-o` writes
+/// NAME.png into the current directory, which must not be the repository.
+fn surfcast_command() -> Command {
+    static SCRATCH: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
+    let dir = SCRATCH.get_or_init(|| tempfile::tempdir().expect("scratch dir"));
+    let mut command = Command::new(env!("CARGO_BIN_EXE_surfcast"));
+    command.current_dir(dir.path());
+    command
+}
+
 fn surfcast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_surfcast"))
+    surfcast_command()
         .args(args)
         .output()
         .expect("run surfcast")
@@ -35,7 +45,7 @@ fn assert_bad_input(args: &[&str], needle: &str) {
 #[test]
 fn a_closed_output_pipe_is_not_a_failure() {
     use std::io::Read;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+    let mut child = surfcast_command()
         .arg("gallery")
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -544,7 +554,7 @@ fn gpu_backend_draws_the_cpu_picture_and_auto_picks_by_adapter() {
 fn without_an_adapter_the_cpu_renders_after_one_warning() {
     let dir = tempfile::tempdir().expect("tempdir");
     let png = dir.path().join("out.png");
-    let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+    let o = surfcast_command()
         .args(["render", "--gallery", "sphere", "--size", "24x24"])
         .args(["--backend", "gpu", "-o"])
         .arg(&png)
@@ -559,7 +569,7 @@ fn without_an_adapter_the_cpu_renders_after_one_warning() {
     assert!(String::from_utf8_lossy(&o.stdout).contains(" on cpu (f"));
     assert!(png.exists());
     std::fs::remove_file(&png).expect("remove");
-    let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+    let o = surfcast_command()
         .args(["render", "--gallery", "sphere", "--size", "24x24", "-o"])
         .arg(&png)
         .env("WGPU_BACKEND", "metal")
@@ -581,7 +591,7 @@ fn without_an_adapter_the_cpu_renders_after_one_warning() {
 fn a_lost_gpu_device_exits_with_status_2_and_writes_nothing() {
     let dir = tempfile::tempdir().expect("tempdir");
     let png = dir.path().join("out.png");
-    let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+    let o = surfcast_command()
         .args(["render", "--gallery", "sphere", "--size", "24x24"])
         .args(["--backend", "gpu", "-o"])
         .arg(&png)
@@ -993,7 +1003,7 @@ fn no_vulkan_driver_still_renders_on_the_cpu() {
         ("gpu", ("WGPU_BACKEND", "gl")),
     ] {
         let out = dir.path().join(format!("{backend}-{}.png", env.0));
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_surfcast"))
+        let o = surfcast_command()
             .args([
                 "render",
                 "--gallery",
@@ -1020,4 +1030,51 @@ fn no_vulkan_driver_still_renders_on_the_cpu() {
         );
         assert!(out.exists());
     }
+}
+
+/// Without -o or --exr, `render` writes NAME.png in the current directory and says so; a
+/// PNG scene gets NAME-render.png instead of being overwritten.
+#[test]
+fn render_without_an_output_writes_the_scene_name() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_surfcast"))
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .expect("run")
+    };
+    let o = run(&[
+        "render",
+        "--gallery",
+        "torus",
+        "--size",
+        "32x32",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("wrote torus.png (no -o given)"), "{text}");
+    let torus = dir.path().join("torus.png");
+    let before = std::fs::read(&torus).expect("torus.png written");
+    let o = run(&["render", "torus.png", "--backend", "cpu"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("wrote torus-render.png"));
+    assert_eq!(
+        std::fs::read(&torus).expect("read"),
+        before,
+        "the input is untouched"
+    );
+    let o = run(&[
+        "render",
+        "--equation",
+        "x^2+y^2+z^2-1",
+        "--size",
+        "32x32",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("surface.png").exists());
 }

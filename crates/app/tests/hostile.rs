@@ -5,8 +5,18 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+/// The binary, run in a scratch directory of this test process: a render without `-o` writes
+/// NAME.png into the current directory, which must not be the repository.
+fn surfcast_command() -> Command {
+    static SCRATCH: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
+    let dir = SCRATCH.get_or_init(|| tempfile::tempdir().expect("scratch dir"));
+    let mut command = Command::new(env!("CARGO_BIN_EXE_surfcast"));
+    command.current_dir(dir.path());
+    command
+}
+
 fn surfcast(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_surfcast"))
+    surfcast_command()
         .args(args)
         .output()
         .expect("run surfcast")
@@ -204,7 +214,7 @@ fn a_fifo_without_a_writer_is_refused_not_waited_for() {
         vec!["render", utf8(&fifo)],
         vec!["render", "--equation-file", utf8(&fifo)],
     ] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+        let mut child = surfcast_command()
             .args(&args)
             .stderr(Stdio::piped())
             .stdout(Stdio::null())
@@ -296,7 +306,7 @@ fn an_expansion_too_costly_is_refused_at_once() {
 
 #[test]
 fn an_unknown_wgpu_backend_is_an_error() {
-    let o = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+    let o = surfcast_command()
         .args(["render", "--gallery", "sphere", "--size", "32x32"])
         .env("WGPU_BACKEND", "nonsense")
         .output()
@@ -349,7 +359,7 @@ fn a_signal_during_a_render_leaves_no_temporary_file() {
         let dir = tempfile::tempdir().expect("tempdir");
         let target = dir.path().join("target.png");
         std::fs::write(&target, b"previous picture").expect("write");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_surfcast"))
+        let mut child = surfcast_command()
             .args([
                 "render",
                 "--gallery",

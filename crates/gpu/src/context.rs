@@ -161,8 +161,21 @@ impl Context {
 
 /// The adapter the environment chooses (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`,
 /// `WGPU_POWER_PREF`), without a device.
+///
+/// Unless `WGPU_BACKEND` names backends, only the primary ones (Vulkan, Metal, DX12) are
+/// asked: GL adapters are refused anyway, and initialising EGL costs tens of milliseconds.
+///
+/// Headless, with `XDG_RUNTIME_DIR` unset, Mesa's implicit Vulkan layer `device_select`
+/// connects to Wayland and libwayland prints "error: XDG_RUNTIME_DIR is invalid or not set
+/// in the environment." twice per instance. Only the environment turns it off (set
+/// `XDG_RUNTIME_DIR`, or `NODEVICE_SELECT=1`), which a library cannot change safely once
+/// other threads run; the CLI does it first thing in `main`.
 async fn adapter_from_env() -> Result<wgpu::Adapter, GpuError> {
-    adapter_on(wgpu::InstanceDescriptor::new_without_display_handle_from_env()).await
+    let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    if std::env::var_os("WGPU_BACKEND").is_none() {
+        descriptor.backends = wgpu::Backends::PRIMARY;
+    }
+    adapter_on(descriptor).await
 }
 
 async fn adapter_on(descriptor: wgpu::InstanceDescriptor) -> Result<wgpu::Adapter, GpuError> {

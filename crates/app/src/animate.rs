@@ -16,9 +16,9 @@ use surfcast_core::frame::ApngWriter;
 use surfcast_core::output::StagedFile;
 use surfcast_core::scene::SceneDescription;
 use surfcast_core::shade::{Light, LightSpace};
-use surfcast_core::{Frame, Scene, Vec3, render_cpu};
+use surfcast_core::{Frame, Scene, Vec3};
 
-use crate::cli::{Backend, Overrides, ParamValue, gpu_context_or_warn, load_scene_parts};
+use crate::cli::{Backend, Overrides, ParamValue, load_scene_parts, renderer_for};
 use crate::progress::Progress;
 
 #[derive(Args, Debug)]
@@ -177,24 +177,14 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         .then(|| StagedFile::create(&apng_path))
         .transpose()?;
 
-    let context = match args.backend {
-        Backend::Auto => match surfcast_gpu::auto_backend() {
-            surfcast_gpu::AutoBackend::Gpu(context) => Some(*context),
-            surfcast_gpu::AutoBackend::Cpu { reason } => {
-                log::info!("backend auto: cpu, as {reason}");
-                None
-            }
-        },
-        Backend::Gpu => gpu_context_or_warn()?,
-        Backend::Cpu | Backend::Reference => None,
-    };
-    let gpu = context
-        .map(|context| {
-            surfcast_gpu::Renderer::new(&context, surfcast_gpu::RendererOptions::default())
-        })
-        .transpose()
-        .context("GPU backend")?;
-    let reference = args.backend == Backend::Reference;
+    let renderer = renderer_for(
+        args.backend,
+        &surfcast_core::packet::FastOptions::default(),
+        surfcast_gpu::RendererOptions::default().cull,
+    )?;
+    if let (Backend::Auto, Some(why)) = (args.backend, renderer.chosen()) {
+        log::info!("backend auto: {why}");
+    }
     let mut cache = surfcast_gpu::FrameCache::new();
     let mut progress = Progress::new(u64::from(n), "frames");
     let mut apng_out = apng_staged.as_mut().map(StagedFile::writer).transpose()?;
@@ -206,12 +196,12 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
     let (mut seconds, mut passes) = (Vec::new(), 0usize);
     for (i, scene) in scenes.iter().enumerate() {
         let t = Instant::now();
-        let frame: Frame = match &gpu {
+        // On the GPU, frames share one cache: only the passes after a change re-run.
+        let frame: Frame = match renderer.gpu() {
             Some(r) => r
                 .render_reusing(scene, &mut cache)
                 .with_context(|| format!("GPU render of frame {i}"))?,
-            None if reference => render_cpu(scene)?,
-            None => surfcast_core::render_fast(scene)?,
+            None => renderer.render(scene)?,
         };
         seconds.push(t.elapsed().as_secs_f64());
         let ran = frame.timings.len();
@@ -246,14 +236,7 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         base.origin,
         base.width,
         base.height,
-        gpu.as_ref().map_or(
-            if reference {
-                "cpu (f64 reference)".to_string()
-            } else {
-                "cpu (fast path)".to_string()
-            },
-            |r| r.context().adapter_description()
-        ),
+        renderer.describe(),
         sorted[sorted.len() / 2] * 1e3,
         passes as f64 / f64::from(n),
     )?;

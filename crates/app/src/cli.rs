@@ -10,7 +10,7 @@ use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use surfcast_core::output::StagedFile;
 use surfcast_core::scene::SceneDescription;
-use surfcast_core::{RootFinder, Scene, gallery, render_cpu};
+use surfcast_core::{RootFinder, Scene, gallery};
 
 /// How a run failed.
 pub enum Failure {
@@ -791,31 +791,36 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         scene.width,
         scene.height
     );
-    let fast = args.cpu_precision.options();
-    let mut chosen = None;
-    let (frame, ran_on) = match args.backend {
-        Backend::Auto => match surfcast_gpu::auto_backend() {
-            surfcast_gpu::AutoBackend::Gpu(context) => {
-                chosen = Some(format!("gpu ({})", context.adapter_description()));
-                render_gpu_on(*context, &scene, args.explain, args.cull, out)?
+    let renderer = renderer_for(args.backend, &args.cpu_precision.options(), args.cull)?;
+    // `auto` says what it chose; `gpu` falling back to the CPU said so on stderr.
+    let chosen = (args.backend == Backend::Auto)
+        .then(|| renderer.chosen().map(str::to_owned))
+        .flatten();
+    if args.explain {
+        match renderer.gpu() {
+            Some(gpu) => {
+                writeln!(
+                    out,
+                    "passes (gpu, in order; frustum form on the CPU first):"
+                )?;
+                for line in surfcast_gpu::graph::explain(&gpu.plan(&scene)) {
+                    writeln!(out, "  {line}")?;
+                }
             }
-            surfcast_gpu::AutoBackend::Cpu { reason } => {
-                chosen = Some(format!("cpu, as {reason}"));
-                render_fast(&scene, &fast, args.explain, out)?
-            }
-        },
-        Backend::Gpu => render_gpu(&scene, &fast, args.explain, args.cull, out)?,
-        Backend::Cpu => render_fast(&scene, &fast, args.explain, out)?,
-        Backend::Reference => {
-            if args.explain {
-                explain_cpu(&scene, out)?;
-            }
-            (
-                render_cpu(&scene)?,
-                RanOn::Cpu("cpu (f64 reference)".into()),
-            )
+            None => explain_cpu(&scene, out)?,
         }
-    };
+    }
+    // Fault injection for the tests: a device lost between setup and the frame, as a
+    // driver reset would leave it.
+    if let Some(gpu) = renderer.gpu()
+        && std::env::var("SURFCAST_INJECT_FAULT").as_deref() == Ok("device-lost")
+    {
+        gpu.context().device.destroy();
+    }
+    let (frame, ran_on) = renderer.render_reporting(&scene).map_err(|e| match e {
+        surfcast::Error::Gpu(e) => anyhow::Error::new(e).context("GPU render"),
+        e => anyhow::Error::new(e),
+    })?;
     if let Some(s) = spinner {
         s.finish();
     }
@@ -836,8 +841,8 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
 
     let r = &scene.render;
     let (device, tolerance, clock) = match &ran_on {
-        RanOn::Cpu(what) => (what.clone(), format!("{:e}", r.tolerance), ""),
-        RanOn::Gpu {
+        surfcast::RanOn::Cpu(what) => (what.clone(), format!("{:e}", r.tolerance), ""),
+        surfcast::RanOn::Gpu {
             adapter,
             timestamps,
             polished,
@@ -915,18 +920,6 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Where a frame was rendered.
-enum RanOn {
-    /// On the CPU, described.
-    Cpu(String),
-    Gpu {
-        adapter: String,
-        timestamps: bool,
-        /// The f64 polish ran.
-        polished: bool,
-    },
-}
-
 /// Renders on the GPU; without any adapter, warns once and renders on the CPU instead. Any
 /// other GPU failure (device creation, out of memory, device loss) is an error.
 /// The CPU renderer's stages for `--explain`.
@@ -953,103 +946,46 @@ fn explain_cpu(scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The GPU context, or `None` after one warning line when there is no adapter (the caller
-/// renders on the CPU); other GPU errors are errors.
-pub(crate) fn gpu_context_or_warn() -> anyhow::Result<Option<surfcast_gpu::Context>> {
-    match surfcast_gpu::Context::new() {
-        Ok(c) => Ok(Some(c)),
-        Err(surfcast_gpu::GpuError::NoAdapter(why)) => {
-            eprintln!(
-                "surfcast: warning: no GPU adapter ({why}); rendering on the CPU. For a GPU \
-                 driver install one, e.g. `apt-get install mesa-vulkan-drivers` (lavapipe)"
-            );
-            Ok(None)
-        }
-        // A GL-only adapter, or one that fails to create a device: the CPU, as promised.
-        Err(surfcast_gpu::GpuError::Device(why)) => {
-            eprintln!("surfcast: warning: cannot use the GPU ({why}); rendering on the CPU");
-            Ok(None)
-        }
-        Err(e) => Err(e).context("GPU backend"),
-    }
-}
-
-/// Renders on the CPU fast path (or, for the scenes it does not cover, the reference).
-fn render_fast(
-    scene: &Scene,
-    options: &surfcast_core::packet::FastOptions,
-    explain: bool,
-    out: &mut impl Write,
-) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
-    if explain {
-        explain_cpu(scene, out)?;
-    }
-    let fast = surfcast_core::render_fast_with(scene, options)?;
-    let c = &fast.counts;
-    log::info!(
-        "cpu fast path: {} rays searched, {} queued, {} unsure and {} unbracketed searched again in f64 ({} by the reference finder)",
-        c.searched,
-        c.queued,
-        c.unsure,
-        c.polish_failed,
-        c.reference
-    );
-    Ok((fast.frame, RanOn::Cpu(fast.path.describe())))
-}
-
-fn render_gpu(
-    scene: &Scene,
-    fast: &surfcast_core::packet::FastOptions,
-    explain: bool,
+/// The library's renderer for `--backend`: `auto` as `surfcast::Renderer::auto_with`; `gpu`
+/// the kernels on whatever adapter the environment chooses, or the CPU fast path after one
+/// warning line where there is none, it is GL-only or its device fails; `cpu` the fast
+/// path; `reference` the f64 renderer.
+pub(crate) fn renderer_for(
+    backend: Backend,
+    cpu: &surfcast_core::packet::FastOptions,
     cull: bool,
-    out: &mut impl Write,
-) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
-    let Some(context) = gpu_context_or_warn()? else {
-        return render_fast(scene, fast, explain, out);
-    };
-    render_gpu_on(context, scene, explain, cull, out)
-}
-
-fn render_gpu_on(
-    context: surfcast_gpu::Context,
-    scene: &Scene,
-    explain: bool,
-    cull: bool,
-    out: &mut impl Write,
-) -> anyhow::Result<(surfcast_core::Frame, RanOn)> {
-    let options = surfcast_gpu::RendererOptions {
-        cull,
-        ..Default::default()
-    };
-    let renderer = surfcast_gpu::Renderer::new(&context, options).context("GPU backend")?;
-    // Fault injection for the tests: a device lost between setup and the frame, as a
-    // driver reset would leave it.
-    if std::env::var("SURFCAST_INJECT_FAULT").as_deref() == Ok("device-lost") {
-        context.device.destroy();
-    }
-    if explain {
-        writeln!(
-            out,
-            "passes (gpu, in order; frustum form on the CPU first):"
-        )?;
-        for line in surfcast_gpu::graph::explain(&renderer.plan(scene)) {
-            writeln!(out, "  {line}")?;
-        }
-    }
-    let frame = renderer.render(scene).context("GPU render")?;
-    if frame.remedy.is_some() {
-        // The renderer chose the f64 CPU path for this view; the remedy line says why.
-        return Ok((frame, RanOn::Cpu("cpu (f64 reference)".into())));
-    }
-    let polished = frame.timings.iter().any(|t| t.stage == "polish");
-    Ok((
-        frame,
-        RanOn::Gpu {
-            adapter: context.adapter_description(),
-            timestamps: context.has_timestamps(),
-            polished,
+) -> anyhow::Result<surfcast::Renderer> {
+    let options = surfcast::Options {
+        gpu: surfcast_gpu::RendererOptions {
+            cull,
+            ..Default::default()
         },
-    ))
+        cpu: *cpu,
+    };
+    Ok(match backend {
+        Backend::Auto => surfcast::Renderer::auto_with(&options),
+        Backend::Gpu => {
+            let renderer = surfcast::Renderer::gpu_or_cpu_with(&options).map_err(|e| match e {
+                surfcast::Error::Gpu(e) => anyhow::Error::new(e).context("GPU backend"),
+                e => anyhow::Error::new(e),
+            })?;
+            if let Some(why) = renderer.chosen() {
+                if why.starts_with("no GPU adapter") {
+                    eprintln!(
+                        "surfcast: warning: {why}; rendering on the CPU. For a GPU driver \
+                         install one, e.g. `apt-get install mesa-vulkan-drivers` (lavapipe)"
+                    );
+                } else {
+                    eprintln!(
+                        "surfcast: warning: cannot use the GPU ({why}); rendering on the CPU"
+                    );
+                }
+            }
+            renderer
+        }
+        Backend::Cpu => surfcast::Renderer::cpu_with(*cpu),
+        Backend::Reference => surfcast::Renderer::reference(),
+    })
 }
 
 #[cfg(test)]

@@ -79,6 +79,29 @@ pub enum Error {
     NeedsGpu(&'static str),
 }
 
+/// The options of every backend, for the constructors that choose one
+/// ([`Renderer::auto_with`], [`Renderer::gpu_or_cpu_with`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Options {
+    pub gpu: RendererOptions,
+    pub cpu: surfcast_core::packet::FastOptions,
+}
+
+/// What rendered a frame ([`Renderer::render_reporting`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RanOn {
+    /// The GPU kernels on `adapter`; `timestamps`: the stage times are GPU timestamps (else
+    /// wall clock); `polished`: the f64 polish ran.
+    Gpu {
+        adapter: String,
+        timestamps: bool,
+        polished: bool,
+    },
+    /// The CPU, described: "cpu (f32 packets avx2, f64 polish)", "cpu (f64 reference)", or
+    /// why the fast path handed the scene to the reference.
+    Cpu(String),
+}
+
 /// Renders scenes, on the GPU or on the CPU.
 ///
 /// The GPU renderer keeps its pipelines (one per kernel and degree) between frames; create
@@ -114,21 +137,43 @@ impl Renderer {
     /// create a device, or there is none. [`Renderer::describe`] and [`Renderer::chosen`]
     /// say which and why.
     pub fn auto() -> Renderer {
+        Renderer::auto_with(&Options::default())
+    }
+
+    /// [`Renderer::auto`] with the options of either backend.
+    pub fn auto_with(options: &Options) -> Renderer {
         match surfcast_gpu::auto_backend() {
             surfcast_gpu::AutoBackend::Gpu(context) => {
-                let why = format!("hardware adapter {}", context.adapter_description());
-                match Renderer::with_options(&context, RendererOptions::default()) {
+                let why = format!("gpu ({})", context.adapter_description());
+                match Renderer::with_options(&context, options.gpu) {
                     Ok(r) => r.because(why),
-                    Err(e) => Renderer::cpu().because(format!("{e}")),
+                    Err(e) => Renderer::cpu_with(options.cpu).because(format!("cpu, as {e}")),
                 }
             }
-            surfcast_gpu::AutoBackend::Cpu { reason } => Renderer::cpu().because(reason),
+            surfcast_gpu::AutoBackend::Cpu { reason } => {
+                Renderer::cpu_with(options.cpu).because(format!("cpu, as {reason}"))
+            }
         }
     }
 
-    /// A GPU renderer where there is an adapter, else the CPU fast path.
+    /// A GPU renderer where there is a usable adapter, else the CPU fast path.
     pub fn gpu_or_cpu() -> Renderer {
-        Renderer::new().unwrap_or_else(|_| Renderer::cpu())
+        Renderer::gpu_or_cpu_with(&Options::default())
+            .unwrap_or_else(|e| Renderer::cpu().because(e.to_string()))
+    }
+
+    /// What `surfcast render --backend gpu` does: the GPU kernels on the adapter the
+    /// environment chooses, whatever kind it is; the CPU fast path where there is none, it
+    /// is GL-only or its device fails, with the reason in [`Renderer::chosen`] (`None` on
+    /// the GPU). Errors other than those (a driver's validation error) are errors.
+    pub fn gpu_or_cpu_with(options: &Options) -> Result<Renderer, Error> {
+        match Context::new() {
+            Ok(context) => Renderer::with_options(&context, options.gpu),
+            Err(e @ (GpuError::NoAdapter(_) | GpuError::Device(_))) => {
+                Ok(Renderer::cpu_with(options.cpu).because(e.to_string()))
+            }
+            Err(e) => Err(e.into()),
+        }
     }
 
     fn because(mut self, why: String) -> Renderer {
@@ -136,7 +181,8 @@ impl Renderer {
         self
     }
 
-    /// Why [`Renderer::auto`] chose this backend (`None` for the other constructors).
+    /// Why [`Renderer::auto`] chose this backend ("gpu (ADAPTER)" or "cpu, as REASON"), or
+    /// why [`Renderer::gpu_or_cpu_with`] fell back to the CPU; `None` otherwise.
     pub fn chosen(&self) -> Option<&str> {
         self.chosen.as_deref()
     }
@@ -183,10 +229,45 @@ impl Renderer {
 
     /// Renders `scene`: the picture and every per-pixel output, with stage timings.
     pub fn render(&self, scene: &Scene) -> Result<Frame, Error> {
+        self.render_reporting(scene).map(|(frame, _)| frame)
+    }
+
+    /// [`Renderer::render`], and what rendered the frame: the GPU may hand a view f32
+    /// cannot resolve to the f64 CPU renderer (the frame's `remedy` says why), and the fast
+    /// path hands scenes it does not cover to the reference.
+    pub fn render_reporting(&self, scene: &Scene) -> Result<(Frame, RanOn), Error> {
         Ok(match &self.backend {
-            Backend::Gpu(r) => r.render(scene)?,
-            Backend::Cpu(options) => surfcast_core::render_fast_with(scene, options)?.frame,
-            Backend::Reference => surfcast_core::render_cpu(scene)?,
+            Backend::Gpu(r) => {
+                let frame = r.render(scene)?;
+                let ran = if frame.remedy.is_some() {
+                    RanOn::Cpu("cpu (f64 reference)".into())
+                } else {
+                    RanOn::Gpu {
+                        adapter: r.context().adapter_description(),
+                        timestamps: r.context().has_timestamps(),
+                        polished: frame.timings.iter().any(|t| t.stage == "polish"),
+                    }
+                };
+                (frame, ran)
+            }
+            Backend::Cpu(options) => {
+                let fast = surfcast_core::render_fast_with(scene, options)?;
+                let c = &fast.counts;
+                log::info!(
+                    "cpu fast path: {} rays searched, {} queued, {} unsure and {} unbracketed \
+                     searched again in f64 ({} by the reference finder)",
+                    c.searched,
+                    c.queued,
+                    c.unsure,
+                    c.polish_failed,
+                    c.reference
+                );
+                (fast.frame, RanOn::Cpu(fast.path.describe()))
+            }
+            Backend::Reference => (
+                surfcast_core::render_cpu(scene)?,
+                RanOn::Cpu("cpu (f64 reference)".into()),
+            ),
         })
     }
 

@@ -119,7 +119,6 @@ pub struct ShadeOutput {
 pub struct Renderer {
     context: Context,
     options: RendererOptions,
-    modules: HashMap<Kernel, wgpu::ShaderModule>,
     constants: ConstantSpace,
     pipelines: Mutex<HashMap<(Kernel, u32), wgpu::ComputePipeline>>,
 }
@@ -235,31 +234,18 @@ const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
     .union(wgpu::BufferUsages::COPY_SRC);
 
 impl Renderer {
-    /// Compiles the shader modules (naga validates them here as well as in the tests).
+    /// A renderer on `context`. Shader modules and pipelines are created on first use, for
+    /// the kernels and degree a frame runs (naga validates every kernel in the tests): a
+    /// frame runs 6 of the 27 kernels, and parsing, validating and compiling the rest cost
+    /// about half of a `--backend gpu` process on lavapipe.
     pub fn new(context: &Context, options: RendererOptions) -> Result<Renderer, GpuError> {
         let device = &context.device;
         let constants = options
             .constant_space
             .unwrap_or_else(|| ConstantSpace::for_limits(&device.limits()));
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let modules = Kernel::ALL
-            .iter()
-            .filter(|k| !k.needs_f64() || context.has_f64())
-            .map(|&k| {
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(k.file()),
-                    source: wgpu::ShaderSource::Wgsl(constants.apply(k.source()).into()),
-                });
-                (k, module)
-            })
-            .collect();
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Validation(e.to_string()));
-        }
         Ok(Renderer {
             context: context.clone(),
             options,
-            modules,
             constants,
             pipelines: Mutex::new(HashMap::new()),
         })
@@ -303,23 +289,19 @@ impl Renderer {
         table
             .entry((kernel, constant))
             .or_insert_with(|| {
-                let specialized;
-                let module = if constant == 0 {
-                    &self.modules[&kernel]
+                let source = if constant == 0 {
+                    kernel.source()
                 } else {
-                    specialized =
-                        self.context
-                            .device
-                            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                                label: Some(kernel.file()),
-                                source: wgpu::ShaderSource::Wgsl(
-                                    self.constants
-                                        .apply(kernel.source_for_degree(constant))
-                                        .into(),
-                                ),
-                            });
-                    &specialized
+                    kernel.source_for_degree(constant)
                 };
+                let module =
+                    &self
+                        .context
+                        .device
+                        .create_shader_module(wgpu::ShaderModuleDescriptor {
+                            label: Some(kernel.file()),
+                            source: wgpu::ShaderSource::Wgsl(self.constants.apply(source).into()),
+                        });
                 let [gx, gy] = self.options.roots_workgroup;
                 let roots = [
                     ("DEGREE", f64::from(constant)),

@@ -837,20 +837,34 @@ impl LaneKernel for RowCoefficients<'_> {
             while p < w {
                 let len = BLOCK.min(w - p);
                 let mut acc = [0.0f64; BLOCK];
-                for j in 0..n {
-                    let b = self.basis[j];
-                    let h = &self.columns[(j * n + k) * w + p..(j * n + k) * w + p + len];
-                    if len == BLOCK {
+                if len == BLOCK {
+                    // Fixed-size blocks, so that loads and the store are vector moves (a
+                    // `copy_from_slice` of a run-time length was a memcpy call per block,
+                    // 5% of a frame).
+                    for j in 0..n {
+                        let b = self.basis[j];
+                        let at = (j * n + k) * w + p;
+                        let h: &[f64; BLOCK] = self.columns[at..at + BLOCK]
+                            .try_into()
+                            .unwrap_or_else(|_| unreachable!("a block of {BLOCK}"));
                         for l in 0..BLOCK {
                             acc[l] = f64::fma::<FMA>(b, h[l], acc[l]);
                         }
-                    } else {
+                    }
+                    let out: &mut [f64; BLOCK] = (&mut self.out[k * w + p..k * w + p + BLOCK])
+                        .try_into()
+                        .unwrap_or_else(|_| unreachable!("a block of {BLOCK}"));
+                    *out = acc;
+                } else {
+                    for j in 0..n {
+                        let b = self.basis[j];
+                        let h = &self.columns[(j * n + k) * w + p..(j * n + k) * w + p + len];
                         for l in 0..len {
                             acc[l] = f64::fma::<FMA>(b, h[l], acc[l]);
                         }
                     }
+                    self.out[k * w + p..k * w + p + len].copy_from_slice(&acc[..len]);
                 }
-                self.out[k * w + p..k * w + p + len].copy_from_slice(&acc[..len]);
                 p += len;
             }
         }

@@ -520,8 +520,12 @@ fn render_row(
                 });
         }
         let count = scratch.retry.len();
+        // Everything left of an f32 lane's last piece was proved empty (with the rounding
+        // guard), so the f64 search starts its first split there.
         scratch.seed.clear();
-        scratch.seed.resize(count, f64::NAN);
+        scratch
+            .seed
+            .extend(scratch.retry.iter().map(|&i| scratch.results[i].lo));
         scratch.results.clear();
         scratch.results.resize(count, LaneResult::default());
         search_queue(
@@ -1091,6 +1095,46 @@ mod tests {
         d.image.width = Some(size);
         d.image.height = Some(size);
         Scene::new(d, name).expect("valid")
+    }
+
+    /// Forced f32 and f64 packets, every instruction set, on the hard case of two clustered
+    /// shells: the reference's mask and depth exactly (to storage).
+    #[test]
+    fn forced_precisions_find_the_first_of_two_clustered_shells() {
+        // Spheres of radius 1 and 1 + δ: f dips below zero between them by about δ², which
+        // f32 rounding flipped, and f32 packets returned the far side's root. Going right
+        // past a left half is an emptiness decision, guarded like the others.
+        for delta in [1e-2f64, 1e-3, 1e-4] {
+            let r2 = (1.0 + delta) * (1.0 + delta);
+            let mut d = crate::scene::SceneDescription::from_toml(
+                &format!(
+                    "[surface]\nequation = \"(x^2+y^2+z^2-1)*(x^2+y^2+z^2-{r2})\"\n\
+                     [camera]\neye = [0, 0, 3]\n[clip]\nradius = 1.2\n"
+                ),
+                "shells",
+            )
+            .expect("scene");
+            d.image.width = Some(48);
+            d.image.height = Some(48);
+            let scene = Scene::new(d, "shells").expect("scene");
+            let reference = render::render_cpu(&scene).expect("reference");
+            let fr = scene.frustum().expect("view");
+            for level in SimdLevel::available() {
+                for precision in [Precision::F32, Precision::F64] {
+                    let options = FastOptions {
+                        precision,
+                        level: Some(level),
+                    };
+                    let fast = render_fast_with(&scene, &options).expect("fast");
+                    let e = crate::accuracy::compare(&fast.frame, &reference, &fr);
+                    assert!(
+                        e.mask_percent == 0.0 && e.depth_max <= 1e-6,
+                        "δ {delta:e} {level:?} {precision:?}: {e:?} {:?}",
+                        fast.counts
+                    );
+                }
+            }
+        }
     }
 
     /// Every gallery scene, every precision and instruction set: the same hit mask as the

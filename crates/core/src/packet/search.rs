@@ -282,12 +282,32 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         let (left, right) = subdivide::<T, N, L, FMA>(b, &t);
         // Go right past a left half whose polygon keeps one sign (the classical rule: no
         // sign change, no zero); its last coefficient p(x) = 0 keeps the left half.
+        // Going right declares the left half empty, so it is guarded like every emptiness
+        // decision: its interior coefficients must share the sign by more than the rounding
+        // bound after this triangle, else the lane is unsure (f32 rounding flipped the dip
+        // between two roots 1e-4 apart, and the search returned the far one). The end
+        // coefficients are p(lo) and p(x): a zero that rounding hides next to either end is
+        // within rounding of where the search goes on, and the f64 polish brackets it. So
+        // everything left of a lane's `lo` is proved empty, which the f64 retry relies on.
         let left_signed = one_signed(&left);
+        let mut left_min = [T::ONE; L];
+        for k in 1..N - 1 {
+            for l in 0..L {
+                let a = left[k][l].abs();
+                left_min[l] = pick(m::<T>(a < left_min[l]), a, left_min[l]);
+            }
+        }
         let mut keep_left = [zero_mask; L];
         let mut take_right = [zero_mask; L];
         for l in 0..L {
+            let unsure_left =
+                split[l] & left_signed[l] & m::<T>(left_min[l] <= error[l] + step_error);
             keep_left[l] = split[l] & !left_signed[l];
-            take_right[l] = restart[l] | (split[l] & left_signed[l]);
+            take_right[l] = restart[l] | (split[l] & left_signed[l] & !unsure_left);
+            status[l] = pick(unsure_left, unsure_code, status[l]);
+            x_out[l] = pick(unsure_left, lo[l], x_out[l]);
+            done[l] = done[l] | unsure_left;
+            split[l] = split[l] & !unsure_left;
         }
         for k in 0..N {
             for l in 0..L {

@@ -1,28 +1,11 @@
 //! The `surfcast` binary end to end: outputs, overrides, and bad input.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
-/// The binary, run in a scratch directory of this test process: a render without `-o` writes
-/// NAME.png into the current directory, which must not be the repository.
-fn surfcast_command() -> Command {
-    static SCRATCH: std::sync::OnceLock<tempfile::TempDir> = std::sync::OnceLock::new();
-    let dir = SCRATCH.get_or_init(|| tempfile::tempdir().expect("scratch dir"));
-    let mut command = Command::new(env!("CARGO_BIN_EXE_surfcast"));
-    command.current_dir(dir.path());
-    command
-}
+mod common;
 
-fn surfcast(args: &[&str]) -> Output {
-    surfcast_command()
-        .args(args)
-        .output()
-        .expect("run surfcast")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{stderr, surfcast, surfcast_command};
 
 /// Exit status 2, exactly one line on stderr containing `needle`, no cause repeated (no
 /// ": "-separated part twice), no panic.

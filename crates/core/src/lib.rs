@@ -13,6 +13,7 @@ pub mod camera;
 pub mod cull;
 pub mod effects;
 pub mod frame;
+#[cfg(feature = "fuzzing")]
 pub mod fuzz_targets;
 pub mod gallery;
 pub mod jsurf;

@@ -25,6 +25,9 @@ mod renderer;
 mod reuse;
 pub mod roofline;
 pub mod shaders;
+/// Test helpers (the adapter or a skip), for this workspace's tests: behind the `testing`
+/// feature, not part of the public API.
+#[cfg(feature = "testing")]
 pub mod testing;
 
 pub use context::{AutoBackend, Context, auto_backend, check_backend_env, is_hardware};

@@ -767,8 +767,11 @@ impl eframe::App for ViewerApp {
         let playing = self.animate(dt);
         self.help_window(ui.ctx());
         if self.panels {
+            // At most half the window, so a small window still shows the image.
+            let half = (ui.available_width() * 0.5).max(120.0);
             egui::Panel::left("controls")
-                .default_size(320.0)
+                .default_size(320.0_f32.min(half))
+                .max_size(half)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
                 });

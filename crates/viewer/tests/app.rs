@@ -458,9 +458,20 @@ fn any_window_size_keeps_running() {
             h.state().gpu_error()
         );
     }
+    // A small window with its panels open still shows the image (the controls take at most
+    // half of it).
+    let renders = h.state().renders();
+    h.set_size(egui::vec2(320.0, 240.0));
+    settle(&mut h);
+    assert!(
+        h.state().renders() > renders,
+        "a 320×240 window with panels renders"
+    );
+    let [w, _] = h.state().shown_texture_size().expect("a view is shown");
+    assert!(w >= 128, "the image gets half the window: {w}");
     // With the panels hidden the image has the whole window again and renders.
     h.state_mut().set_panels(false);
-    h.set_size(egui::vec2(320.0, 240.0));
+    h.set_size(egui::vec2(300.0, 220.0));
     let renders = h.state().renders();
     settle(&mut h);
     assert!(

@@ -775,7 +775,11 @@ impl eframe::App for ViewerApp {
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| self.controls(ui));
                 });
-            egui::Panel::bottom("stats").show(ui, |ui| self.stats(ui));
+            // The stats strip takes at most a third of the height, scrolling beyond.
+            let third = (ui.available_height() / 3.0).max(40.0);
+            egui::Panel::bottom("stats").max_size(third).show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.stats(ui));
+            });
         }
         egui::CentralPanel::default().show(ui, |ui| self.image(ui));
         if self.unsaved && !self.interacting && !playing {

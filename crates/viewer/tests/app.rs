@@ -467,8 +467,12 @@ fn any_window_size_keeps_running() {
         h.state().renders() > renders,
         "a 320×240 window with panels renders"
     );
-    let [w, _] = h.state().shown_texture_size().expect("a view is shown");
+    let [w, height] = h.state().shown_texture_size().expect("a view is shown");
     assert!(w >= 128, "the image gets half the window: {w}");
+    assert!(
+        height >= 100,
+        "the stats strip leaves the image most of the height: {height}"
+    );
     // With the panels hidden the image has the whole window again and renders.
     h.state_mut().set_panels(false);
     h.set_size(egui::vec2(300.0, 220.0));

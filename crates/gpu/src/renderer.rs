@@ -18,6 +18,7 @@ use std::time::Instant;
 
 use bytemuck::Pod;
 use surfcast_core::frame::{Frame, IterationStats, PixelFlags, StageTiming};
+#[cfg(feature = "testing")]
 use surfcast_core::roots::RootSettings;
 use surfcast_core::scene::Scene;
 use surfcast_core::shade::{self, ResolvedLight};
@@ -964,8 +965,9 @@ fn stats(roots: &[RootOut]) -> IterationStats {
     s
 }
 
-/// Single passes on caller-supplied data, for the GPU-vs-CPU twin tests and the benchmarks.
-/// Each runs on a single tile of the whole image.
+/// Single passes on caller-supplied data, for the GPU-vs-CPU twin tests. Each runs on a
+/// single tile of the whole image. Behind the `testing` feature: not part of the public API.
+#[cfg(feature = "testing")]
 impl Renderer {
     fn single_tile(&self, frustum: &Frustum, degree: usize) -> Result<(), GpuError> {
         if self.tile_rows(frustum.width, frustum.height, degree) < frustum.height {
@@ -1175,6 +1177,7 @@ fn frame_view(scene: &Scene, frustum: &Frustum, degree: usize) -> View {
     }
 }
 
+#[cfg(feature = "testing")]
 fn pixels(frustum: &Frustum) -> usize {
     frustum.width as usize * frustum.height as usize
 }

@@ -520,8 +520,8 @@ fn render_row(
                 });
         }
         let count = scratch.retry.len();
-        // Everything left of an f32 lane's last piece was proved empty (with the rounding
-        // guard), so the f64 search starts its first split there.
+        // The f64 search makes its first split where the f32 lane's last piece began: left
+        // of it the f32 search found nothing, and any split point keeps a search exact.
         scratch.seed.clear();
         scratch
             .seed

@@ -287,8 +287,9 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         // bound after this triangle, else the lane is unsure (f32 rounding flipped the dip
         // between two roots 1e-4 apart, and the search returned the far one). The end
         // coefficients are p(lo) and p(x): a zero that rounding hides next to either end is
-        // within rounding of where the search goes on, and the f64 polish brackets it. So
-        // everything left of a lane's `lo` is proved empty, which the f64 retry relies on.
+        // within rounding of where the search goes on, and the f64 polish brackets it. (The
+        // f64 retry of an unsure lane makes its first split at the lane's `lo`; any split
+        // point keeps a search exact, and left of `lo` this one found nothing.)
         let left_signed = one_signed(&left);
         let mut left_min = [T::ONE; L];
         for k in 1..N - 1 {

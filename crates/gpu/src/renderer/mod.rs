@@ -30,90 +30,19 @@ use crate::graph::{self, Pass, Resource};
 use crate::layout::{self, RootOut, Shading, View};
 use crate::shaders::{ConstantSpace, Kernel};
 
+mod buffers;
+mod options;
 #[cfg(feature = "testing")]
 mod single_pass;
+
+pub(crate) use buffers::{Buffers, PassTimes};
+use buffers::{STORAGE, bytes_per_pixel};
+pub use options::{RendererOptions, ShadeOutput};
 
 /// The GPU works in f32: tolerances below this (in w) are raised to it. It is 8 ulps of f32
 /// at 1, the top of the w range; below it successive estimates can no longer be told apart
 /// from rounding.
 pub const F32_TOLERANCE_FLOOR: f64 = 1e-6;
-
-/// Choices that do not change the picture.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RendererOptions {
-    /// Compile each kernel for the scene's degree (an override constant, so loop bounds are
-    /// compile-time constants) instead of reading the degree at run time.
-    pub specialize_degree: bool,
-    /// Most pixels per tile; `None` for as many as the device's buffer limits allow.
-    pub max_tile_pixels: Option<u64>,
-    /// Refine each f32 root by Newton steps in f64 (the `polish` pass), on devices with
-    /// `SHADER_F64`; elsewhere the option has no effect.
-    pub polish: bool,
-    /// Estimate per frame whether f32 can resolve the view (`accuracy::f32_risk`), and render
-    /// the frames it cannot with the f64 CPU renderer instead; the frame's `remedy` says so.
-    pub auto_f64: bool,
-    /// Time the passes with GPU timestamp queries where the device has them; otherwise (or
-    /// where this is false) each pass is its own submission, timed on the wall clock.
-    pub gpu_timestamps: bool,
-    /// Empty-space skipping: the tile bounds pass finds each screen tile's w-range from the
-    /// frustum form, and the coefficient and root work skips tiles no ray of which can hit.
-    /// Off by default: measured on lavapipe (the gallery at 512×512) the pass costs about what
-    /// it saves, as rays that miss the surface are cheap for the root finders anyway.
-    pub cull: bool,
-    /// The roots kernels' workgroup shape (x, y), at most 256 invocations. 8 × 8 is the
-    /// default: on lavapipe the other shapes measured no faster (`cargo bench --bench
-    /// kernel_shape`); other GPUs may prefer another.
-    pub roots_workgroup: [u32; 2],
-    /// One kernel for the ray coefficients, clip and roots passes where the finder is knot
-    /// insertion (`fused_knot_insertion.wgsl`): the same frame, measured no faster on lavapipe
-    /// (`cargo bench --bench kernel_shape`), so off by default.
-    pub fused_roots: bool,
-    /// Where the kernels read their per-frame constants: `None` chooses by the device's
-    /// limits ([`ConstantSpace::for_limits`]); `Some` forces one (storage fails to create
-    /// pipelines on a device that binds too few storage buffers).
-    pub constant_space: Option<ConstantSpace>,
-    /// Texture frames ([`Renderer::render_to_texture`]) rendered by the CPU fast path
-    /// (`surfcast_core::packet`) and uploaded, instead of by the kernels: what the viewer
-    /// does on a software adapter (lavapipe), where the CPU path is the faster one.
-    pub cpu_texture_frames: bool,
-}
-
-impl Default for RendererOptions {
-    fn default() -> Self {
-        RendererOptions {
-            specialize_degree: true,
-            max_tile_pixels: None,
-            polish: true,
-            auto_f64: true,
-            gpu_timestamps: true,
-            cull: false,
-            roots_workgroup: [8, 8],
-            fused_roots: false,
-            constant_space: None,
-            cpu_texture_frames: false,
-        }
-    }
-}
-
-impl RendererOptions {
-    /// The defaults, but every frame on the GPU (no automatic f64 fallback): for tests and
-    /// benchmarks that measure the GPU itself.
-    pub fn gpu_only() -> RendererOptions {
-        RendererOptions {
-            auto_f64: false,
-            ..RendererOptions::default()
-        }
-    }
-}
-
-/// Output of the shading pass for a set of pixels.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct ShadeOutput {
-    pub rgba: Vec<u8>,
-    pub depth: Vec<f32>,
-    pub normal: Vec<[f32; 3]>,
-    pub flags: Vec<u32>,
-}
 
 /// Runs the passes on one [`Context`]. Pipelines are created on first use and kept in one
 /// table, keyed by kernel and degree constant.
@@ -124,116 +53,6 @@ pub struct Renderer {
     constants: ConstantSpace,
     pipelines: Mutex<HashMap<(Kernel, u32), wgpu::ComputePipeline>>,
 }
-
-/// Bytes per pixel of the largest per-pixel buffer: the ray coefficients (4 (d + 1)) or the
-/// root records (16).
-fn bytes_per_pixel(degree: usize) -> u64 {
-    (4 * (degree as u64 + 1)).max(16)
-}
-
-/// GPU buffers of one frame: per-frame inputs and per-tile work and output buffers.
-pub(crate) struct Buffers {
-    view: wgpu::Buffer,
-    view64: wgpu::Buffer,
-    coefficients64: wgpu::Buffer,
-    shading: wgpu::Buffer,
-    terms: wgpu::Buffer,
-    form: wgpu::Buffer,
-    column_basis: wgpu::Buffer,
-    row_basis: wgpu::Buffer,
-    columns: wgpu::Buffer,
-    coefficients: wgpu::Buffer,
-    intervals: wgpu::Buffer,
-    roots: wgpu::Buffer,
-    rgba: wgpu::Buffer,
-    depth: wgpu::Buffer,
-    normals: wgpu::Buffer,
-    flags: wgpu::Buffer,
-    edge_count: wgpu::Buffer,
-    edge_list: wgpu::Buffer,
-    blended: wgpu::Buffer,
-    edge_args: wgpu::Buffer,
-    shadow_basis: wgpu::Buffer,
-    shadow_mask: wgpu::Buffer,
-    background: wgpu::Buffer,
-    iteration_stats: wgpu::Buffer,
-    tile_ranges: wgpu::Buffer,
-}
-
-impl Buffers {
-    pub(crate) fn get(&self, resource: Resource) -> &wgpu::Buffer {
-        match resource {
-            Resource::View => &self.view,
-            Resource::Shading => &self.shading,
-            Resource::FrustumForm => &self.form,
-            Resource::ColumnBasis => &self.column_basis,
-            Resource::RowBasis => &self.row_basis,
-            Resource::Columns => &self.columns,
-            Resource::RayCoefficients => &self.coefficients,
-            Resource::ClipIntervals => &self.intervals,
-            Resource::Roots => &self.roots,
-            Resource::Terms => &self.terms,
-            Resource::View64 => &self.view64,
-            Resource::Terms64 => &self.coefficients64,
-            Resource::Image => &self.rgba,
-            Resource::Depth => &self.depth,
-            Resource::Normals => &self.normals,
-            Resource::Flags => &self.flags,
-            Resource::EdgeCount => &self.edge_count,
-            Resource::EdgeList => &self.edge_list,
-            Resource::EdgeDispatch => &self.edge_args,
-            Resource::BlendedEdges => &self.blended,
-            Resource::ShadowBasis => &self.shadow_basis,
-            Resource::ShadowMask => &self.shadow_mask,
-            Resource::Background => &self.background,
-            Resource::IterationStats => &self.iteration_stats,
-            Resource::TileRanges => &self.tile_ranges,
-        }
-    }
-}
-
-/// Per-pass seconds, summed over tiles.
-#[derive(Default)]
-pub(crate) struct PassTimes(Vec<(&'static str, f64)>);
-
-impl PassTimes {
-    fn add(&mut self, pass: &'static str, seconds: f64) {
-        match self.0.iter_mut().find(|(p, _)| *p == pass) {
-            Some((_, s)) => *s += seconds,
-            None => self.0.push((pass, seconds)),
-        }
-    }
-
-    /// Appends the passes' times to the frame's timings, in the order they first ran.
-    pub(crate) fn record(self, frame: &mut Frame) {
-        frame.timings.extend(self.into_timings());
-    }
-
-    /// Appends upload, the passes' times and readback to the frame's timings.
-    pub(crate) fn record_frame(self, frame: &mut Frame, upload: f64, readback: f64) {
-        frame.timings.push(StageTiming {
-            stage: "upload",
-            seconds: upload,
-        });
-        self.record(frame);
-        frame.timings.push(StageTiming {
-            stage: "readback",
-            seconds: readback,
-        });
-    }
-
-    /// The passes' times, in the order they first ran.
-    pub(crate) fn into_timings(self) -> Vec<StageTiming> {
-        self.0
-            .into_iter()
-            .map(|(stage, seconds)| StageTiming { stage, seconds })
-            .collect()
-    }
-}
-
-const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
-    .union(wgpu::BufferUsages::COPY_DST)
-    .union(wgpu::BufferUsages::COPY_SRC);
 
 impl Renderer {
     /// A renderer on `context`. Shader modules and pipelines are created on first use, for

@@ -1,0 +1,80 @@
+//! What a renderer can be asked for: the options, and the shading pass's output.
+
+use super::*;
+
+/// Choices that do not change the picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RendererOptions {
+    /// Compile each kernel for the scene's degree (an override constant, so loop bounds are
+    /// compile-time constants) instead of reading the degree at run time.
+    pub specialize_degree: bool,
+    /// Most pixels per tile; `None` for as many as the device's buffer limits allow.
+    pub max_tile_pixels: Option<u64>,
+    /// Refine each f32 root by Newton steps in f64 (the `polish` pass), on devices with
+    /// `SHADER_F64`; elsewhere the option has no effect.
+    pub polish: bool,
+    /// Estimate per frame whether f32 can resolve the view (`accuracy::f32_risk`), and render
+    /// the frames it cannot with the f64 CPU renderer instead; the frame's `remedy` says so.
+    pub auto_f64: bool,
+    /// Time the passes with GPU timestamp queries where the device has them; otherwise (or
+    /// where this is false) each pass is its own submission, timed on the wall clock.
+    pub gpu_timestamps: bool,
+    /// Empty-space skipping: the tile bounds pass finds each screen tile's w-range from the
+    /// frustum form, and the coefficient and root work skips tiles no ray of which can hit.
+    /// Off by default: measured on lavapipe (the gallery at 512×512) the pass costs about what
+    /// it saves, as rays that miss the surface are cheap for the root finders anyway.
+    pub cull: bool,
+    /// The roots kernels' workgroup shape (x, y), at most 256 invocations. 8 × 8 is the
+    /// default: on lavapipe the other shapes measured no faster (`cargo bench --bench
+    /// kernel_shape`); other GPUs may prefer another.
+    pub roots_workgroup: [u32; 2],
+    /// One kernel for the ray coefficients, clip and roots passes where the finder is knot
+    /// insertion (`fused_knot_insertion.wgsl`): the same frame, measured no faster on lavapipe
+    /// (`cargo bench --bench kernel_shape`), so off by default.
+    pub fused_roots: bool,
+    /// Where the kernels read their per-frame constants: `None` chooses by the device's
+    /// limits ([`ConstantSpace::for_limits`]); `Some` forces one (storage fails to create
+    /// pipelines on a device that binds too few storage buffers).
+    pub constant_space: Option<ConstantSpace>,
+    /// Texture frames ([`Renderer::render_to_texture`]) rendered by the CPU fast path
+    /// (`surfcast_core::packet`) and uploaded, instead of by the kernels: what the viewer
+    /// does on a software adapter (lavapipe), where the CPU path is the faster one.
+    pub cpu_texture_frames: bool,
+}
+
+impl Default for RendererOptions {
+    fn default() -> Self {
+        RendererOptions {
+            specialize_degree: true,
+            max_tile_pixels: None,
+            polish: true,
+            auto_f64: true,
+            gpu_timestamps: true,
+            cull: false,
+            roots_workgroup: [8, 8],
+            fused_roots: false,
+            constant_space: None,
+            cpu_texture_frames: false,
+        }
+    }
+}
+
+impl RendererOptions {
+    /// The defaults, but every frame on the GPU (no automatic f64 fallback): for tests and
+    /// benchmarks that measure the GPU itself.
+    pub fn gpu_only() -> RendererOptions {
+        RendererOptions {
+            auto_f64: false,
+            ..RendererOptions::default()
+        }
+    }
+}
+
+/// Output of the shading pass for a set of pixels.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ShadeOutput {
+    pub rgba: Vec<u8>,
+    pub depth: Vec<f32>,
+    pub normal: Vec<[f32; 3]>,
+    pub flags: Vec<u32>,
+}

@@ -138,9 +138,6 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
             bail!("{flag}: expected a finite number of degrees");
         }
     }
-    if matches!(args.backend, Backend::Auto | Backend::Gpu) {
-        surfcast_gpu::check_backend_env().map_err(anyhow::Error::msg)?;
-    }
     if args.output.exists() && !args.output.is_dir() {
         bail!("-o {}: not a directory", args.output.display());
     }
@@ -226,7 +223,6 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
     }
     // Every frame and the animation were written: only now do they replace what was there.
     surfcast_core::output::commit_all(staged_frames.into_iter().chain(apng_staged).collect())?;
-    let apng = apng_path;
     let mut sorted = seconds.clone();
     sorted.sort_by(f64::total_cmp);
     writeln!(
@@ -248,7 +244,7 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         if args.no_apng {
             String::new()
         } else {
-            format!(" and {} ({} fps)", apng.display(), args.fps)
+            format!(" and {} ({} fps)", apng_path.display(), args.fps)
         }
     )?;
     Ok(())

@@ -697,11 +697,7 @@ fn view(args: RenderArgs) -> anyhow::Result<()> {
 /// An output that is one of the inputs (the scene file, the equation file) would destroy it:
 /// refused before any work. Paths are compared after resolving links and `..`.
 fn refuse_to_overwrite_inputs(args: &RenderArgs) -> anyhow::Result<()> {
-    let inputs: Vec<PathBuf> = [args.scene.as_ref(), args.overrides.equation_file.as_ref()]
-        .into_iter()
-        .flatten()
-        .filter_map(|p| std::fs::canonicalize(p).ok())
-        .collect();
+    let inputs = canonical_inputs(args);
     for (flag, output) in [("-o", &args.output), ("--exr", &args.exr)] {
         let Some(output) = output else { continue };
         if let Ok(resolved) = std::fs::canonicalize(output)
@@ -714,6 +710,15 @@ fn refuse_to_overwrite_inputs(args: &RenderArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// The render's input files (scene, equation file), links and `..` resolved.
+fn canonical_inputs(args: &RenderArgs) -> Vec<PathBuf> {
+    [args.scene.as_ref(), args.overrides.equation_file.as_ref()]
+        .into_iter()
+        .flatten()
+        .filter_map(|p| std::fs::canonicalize(p).ok())
+        .collect()
 }
 
 /// Frames of at least this many pixels (2048 × 2048) show progress while they render.
@@ -735,14 +740,9 @@ fn default_output(args: &RenderArgs) -> PathBuf {
         .or_else(|| args.overrides.equation_file.as_deref().and_then(stem))
         .unwrap_or_else(|| "surface".into());
     let plain = PathBuf::from(format!("{name}.png"));
-    let is_input = |candidate: &Path| {
-        let resolved = std::fs::canonicalize(candidate).ok();
-        [args.scene.as_ref(), args.overrides.equation_file.as_ref()]
-            .into_iter()
-            .flatten()
-            .any(|input| resolved.is_some() && std::fs::canonicalize(input).ok() == resolved)
-    };
-    if is_input(&plain) {
+    let is_input = std::fs::canonicalize(&plain)
+        .is_ok_and(|resolved| canonical_inputs(args).contains(&resolved));
+    if is_input {
         PathBuf::from(format!("{name}-render.png"))
     } else {
         plain
@@ -763,9 +763,6 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         check_extension(p, "exr", "--exr")?;
     }
     refuse_to_overwrite_inputs(&args)?;
-    if matches!(args.backend, Backend::Auto | Backend::Gpu) {
-        surfcast_gpu::check_backend_env().map_err(anyhow::Error::msg)?;
-    }
     // Staged before any work: a missing or read-only directory fails at once, and the
     // outputs replace their targets together, only once all were written.
     let mut png = args.output.as_deref().map(StagedFile::create).transpose()?;
@@ -817,10 +814,9 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     {
         gpu.context().device.destroy();
     }
-    let (frame, ran_on) = renderer.render_reporting(&scene).map_err(|e| match e {
-        surfcast::Error::Gpu(e) => anyhow::Error::new(e).context("GPU render"),
-        e => anyhow::Error::new(e),
-    })?;
+    let (frame, ran_on) = renderer
+        .render_reporting(&scene)
+        .map_err(|e| gpu_context(e, "GPU render"))?;
     if let Some(s) = spinner {
         s.finish();
     }
@@ -946,6 +942,14 @@ fn explain_cpu(scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A library error, GPU ones prefixed with `what` (the CLI's "GPU backend: …" lines).
+fn gpu_context(e: surfcast::Error, what: &'static str) -> anyhow::Error {
+    match e {
+        surfcast::Error::Gpu(e) => anyhow::Error::new(e).context(what),
+        e => anyhow::Error::new(e),
+    }
+}
+
 /// The library's renderer for `--backend`: `auto` as `surfcast::Renderer::auto_with`; `gpu`
 /// the kernels on whatever adapter the environment chooses, or the CPU fast path after one
 /// warning line where there is none, it is GL-only or its device fails; `cpu` the fast
@@ -962,13 +966,15 @@ pub(crate) fn renderer_for(
         },
         cpu: *cpu,
     };
+    // A WGPU_BACKEND naming no backend is a typo to report, not "no GPU".
+    if matches!(backend, Backend::Auto | Backend::Gpu) {
+        surfcast_gpu::check_backend_env().map_err(anyhow::Error::msg)?;
+    }
     Ok(match backend {
         Backend::Auto => surfcast::Renderer::auto_with(&options),
         Backend::Gpu => {
-            let renderer = surfcast::Renderer::gpu_or_cpu_with(&options).map_err(|e| match e {
-                surfcast::Error::Gpu(e) => anyhow::Error::new(e).context("GPU backend"),
-                e => anyhow::Error::new(e),
-            })?;
+            let renderer = surfcast::Renderer::gpu_or_cpu_with(&options)
+                .map_err(|e| gpu_context(e, "GPU backend"))?;
             if let Some(why) = renderer.chosen() {
                 if why.starts_with("no GPU adapter") {
                     eprintln!(

@@ -331,10 +331,7 @@ impl Frame {
         compression: png::Compression,
     ) -> Result<(), String> {
         {
-            let mut encoder = png::Encoder::new(out, self.width, self.height);
-            encoder.set_color(png::ColorType::Rgba);
-            encoder.set_depth(png::BitDepth::Eight);
-            encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+            let mut encoder = rgba8_encoder(out, self.width, self.height);
             encoder.set_compression(compression);
             for (keyword, value) in text {
                 encoder
@@ -394,6 +391,15 @@ impl Frame {
     }
 }
 
+/// A PNG encoder for sRGB RGBA8 images of `width` × `height` into `out`.
+fn rgba8_encoder<W: std::io::Write>(out: W, width: u32, height: u32) -> png::Encoder<'static, W> {
+    let mut encoder = png::Encoder::new(out, width, height);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    encoder
+}
+
 /// An animated PNG (APNG) written frame by frame into a stream, so that no frame is held
 /// after it is written; it plays at `fps` and loops. Viewers without APNG support show the
 /// first frame.
@@ -418,10 +424,7 @@ impl<'a> ApngWriter<'a> {
             path: path.to_path_buf(),
             message: e.to_string(),
         };
-        let mut encoder = png::Encoder::new(out, width, height);
-        encoder.set_color(png::ColorType::Rgba);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let mut encoder = rgba8_encoder(out, width, height);
         encoder.set_compression(PNG_COMPRESSION);
         encoder.set_animated(frames, 0).map_err(encode)?;
         encoder.set_frame_delay(1, fps.max(1)).map_err(encode)?;

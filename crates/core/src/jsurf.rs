@@ -241,7 +241,7 @@ pub fn from_jsurf(text: &str, origin: &str) -> Result<SceneDescription, SceneErr
             origin.to_string()
         },
         // Messages quote keys and values: never raw control characters, never megabytes.
-        message: crate::quote::for_terminal(&message, 400),
+        message: crate::quote::message(&message),
     };
     let get = |key: &str| props.get(key).map(|(v, line)| (v.trim(), *line));
     let numbers = |key: &str, n: usize| -> Result<Option<Vec<f64>>, SceneError> {

@@ -48,7 +48,7 @@ fn err<T>(offset: usize, message: impl Into<String>) -> Result<T, ParseError> {
         offset,
         // Messages quote the input (a name, a character): never raw control characters,
         // never megabytes.
-        message: crate::quote::for_terminal(&message.into(), 400),
+        message: crate::quote::message(&message.into()),
     })
 }
 

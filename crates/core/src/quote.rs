@@ -6,6 +6,9 @@
 /// and end.
 pub const MAX_QUOTED_CHARS: usize = 200;
 
+/// The longest message of an error that quotes input, in characters.
+pub const MAX_MESSAGE_CHARS: usize = 400;
+
 /// `text` with every control character escaped as Rust writes it (`\u{1b}`, `\0`, `\n`) and,
 /// past `max_chars` characters, its middle left out (`…[N characters]…`).
 pub fn for_terminal(text: &str, max_chars: usize) -> String {
@@ -29,6 +32,11 @@ pub fn for_terminal(text: &str, max_chars: usize) -> String {
     let start: String = escaped.chars().take(head).collect();
     let end: String = escaped.chars().skip(count - tail).collect();
     format!("{start}…[{} characters]…{end}", count - head - tail)
+}
+
+/// [`for_terminal`] at [`MAX_MESSAGE_CHARS`]: an error message that quotes input.
+pub fn message(text: &str) -> String {
+    for_terminal(text, MAX_MESSAGE_CHARS)
 }
 
 /// [`for_terminal`] at [`MAX_QUOTED_CHARS`].

@@ -299,7 +299,7 @@ impl SceneDescription {
                 origin: origin.to_string(),
                 line,
                 column,
-                message: crate::quote::for_terminal(&e.message().replace('\n', " "), 400),
+                message: crate::quote::message(&e.message().replace('\n', " ")),
             }
         })
     }
@@ -675,12 +675,10 @@ impl Scene {
             || target + Vec3::new(0.0, 0.0, 3.0 * clip.radius),
             Vec3::from_array,
         );
-        // Compared per axis first: the length of (1e300, 0, 0) overflows.
-        let offset = eye - clip.center;
-        let far = MAX_EYE_DISTANCE_IN_RADII * clip.radius;
-        let beyond =
-            offset.x.abs().max(offset.y.abs()).max(offset.z.abs()) > far || offset.length() > far;
-        if clip.radius > 0.0 && beyond {
+        // A length that overflows (an eye at 1e300) is infinite, so beyond too.
+        if clip.radius > 0.0
+            && (eye - clip.center).length() > MAX_EYE_DISTANCE_IN_RADII * clip.radius
+        {
             return Err(invalid(format!(
                 "camera.eye = {:?} is more than {MAX_EYE_DISTANCE_IN_RADII:e} clip radii from \
                  the clip centre: the clip region would be smaller than f64 can resolve",

@@ -260,21 +260,13 @@ pub fn is_hardware(info: &wgpu::AdapterInfo) -> bool {
 /// device node no instance is created at all (unless `WGPU_BACKEND` is set): see
 /// `no_gpu_device_node`.
 pub fn auto_backend() -> AutoBackend {
-    if let Err(reason) = check_backend_env() {
+    if std::env::var_os("WGPU_BACKEND").is_none()
+        && let Some(reason) = no_gpu_device_node()
+    {
         return AutoBackend::Cpu { reason };
     }
     pollster::block_on(async {
-        // GL adapters are never chosen, so unless WGPU_BACKEND asks for backends, only the
-        // primary ones (Vulkan, Metal, DX12) are probed: initialising GL (EGL) costs tens of
-        // milliseconds that a CPU frame does not have to spare.
-        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        if std::env::var_os("WGPU_BACKEND").is_none() {
-            descriptor.backends = wgpu::Backends::PRIMARY;
-            if let Some(reason) = no_gpu_device_node() {
-                return AutoBackend::Cpu { reason };
-            }
-        }
-        let adapter = match adapter_on(descriptor).await {
+        let adapter = match adapter_from_env().await {
             Ok(a) => a,
             Err(e) => {
                 return AutoBackend::Cpu {

@@ -385,21 +385,14 @@ impl Kernel {
     /// smaller private arrays make the roots pass about 30% faster (measured on the Barth
     /// sextic, see ARCHITECTURE.md).
     ///
-    /// The clip pass and Bézier subdivision's roots pass are generated per degree instead,
-    /// with the ray in registers ([`crate::generated`]).
+    /// The clip pass and the roots, shadows and transparency kernels of knot insertion and
+    /// Bézier subdivision are generated per degree instead, with the ray in registers
+    /// ([`crate::generated`]).
     pub fn source_for_degree(self, degree: u32) -> String {
         let n = degree + 1;
-        let generated = match self {
-            _ if !(1..=crate::layout::MAX_DEGREE).contains(&degree) => None,
-            Kernel::RootsBezierSubdivision => {
-                Some(crate::generated::roots_bezier_subdivision(degree))
-            }
-            Kernel::Clip => Some(crate::generated::clip(degree)),
-            _ => None,
-        };
-        let source = match generated {
-            Some(text) => {
-                let mut imported = Vec::new();
+        let source = match self.generated_source(degree) {
+            Some((text, replaced)) => {
+                let mut imported: Vec<String> = replaced.into_iter().map(str::to_owned).collect();
                 let mut out = String::new();
                 expand_text(&text, &mut imported, &mut out);
                 out
@@ -424,6 +417,31 @@ impl Kernel {
             })
             .collect::<Vec<_>>()
             .join("\n")
+    }
+
+    /// The generated text of this kernel at `degree` and the hand-written file it stands in
+    /// for (kept out of the expansion), where there is one.
+    fn generated_source(self, degree: u32) -> Option<(String, Option<&'static str>)> {
+        use surfcast_core::RootFinder::{BezierSubdivision, KnotInsertion};
+        if !(1..=crate::layout::MAX_DEGREE).contains(&degree) {
+            return None;
+        }
+        let (finder, roots) = match self {
+            Kernel::Clip => return Some((crate::generated::clip(degree), None)),
+            Kernel::RootsKnotInsertion => (KnotInsertion, true),
+            Kernel::RootsBezierSubdivision => (BezierSubdivision, true),
+            Kernel::ShadowsKnotInsertion | Kernel::LayersKnotInsertion => (KnotInsertion, false),
+            Kernel::ShadowsBezierSubdivision | Kernel::LayersBezierSubdivision => {
+                (BezierSubdivision, false)
+            }
+            _ => return None,
+        };
+        if roots {
+            return crate::generated::roots(finder, degree).map(|text| (text, None));
+        }
+        let library = crate::generated::search_library(finder, degree)?;
+        let text = format!("{library}\n#import {}\n", self.file());
+        Some((text, crate::generated::replaced_file(finder)))
     }
 }
 

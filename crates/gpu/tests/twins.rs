@@ -251,17 +251,101 @@ fn roots_match_the_cpu_twin() {
     }
 }
 
-/// Ray polynomials that reach every exit of the kernels: the right drop of the window (many
-/// iterations near a cluster), the iteration cap, a root at the left end and a miss. Inputs
-/// are planted in Bernstein form; the GPU must agree with the CPU twin on each.
+/// The generated searches (the ray in registers, `surfcast_gpu::generated`) against the
+/// hand-written array kernels they replace, on the same inputs: the same arithmetic in the
+/// same order, so the same root records, bit for bit (root, iterations, status). Degrees 3 to
+/// 12 reach every stage of the window's barrel shifter up to 16 and its right drop.
 #[test]
-fn roots_edge_cases_match_the_cpu_twin() {
-    let Some(r) = renderer("roots_edge_cases_match_the_cpu_twin") else {
+fn generated_searches_match_the_hand_written_kernels_bit_for_bit() {
+    let Some(ctx) =
+        testing::context_or_skip("generated_searches_match_the_hand_written_kernels_bit_for_bit")
+    else {
         return;
     };
+    let generated = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders");
+    let hand_written = Renderer::new(
+        &ctx,
+        RendererOptions {
+            specialize_degree: false,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("shaders");
+    for name in [
+        "cayley_cubic",
+        "kummer_quartic",
+        "barth_sextic",
+        "heart",
+        "chmutov_octic",
+        "barth_decic",
+        "sarti_dodecic",
+    ] {
+        let s = scene(name, 40, 32);
+        let (fr, form, clipped, intervals) = roots_input(&generated, &s);
+        for finder in surfcast_gpu::generated::FINDERS {
+            for (tolerance, max_iterations) in [(1e-5, 300), (1e-7, 40), (1e-4, 4)] {
+                let settings = RootSettings {
+                    finder,
+                    tolerance,
+                    max_iterations,
+                    ..Default::default()
+                };
+                let run = |r: &Renderer| {
+                    r.roots(&s, &fr, &form, &settings, &clipped, &intervals)
+                        .expect("gpu pass")
+                };
+                let (ours, theirs) = (run(&generated), run(&hand_written));
+                assert!(ours.iter().any(|r| r.hit()), "{name}: no hits");
+                assert_same_records(
+                    &ours,
+                    &theirs,
+                    &format!("{name} {finder:?} tol {tolerance:e} cap {max_iterations}"),
+                );
+            }
+        }
+    }
     let s = scene("cayley_cubic", 4, 2);
     let (fr, form) = form_of(&s);
-    // Cubic Bernstein polynomials on [0, 1] (the interval given to the kernel).
+    let cases = planted_cubics();
+    let coefficients: Vec<f32> = cases.iter().flatten().map(|&x| x as f32).collect();
+    let intervals = vec![[0.0f32, 1.0]; cases.len()];
+    for finder in surfcast_gpu::generated::FINDERS {
+        for max_iterations in [3, 200] {
+            let settings = RootSettings {
+                finder,
+                tolerance: 1e-6,
+                max_iterations,
+                ..Default::default()
+            };
+            let run = |r: &Renderer| {
+                r.roots(&s, &fr, &form, &settings, &coefficients, &intervals)
+                    .expect("gpu pass")
+            };
+            let (ours, theirs) = (run(&generated), run(&hand_written));
+            assert_same_records(
+                &ours[..cases.len()],
+                &theirs[..cases.len()],
+                &format!("planted cubics {finder:?} cap {max_iterations}"),
+            );
+        }
+    }
+}
+
+/// Root records equal bit for bit: root, iterations and status.
+fn assert_same_records(ours: &[RootOut], theirs: &[RootOut], what: &str) {
+    assert_eq!(ours.len(), theirs.len(), "{what}");
+    for (q, (a, b)) in ours.iter().zip(theirs).enumerate() {
+        assert!(
+            a.w.to_bits() == b.w.to_bits() && a.iterations == b.iterations && a.status == b.status,
+            "{what} pixel {q}: generated {a:?}, hand-written {b:?}"
+        );
+    }
+}
+
+/// Cubic Bernstein polynomials on [0, 1] (the interval given to the kernel) that reach every
+/// exit of the searches: the right drop of the window (many iterations near a cluster), the
+/// iteration cap, a root at the left end and a miss.
+fn planted_cubics() -> Vec<Vec<f64>> {
     let power = |roots: &[f64]| {
         let mut a = vec![1.0];
         for &z in roots {
@@ -274,7 +358,7 @@ fn roots_edge_cases_match_the_cpu_twin() {
         }
         bernstein::from_power(&a)
     };
-    let cases: Vec<Vec<f64>> = vec![
+    vec![
         power(&[0.3, 0.31, 0.9]),    // a cluster
         power(&[0.0, 0.5, 0.7]),     // p(a) = 0
         power(&[1.5, 1.6, -0.4]),    // no root in [0, 1]
@@ -283,7 +367,20 @@ fn roots_edge_cases_match_the_cpu_twin() {
         power(&[0.999, 2.0, 3.0]),
         vec![1.0, -1.0, 1.0, -1.0], // (1 - 2t)^3: alternating polygon, triple root
         vec![0.5, 0.5, 0.5, 0.5],   // constant
-    ];
+    ]
+}
+
+/// Ray polynomials that reach every exit of the kernels: the right drop of the window (many
+/// iterations near a cluster), the iteration cap, a root at the left end and a miss. Inputs
+/// are planted in Bernstein form; the GPU must agree with the CPU twin on each.
+#[test]
+fn roots_edge_cases_match_the_cpu_twin() {
+    let Some(r) = renderer("roots_edge_cases_match_the_cpu_twin") else {
+        return;
+    };
+    let s = scene("cayley_cubic", 4, 2);
+    let (fr, form) = form_of(&s);
+    let cases = planted_cubics();
     let coefficients: Vec<f32> = cases.iter().flatten().map(|&x| x as f32).collect();
     let intervals = vec![[0.0f32, 1.0]; 8];
     for finder in RootFinder::ALL {

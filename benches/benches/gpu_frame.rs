@@ -4,8 +4,11 @@
 //! `cargo bench -p surfcast-benches --bench gpu_frame` (pass criterion options after `--`).
 //!
 //! IDs: `gpu_frame/<scene>/gpu` and `.../cpu` time whole frames (view frustum form, upload,
-//! passes, readback); `.../gpu_runtime_degree` is the GPU frame with kernels that read the
-//! degree at run time instead of being compiled for it; `gpu_pass/<scene>/<pass>` is the
+//! passes, readback); `.../gpu_hand_written` is the GPU frame with the hand-written kernels
+//! sized for the degree instead of the generated ones (the ray in local arrays, the separate
+//! coefficients, clip and roots passes: the default before the generated kernels);
+//! `.../gpu_runtime_degree` is the GPU frame with kernels that read the degree at run time
+//! instead of being compiled for it; `gpu_pass/<scene>/<pass>` is the
 //! GPU time of one pass, from timestamp queries where the adapter has them (else from the
 //! wall clock around that pass's own submission). The first frame of each pipeline is
 //! rendered before timing (lavapipe compiles on first use).
@@ -20,7 +23,13 @@ use surfcast_core::scene::Scene;
 use surfcast_core::{gallery, render_cpu};
 use surfcast_gpu::{Context, Renderer, RendererOptions};
 
-const SCENES: [&str; 4] = ["sphere", "torus", "barth_sextic", "chmutov_octic"];
+const SCENES: [&str; 5] = [
+    "sphere",
+    "torus",
+    "barth_sextic",
+    "chmutov_octic",
+    "sarti_dodecic",
+];
 const SIZE: u32 = 512;
 
 fn scene(name: &str) -> Scene {
@@ -40,11 +49,22 @@ fn gpu_frame(c: &mut Criterion) {
     };
     eprintln!("gpu_frame: adapter {}", context.adapter_description());
     let specialised = Renderer::new(&context, RendererOptions::gpu_only()).expect("shaders");
+    let hand_written = Renderer::new(
+        &context,
+        RendererOptions {
+            generated_kernels: false,
+            fused_roots: false,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("shaders");
+    // GPU-only like the others: with `auto_f64` a view f32 cannot resolve (the Sarti
+    // dodecic) would be a CPU frame.
     let runtime_degree = Renderer::new(
         &context,
         RendererOptions {
             specialize_degree: false,
-            ..Default::default()
+            ..RendererOptions::gpu_only()
         },
     )
     .expect("shaders");
@@ -58,8 +78,12 @@ fn gpu_frame(c: &mut Criterion) {
         let s = scene(name);
         specialised.render(&s).expect("warm-up");
         runtime_degree.render(&s).expect("warm-up");
+        hand_written.render(&s).expect("warm-up");
         frames.bench_function(BenchmarkId::new(name, "gpu"), |b| {
             b.iter(|| specialised.render(&s).expect("gpu frame"))
+        });
+        frames.bench_function(BenchmarkId::new(name, "gpu_hand_written"), |b| {
+            b.iter(|| hand_written.render(&s).expect("gpu frame"))
         });
         frames.bench_function(BenchmarkId::new(name, "gpu_runtime_degree"), |b| {
             b.iter(|| runtime_degree.render(&s).expect("gpu frame"))

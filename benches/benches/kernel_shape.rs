@@ -26,16 +26,17 @@ fn variants() -> Vec<(String, RendererOptions)> {
             .into_iter()
             .map(|g| {
                 (
-                    format!("group_{}x{}", g[0], g[1]),
+                    format!("separate_passes_group_{}x{}", g[0], g[1]),
                     RendererOptions {
                         roots_workgroup: g,
+                        fused_roots: false,
                         ..RendererOptions::gpu_only()
                     },
                 )
             })
             .collect();
     v.push((
-        "fused_coefficients_clip_roots".into(),
+        "fused_coefficients_clip_roots_(default)".into(),
         RendererOptions {
             fused_roots: true,
             ..RendererOptions::gpu_only()
@@ -45,6 +46,14 @@ fn variants() -> Vec<(String, RendererOptions)> {
         "uniform_constants".into(),
         RendererOptions {
             constant_space: Some(surfcast_gpu::ConstantSpace::Uniform),
+            ..RendererOptions::gpu_only()
+        },
+    ));
+    v.push((
+        "hand_written_arrays_sized_for_degree".into(),
+        RendererOptions {
+            generated_kernels: false,
+            fused_roots: false,
             ..RendererOptions::gpu_only()
         },
     ));

@@ -72,17 +72,12 @@ fn changes_rerun_only_the_passes_after_them() {
         return;
     };
     let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
-    let geometry = if renderer.polishes() {
-        vec![
-            "column_coefficients",
-            "ray_coefficients",
-            "clip",
-            "roots",
-            "polish",
-        ]
-    } else {
-        vec!["column_coefficients", "ray_coefficients", "clip", "roots"]
-    };
+    // The default finder, knot insertion, runs coefficients, clip and roots as one pass.
+    assert!(renderer.options().fused_roots);
+    let mut geometry = vec!["column_coefficients", "coefficients_clip_roots"];
+    if renderer.polishes() {
+        geometry.push("polish");
+    }
     let shading = ["shade", "transparency"];
     let effects = ["singularities", "fog", "edges", "antialias"];
     let all: Vec<&str> = geometry
@@ -186,5 +181,46 @@ fn changes_rerun_only_the_passes_after_them() {
             expected.first() == Some(&"column_coefficients"),
             "{what}: form"
         );
+    }
+}
+
+/// Frames of one size and degree share buffers (`Renderer` keeps the last frame's): a frame
+/// drawn into buffers an earlier, different frame left (shadows, other lights, effects, a
+/// different equation of the same degree and term count, another camera) equals the same
+/// frame on a fresh renderer, bit for bit. Nothing of the earlier frame shows through.
+#[test]
+fn recycled_buffers_leave_nothing_of_the_earlier_frame() {
+    let Some(ctx) = testing::context_or_skip("recycled_buffers_leave_nothing_of_the_earlier_frame")
+    else {
+        return;
+    };
+    let plain = scene(|d| {
+        d.lights.truncate(1);
+        d.lights[0].shadows = false;
+        d.effects.transparency = Some(false);
+        d.effects.singularities = Some(false);
+        d.effects.fog = Some(false);
+        d.effects.antialias = Some(false);
+    });
+    let other = scene(|d| {
+        d.surface.equation = "(x^2+y^2+z^2+0.5)^2 - 3*(x^2+y^2)".into();
+        d.camera.eye = Some([0.4, -3.2, 2.5]);
+    });
+    let fresh = |s: &Scene| {
+        Renderer::new(&ctx, RendererOptions::gpu_only())
+            .expect("shaders compile")
+            .render(s)
+            .expect("render")
+    };
+    let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
+    for (before, after, what) in [
+        (&other, &plain, "shadows and effects, then none"),
+        (&plain, &other, "none, then shadows and effects"),
+        (&other, &other, "the same frame twice"),
+    ] {
+        renderer.render(before).expect("render");
+        let recycled = renderer.render(after).expect("render");
+        assert!(recycled.stats.hits > 0, "{what}: nothing hit");
+        assert_identical(&recycled, &fresh(after), what);
     }
 }

@@ -153,6 +153,7 @@ impl Renderer {
                 },
             );
             self.context().queue.submit([encoder.finish()]);
+            self.recycle(buffers);
             Ok(())
         })?;
         timings.extend(times.into_timings());

@@ -110,6 +110,9 @@ impl Renderer {
             let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
             form_seconds = Some(t.elapsed().as_secs_f64());
             let (view, shading) = self.uniforms(scene, &frustum, &form);
+            if let Some(old) = cache.state.take() {
+                self.recycle(old.buffers);
+            }
             let buffers = self.buffers(scene, &frustum, &form, &view, &shading, frustum.height);
             cache.state = Some(Cached {
                 form,

@@ -389,8 +389,23 @@ impl Kernel {
     /// Bézier subdivision are generated per degree instead, with the ray in registers
     /// ([`crate::generated`]).
     pub fn source_for_degree(self, degree: u32) -> String {
+        self.source_sized_for(degree, self.generated_source(degree))
+    }
+
+    /// The hand-written kernel for one degree: [`Kernel::source_for_degree`] without the
+    /// generated kernels (their arrays sized for d, their searches indexing them by data),
+    /// for comparison (`RendererOptions::generated_kernels`).
+    pub fn hand_written_source_for_degree(self, degree: u32) -> String {
+        self.source_sized_for(degree, None)
+    }
+
+    fn source_sized_for(
+        self,
+        degree: u32,
+        generated: Option<(String, Option<&'static str>)>,
+    ) -> String {
         let n = degree + 1;
-        let source = match self.generated_source(degree) {
+        let source = match generated {
             Some((text, replaced)) => {
                 let mut imported: Vec<String> = replaced.into_iter().map(str::to_owned).collect();
                 let mut out = String::new();
@@ -428,6 +443,9 @@ impl Kernel {
         }
         let (finder, roots) = match self {
             Kernel::Clip => return Some((crate::generated::clip(degree), None)),
+            Kernel::FusedKnotInsertion => {
+                return crate::generated::fused(KnotInsertion, degree).map(|text| (text, None));
+            }
             Kernel::RootsKnotInsertion => (KnotInsertion, true),
             Kernel::RootsBezierSubdivision => (BezierSubdivision, true),
             Kernel::ShadowsKnotInsertion | Kernel::LayersKnotInsertion => (KnotInsertion, false),

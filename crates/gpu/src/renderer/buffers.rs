@@ -8,8 +8,20 @@ pub(super) fn bytes_per_pixel(degree: usize) -> u64 {
     (4 * (degree as u64 + 1)).max(16)
 }
 
+/// What the sizes of a frame's buffers depend on: frames that agree here can share buffers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BufferSizes {
+    pub(super) width: u32,
+    pub(super) height: u32,
+    pub(super) tile_rows: u32,
+    pub(super) degree: usize,
+    /// Padded bytes of the terms, their f64 coefficients, the shadow basis and the tile ranges.
+    pub(super) inputs: [usize; 4],
+}
+
 /// GPU buffers of one frame: per-frame inputs and per-tile work and output buffers.
 pub(crate) struct Buffers {
+    pub(super) sizes: BufferSizes,
     pub(super) view: wgpu::Buffer,
     pub(super) view64: wgpu::Buffer,
     pub(super) coefficients64: wgpu::Buffer,
@@ -35,6 +47,14 @@ pub(crate) struct Buffers {
     pub(super) background: wgpu::Buffer,
     pub(super) iteration_stats: wgpu::Buffer,
     pub(super) tile_ranges: wgpu::Buffer,
+}
+
+impl std::fmt::Debug for Buffers {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Buffers")
+            .field("sizes", &self.sizes)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Buffers {

@@ -35,7 +35,7 @@ mod options;
 #[cfg(feature = "testing")]
 mod single_pass;
 
-pub(crate) use buffers::{Buffers, PassTimes};
+pub(crate) use buffers::{BufferSizes, Buffers, PassTimes};
 use buffers::{STORAGE, bytes_per_pixel};
 pub use options::{RendererOptions, ShadeOutput};
 
@@ -52,6 +52,10 @@ pub struct Renderer {
     options: RendererOptions,
     constants: ConstantSpace,
     pipelines: Mutex<HashMap<(Kernel, u32), wgpu::ComputePipeline>>,
+    /// The last frame's buffers, for the next frame of the same size and degree to write
+    /// into instead of allocating: on lavapipe new buffers cost page faults and wgpu's zero
+    /// fill of every byte, each frame (see [`Renderer::recycle`]).
+    spare_buffers: Mutex<Option<Buffers>>,
 }
 
 impl Renderer {
@@ -69,6 +73,7 @@ impl Renderer {
             options,
             constants,
             pipelines: Mutex::new(HashMap::new()),
+            spare_buffers: Mutex::new(None),
         })
     }
 
@@ -110,10 +115,10 @@ impl Renderer {
         table
             .entry((kernel, constant))
             .or_insert_with(|| {
-                let source = if constant == 0 {
-                    kernel.source()
-                } else {
-                    kernel.source_for_degree(constant)
+                let source = match constant {
+                    0 => kernel.source(),
+                    _ if self.options.generated_kernels => kernel.source_for_degree(constant),
+                    _ => kernel.hand_written_source_for_degree(constant),
                 };
                 let module =
                     &self
@@ -314,6 +319,7 @@ impl Renderer {
             }
             times.record_frame(&mut frame, upload, readback);
             frame.edge_pixels = if scene.effects.antialias { edges } else { 0 };
+            self.recycle(buffers);
             Ok(())
         })?;
         Ok(frame)
@@ -406,9 +412,7 @@ impl Renderer {
     }
 
     fn init<T: Pod>(&self, label: &str, data: &[T], usage: wgpu::BufferUsages) -> wgpu::Buffer {
-        let bytes: &[u8] = bytemuck::cast_slice(data);
-        let mut padded = bytes.to_vec();
-        padded.resize(bytes.len().max(16).next_multiple_of(4), 0);
+        let padded = padded(data);
         // Not `create_buffer_init`: it panics when the device is lost (its mapped range is
         // missing); a write on a lost device is an error the scope reports.
         let buffer = self.context.device.create_buffer(&wgpu::BufferDescriptor {
@@ -421,6 +425,14 @@ impl Renderer {
         buffer
     }
 
+    /// Keeps `buffers` for the next frame's [`Renderer::buffers`] (the GPU work written into
+    /// them is queued before anything the next frame writes, so it may still be running).
+    pub(crate) fn recycle(&self, buffers: Buffers) {
+        *self.spare_buffers.lock().unwrap_or_else(|e| e.into_inner()) = Some(buffers);
+    }
+
+    /// The buffers of a frame of `scene`, its inputs written: the spare ones of an earlier
+    /// frame where their sizes match ([`BufferSizes`]), else new ones.
     pub(crate) fn buffers(
         &self,
         scene: &Scene,
@@ -471,7 +483,58 @@ impl Renderer {
         let background: Vec<u32> = (0..frustum.height)
             .map(|r| layout::pack_rgba8(scene.background_rgba8(r)))
             .collect();
+        let tile_ranges = vec![[0.0f32, 1.0]; tile_count(frustum.width, tile_rows)];
+        let sizes = BufferSizes {
+            width: frustum.width,
+            height: frustum.height,
+            tile_rows,
+            degree,
+            inputs: [
+                padded(&terms).len(),
+                padded(&coefficients64).len(),
+                padded(&shadow_basis).len(),
+                padded(&tile_ranges).len(),
+            ],
+        };
+        let spare = self
+            .spare_buffers
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
+        if let Some(old) = spare.filter(|old| old.sizes == sizes) {
+            let queue = &self.context.queue;
+            let write =
+                |buffer: &wgpu::Buffer, bytes: Vec<u8>| queue.write_buffer(buffer, 0, &bytes);
+            write(&old.view, padded(std::slice::from_ref(view)));
+            write(&old.view64, padded(&view64));
+            write(&old.coefficients64, padded(&coefficients64));
+            write(&old.shading, padded(std::slice::from_ref(shading)));
+            write(&old.terms, padded(&terms));
+            write(&old.form, padded(&form32));
+            write(
+                &old.column_basis,
+                padded(&basis(frustum.width, &|p| frustum.u_of_column(p))),
+            );
+            write(
+                &old.row_basis,
+                padded(&basis(frustum.height, &|r| frustum.v_of_row(r))),
+            );
+            write(&old.shadow_basis, padded(&shadow_basis));
+            write(&old.background, padded(&background));
+            write(&old.tile_ranges, padded(&tile_ranges));
+            // Zero (no light blocked) unless this frame's shadows pass writes it.
+            let mut encoder =
+                self.context
+                    .device
+                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                        label: Some("recycled buffers"),
+                    });
+            encoder.clear_buffer(&old.shadow_mask, 0, None);
+            queue.submit([encoder.finish()]);
+            return old;
+        }
         Buffers {
+            sizes,
             view: self.init("view", std::slice::from_ref(view), uniform),
             view64: self.init("view f64", &view64, STORAGE),
             coefficients64: self.init("term coefficients f64", &coefficients64, STORAGE),
@@ -505,11 +568,7 @@ impl Renderer {
             background: self.init("background rows", &background, STORAGE),
             iteration_stats: self.storage("iteration statistics", 24),
             // The full range for every tile, unless the tile bounds pass overwrites it.
-            tile_ranges: self.init(
-                "tile w-ranges",
-                &vec![[0.0f32, 1.0]; tile_count(frustum.width, tile_rows)],
-                STORAGE,
-            ),
+            tile_ranges: self.init("tile w-ranges", &tile_ranges, STORAGE),
             edge_args: self.context.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("edge dispatch"),
                 size: 16,
@@ -771,6 +830,15 @@ impl Renderer {
 /// Screen tiles (of `surfcast_core::cull::TILE` pixels) that a row tile of `rows` image rows
 /// touches: a screen-tile row more than `rows` alone would need, as row tiles need not start
 /// on a screen-tile row.
+/// `data`'s bytes padded as buffers are: at least 16 (bindings must not be empty), a
+/// multiple of 4.
+fn padded<T: Pod>(data: &[T]) -> Vec<u8> {
+    let bytes: &[u8] = bytemuck::cast_slice(data);
+    let mut padded = bytes.to_vec();
+    padded.resize(bytes.len().max(16).next_multiple_of(4), 0);
+    padded
+}
+
 fn tile_count(width: u32, rows: u32) -> usize {
     let tile = surfcast_core::cull::TILE;
     (width.div_ceil(tile) * (rows.div_ceil(tile) + 1)) as usize

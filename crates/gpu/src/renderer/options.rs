@@ -29,9 +29,17 @@ pub struct RendererOptions {
     /// kernel_shape`); other GPUs may prefer another.
     pub roots_workgroup: [u32; 2],
     /// One kernel for the ray coefficients, clip and roots passes where the finder is knot
-    /// insertion (`fused_knot_insertion.wgsl`): the same frame, measured no faster on lavapipe
-    /// (`cargo bench --bench kernel_shape`), so off by default.
+    /// insertion (generated per degree, `fused_knot_insertion.wgsl` for the run-time degree):
+    /// the same frame bit for bit, the ray's coefficients never leaving registers between
+    /// the three steps. On by default: with the search in registers it measured a little
+    /// faster on lavapipe (`cargo bench --bench kernel_shape`, README).
     pub fused_roots: bool,
+    /// With `specialize_degree`, the kernels generated per degree with the ray in registers
+    /// (`surfcast_gpu::generated`: clip, the fused pass and the searches of knot insertion
+    /// and Bézier subdivision) instead of the hand-written ones with their arrays sized for
+    /// the degree. Both give the same root records bit for bit (tests); `false` is there to
+    /// measure what the generated kernels gain (`cargo bench --bench kernel_shape`).
+    pub generated_kernels: bool,
     /// Where the kernels read their per-frame constants: `None` chooses by the device's
     /// limits ([`ConstantSpace::for_limits`]); `Some` forces one (storage fails to create
     /// pipelines on a device that binds too few storage buffers).
@@ -52,7 +60,8 @@ impl Default for RendererOptions {
             gpu_timestamps: true,
             cull: false,
             roots_workgroup: [8, 8],
-            fused_roots: false,
+            fused_roots: true,
+            generated_kernels: true,
             constant_space: None,
             cpu_texture_frames: false,
         }

@@ -9,6 +9,7 @@
 
 #import shared/layout.wgsl
 #import shared/monomials.wgsl
+#import shared/hessian.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read> terms: array<Term>;

@@ -10,6 +10,7 @@
 // the twin is surfcast_core::render::polish_root.
 
 #import shared/layout.wgsl
+#import shared/monomials64.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 // f64 view: eye xyz, fwd xyz, right xyz, up xyz, tx, ty, z_near, z_far.
@@ -26,40 +27,6 @@ const POLISH_CONVERGED: f64 = 1e-12lf;
 
 fn vec_at(i: u32) -> vec3<f64> {
     return vec3<f64>(view64[i], view64[i + 1u], view64[i + 2u]);
-}
-
-// (x^e, x^(e-1)) in f64, as `power_and_below` of shared/monomials.wgsl builds them.
-fn power_and_below64(x: f64, e: u32) -> vec2<f64> {
-    var at = 1.0lf;
-    var below = 1.0lf;
-    for (var i = 0u; i < e; i++) {
-        below = at;
-        at = at * x;
-    }
-    return vec2<f64>(at, below);
-}
-
-// (f(q), ∇f(q)) in f64.
-fn value_and_gradient(q: vec3<f64>, d: u32) -> vec4<f64> {
-    var out = vec4<f64>(0.0lf);
-    for (var t = 0u; t < view.term_count; t++) {
-        let term = terms[t];
-        let c = coefficients64[t];
-        let x = power_and_below64(q.x, term.x);
-        let y = power_and_below64(q.y, term.y);
-        let z = power_and_below64(q.z, term.z);
-        out.w += c * x.x * y.x * z.x;
-        if term.x > 0u {
-            out.x += c * f64(term.x) * x.y * y.x * z.x;
-        }
-        if term.y > 0u {
-            out.y += c * f64(term.y) * x.x * y.y * z.x;
-        }
-        if term.z > 0u {
-            out.z += c * f64(term.z) * x.x * y.x * z.y;
-        }
-    }
-    return out;
 }
 
 @compute @workgroup_size(8, 8, 1)

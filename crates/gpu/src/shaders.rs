@@ -23,6 +23,14 @@ const SOURCES: &[(&str, &str)] = &[
         include_str!("../../../shaders/shared/monomials.wgsl"),
     ),
     (
+        "shared/hessian.wgsl",
+        include_str!("../../../shaders/shared/hessian.wgsl"),
+    ),
+    (
+        "shared/monomials64.wgsl",
+        include_str!("../../../shaders/shared/monomials64.wgsl"),
+    ),
+    (
         "shared/root_search.wgsl",
         include_str!("../../../shaders/shared/root_search.wgsl"),
     ),
@@ -392,6 +400,45 @@ impl Kernel {
         self.source_sized_for(degree, self.generated_source(degree))
     }
 
+    /// [`Kernel::source_for_degree`] compiled for one polynomial's term exponents too: where
+    /// the kernel evaluates f from its terms, it does so by the straight-line code of
+    /// [`crate::generated::monomials`] instead of a loop over the terms buffer (the same
+    /// arithmetic). Up to [`crate::generated::MAX_GENERATED_TERMS`] terms; beyond, or where
+    /// the kernel reads no terms, this is `source_for_degree`.
+    pub fn source_for_polynomial(self, degree: u32, exponents: &[[u32; 3]]) -> String {
+        let Some(files) = self.term_files() else {
+            return self.source_for_degree(degree);
+        };
+        let mut text = String::new();
+        let mut replaced = Vec::new();
+        for (file, double) in files {
+            text.push_str(&crate::generated::monomials(exponents, double));
+            replaced.push(file);
+        }
+        let (rest, more) = match self.generated_source(degree) {
+            Some((generated, more)) => (generated, more),
+            None => (format!("#import {}\n", self.file()), Vec::new()),
+        };
+        text.push_str(&rest);
+        replaced.extend(more);
+        self.source_sized_for(degree, Some((text, replaced)))
+    }
+
+    /// The term-evaluation files this kernel imports (f32 and f64), or `None` where it imports
+    /// neither.
+    fn term_files(self) -> Option<Vec<(&'static str, bool)>> {
+        let mut imported = Vec::new();
+        expand(self.file(), &mut imported, &mut String::new());
+        let files: Vec<(&'static str, bool)> = [
+            ("shared/monomials.wgsl", false),
+            ("shared/monomials64.wgsl", true),
+        ]
+        .into_iter()
+        .filter(|(file, _)| imported.iter().any(|p| p == file))
+        .collect();
+        (!files.is_empty()).then_some(files)
+    }
+
     /// The hand-written kernel for one degree: [`Kernel::source_for_degree`] without the
     /// generated kernels (their arrays sized for d, their searches indexing them by data),
     /// for comparison (`RendererOptions::generated_kernels`).
@@ -402,7 +449,7 @@ impl Kernel {
     fn source_sized_for(
         self,
         degree: u32,
-        generated: Option<(String, Option<&'static str>)>,
+        generated: Option<(String, Vec<&'static str>)>,
     ) -> String {
         let n = degree + 1;
         let source = match generated {
@@ -436,15 +483,16 @@ impl Kernel {
 
     /// The generated text of this kernel at `degree` and the hand-written file it stands in
     /// for (kept out of the expansion), where there is one.
-    fn generated_source(self, degree: u32) -> Option<(String, Option<&'static str>)> {
+    fn generated_source(self, degree: u32) -> Option<(String, Vec<&'static str>)> {
         use surfcast_core::RootFinder::{BezierSubdivision, KnotInsertion};
         if !(1..=crate::layout::MAX_DEGREE).contains(&degree) {
             return None;
         }
         let (finder, roots) = match self {
-            Kernel::Clip => return Some((crate::generated::clip(degree), None)),
+            Kernel::Clip => return Some((crate::generated::clip(degree), Vec::new())),
             Kernel::FusedKnotInsertion => {
-                return crate::generated::fused(KnotInsertion, degree).map(|text| (text, None));
+                return crate::generated::fused(KnotInsertion, degree)
+                    .map(|text| (text, Vec::new()));
             }
             Kernel::RootsKnotInsertion => (KnotInsertion, true),
             Kernel::RootsBezierSubdivision => (BezierSubdivision, true),
@@ -455,11 +503,16 @@ impl Kernel {
             _ => return None,
         };
         if roots {
-            return crate::generated::roots(finder, degree).map(|text| (text, None));
+            return crate::generated::roots(finder, degree).map(|text| (text, Vec::new()));
         }
         let library = crate::generated::search_library(finder, degree)?;
         let text = format!("{library}\n#import {}\n", self.file());
-        Some((text, crate::generated::replaced_file(finder)))
+        Some((
+            text,
+            crate::generated::replaced_file(finder)
+                .into_iter()
+                .collect(),
+        ))
     }
 }
 

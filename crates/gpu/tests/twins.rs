@@ -331,6 +331,78 @@ fn generated_searches_match_the_hand_written_kernels_bit_for_bit() {
     }
 }
 
+/// Whole frames from the generated kernels (the ray in registers, f's terms as straight-line
+/// code, the fused coefficients-clip-roots pass) against the hand-written kernels sized for
+/// the degree: the same frame bit for bit (image, depth, normals, flags, iterations), with
+/// every pass that evaluates f or searches a ray (polish, shadows, shading, transparency,
+/// singular points, fog, antialiasing) in the plan, for both generated finders.
+#[test]
+fn generated_kernels_give_the_hand_written_frames_bit_for_bit() {
+    let Some(ctx) =
+        testing::context_or_skip("generated_kernels_give_the_hand_written_frames_bit_for_bit")
+    else {
+        return;
+    };
+    let generated = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders");
+    let hand_written = Renderer::new(
+        &ctx,
+        RendererOptions {
+            generated_kernels: false,
+            fused_roots: false,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("shaders");
+    for (name, effects) in [
+        ("barth_sextic", false),
+        ("kummer_quartic", true),
+        ("chmutov_octic", true),
+        ("sarti_dodecic", false),
+    ] {
+        for finder in surfcast_gpu::generated::FINDERS {
+            let mut s = scene(name, 40, 32);
+            s.render.finder = finder;
+            if effects {
+                s.lights[0].shadows = true;
+                s.effects.transparency = true;
+                s.effects.singularities = true;
+                s.effects.fog = true;
+                s.effects.antialias = true;
+            }
+            let (a, b) = (
+                generated.render(&s).expect("render"),
+                hand_written.render(&s).expect("render"),
+            );
+            let what = format!("{name} {finder:?}");
+            assert!(a.stats.hits > 0, "{what}: nothing hit");
+            let differ =
+                |n: usize, same: &dyn Fn(usize) -> bool| (0..n).filter(|&i| !same(i)).count();
+            let n = a.pixel_count();
+            let counts = [
+                ("image", differ(4 * n, &|i| a.rgba[i] == b.rgba[i])),
+                (
+                    "depth",
+                    differ(n, &|i| a.depth[i].to_bits() == b.depth[i].to_bits()),
+                ),
+                (
+                    "normals",
+                    differ(n, &|i| {
+                        a.normal[i].map(f32::to_bits) == b.normal[i].map(f32::to_bits)
+                    }),
+                ),
+                ("flags", differ(n, &|i| a.flags[i] == b.flags[i])),
+                (
+                    "iterations",
+                    differ(n, &|i| a.iterations[i] == b.iterations[i]),
+                ),
+            ];
+            for (buffer, count) in counts {
+                assert_eq!(count, 0, "{what}: {count} entries of {buffer} differ");
+            }
+        }
+    }
+}
+
 /// Root records equal bit for bit: root, iterations and status.
 fn assert_same_records(ours: &[RootOut], theirs: &[RootOut], what: &str) {
     assert_eq!(ours.len(), theirs.len(), "{what}");

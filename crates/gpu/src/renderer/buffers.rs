@@ -22,6 +22,9 @@ pub(crate) struct BufferSizes {
 /// GPU buffers of one frame: per-frame inputs and per-tile work and output buffers.
 pub(crate) struct Buffers {
     pub(super) sizes: BufferSizes,
+    /// f's term exponents, in the order of `terms` (kernels that evaluate f are compiled for
+    /// them).
+    pub(super) exponents: Vec<[u32; 3]>,
     pub(super) view: wgpu::Buffer,
     pub(super) view64: wgpu::Buffer,
     pub(super) coefficients64: wgpu::Buffer,

@@ -44,6 +44,13 @@ pub use options::{RendererOptions, ShadeOutput};
 /// from rounding.
 pub const F32_TOLERANCE_FLOOR: f64 = 1e-6;
 
+/// A pipeline's kernel, degree constant (0: read at run time) and, for kernels compiled for
+/// one polynomial, its term exponents.
+type PipelineKey = (Kernel, u32, Option<Vec<[u32; 3]>>);
+
+/// Polynomial-specific pipelines kept before those of other polynomials are dropped.
+const MAX_POLYNOMIAL_PIPELINES: usize = 32;
+
 /// Runs the passes on one [`Context`]. Pipelines are created on first use and kept in one
 /// table, keyed by kernel and degree constant.
 #[derive(Debug)]
@@ -51,7 +58,7 @@ pub struct Renderer {
     context: Context,
     options: RendererOptions,
     constants: ConstantSpace,
-    pipelines: Mutex<HashMap<(Kernel, u32), wgpu::ComputePipeline>>,
+    pipelines: Mutex<HashMap<PipelineKey, wgpu::ComputePipeline>>,
     /// The last frame's buffers, for the next frame of the same size and degree to write
     /// into instead of allocating: on lavapipe new buffers cost page faults and wgpu's zero
     /// fill of every byte, each frame (see [`Renderer::recycle`]).
@@ -104,19 +111,41 @@ impl Renderer {
         self.options.polish && self.context.has_f64()
     }
 
-    /// The pipeline of `kernel` for `degree` (or the run-time-degree one), created once.
-    fn pipeline(&self, kernel: Kernel, degree: usize) -> wgpu::ComputePipeline {
+    /// The pipeline of `kernel` for `degree` (or the run-time-degree one) and, where the
+    /// kernel evaluates f from its terms, for these term exponents; created once.
+    fn pipeline(
+        &self,
+        kernel: Kernel,
+        degree: usize,
+        exponents: &[[u32; 3]],
+    ) -> wgpu::ComputePipeline {
         let constant = if self.options.specialize_degree {
             degree as u32
         } else {
             0
         };
+        let per_polynomial = constant != 0
+            && self.options.generated_kernels
+            && exponents.len() <= crate::generated::MAX_GENERATED_TERMS
+            && graph::bindings(kernel)
+                .iter()
+                .any(|(r, _)| *r == Resource::Terms);
+        let key = (kernel, constant, per_polynomial.then(|| exponents.to_vec()));
         let mut table = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
+        // Pipelines of earlier polynomials go once there are many (a viewer session that
+        // edits its equation); the per-degree ones stay.
+        if key.2.is_some() && !table.contains_key(&key) {
+            let others = table.keys().filter(|k| k.2.is_some()).count();
+            if others >= MAX_POLYNOMIAL_PIPELINES {
+                table.retain(|k, _| k.2.is_none() || k.2 == key.2);
+            }
+        }
         table
-            .entry((kernel, constant))
+            .entry(key)
             .or_insert_with(|| {
                 let source = match constant {
                     0 => kernel.source(),
+                    _ if per_polynomial => kernel.source_for_polynomial(constant, exponents),
                     _ if self.options.generated_kernels => kernel.source_for_degree(constant),
                     _ => kernel.hand_written_source_for_degree(constant),
                 };
@@ -139,11 +168,12 @@ impl Renderer {
                 } else {
                     &roots[..1]
                 };
+                let layout = self.pipeline_layout(kernel);
                 self.context
                     .device
                     .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                         label: Some(kernel.file()),
-                        layout: None,
+                        layout: Some(&layout),
                         module,
                         entry_point: Some("main"),
                         compilation_options: wgpu::PipelineCompilationOptions {
@@ -154,6 +184,50 @@ impl Renderer {
                     })
             })
             .clone()
+    }
+
+    /// `kernel`'s pipeline layout, from the binding table (`graph::bindings`, checked against
+    /// the WGSL by naga's reflection in the tests) rather than from what the compiled module
+    /// happens to use: a kernel compiled for one polynomial reads no `terms`, and its bind
+    /// groups stay those of every other variant.
+    fn pipeline_layout(&self, kernel: Kernel) -> wgpu::PipelineLayout {
+        let entries: Vec<wgpu::BindGroupLayoutEntry> = graph::bindings(kernel)
+            .iter()
+            .enumerate()
+            .map(|(i, (_, access))| {
+                let ty = match (access, self.constants) {
+                    (graph::Access::Uniform, ConstantSpace::Uniform) => {
+                        wgpu::BufferBindingType::Uniform
+                    }
+                    (graph::Access::Uniform | graph::Access::Read, _) => {
+                        wgpu::BufferBindingType::Storage { read_only: true }
+                    }
+                    (graph::Access::ReadWrite, _) => {
+                        wgpu::BufferBindingType::Storage { read_only: false }
+                    }
+                };
+                wgpu::BindGroupLayoutEntry {
+                    binding: i as u32,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                }
+            })
+            .collect();
+        let device = &self.context.device;
+        let group = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(kernel.file()),
+            entries: &entries,
+        });
+        device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(kernel.file()),
+            bind_group_layouts: &[Some(&group)],
+            immediate_size: 0,
+        })
     }
 
     /// Renders `scene`: the view frustum form on the CPU (f64), everything per pixel on the GPU.
@@ -501,7 +575,9 @@ impl Renderer {
             .lock()
             .unwrap_or_else(|e| e.into_inner())
             .take();
-        if let Some(old) = spare.filter(|old| old.sizes == sizes) {
+        let exponents: Vec<[u32; 3]> = terms.iter().map(|t| [t.x, t.y, t.z]).collect();
+        if let Some(mut old) = spare.filter(|old| old.sizes == sizes) {
+            old.exponents = exponents;
             let queue = &self.context.queue;
             let write =
                 |buffer: &wgpu::Buffer, bytes: Vec<u8>| queue.write_buffer(buffer, 0, &bytes);
@@ -535,6 +611,7 @@ impl Renderer {
         }
         Buffers {
             sizes,
+            exponents,
             view: self.init("view", std::slice::from_ref(view), uniform),
             view64: self.init("view f64", &view64, STORAGE),
             coefficients64: self.init("term coefficients f64", &coefficients64, STORAGE),
@@ -649,7 +726,7 @@ impl Renderer {
         let encode = |encoder: &mut wgpu::CommandEncoder,
                       kernel: Kernel,
                       timestamps: Option<(&wgpu::QuerySet, u32)>| {
-            let pipeline = self.pipeline(kernel, degree);
+            let pipeline = self.pipeline(kernel, degree, &buffers.exponents);
             let group = self.bind_group(kernel, &pipeline, buffers);
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(kernel.pass()),

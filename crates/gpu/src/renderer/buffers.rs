@@ -25,6 +25,9 @@ pub(crate) struct Buffers {
     /// f's term exponents, in the order of `terms` (kernels that evaluate f are compiled for
     /// them).
     pub(super) exponents: Vec<[u32; 3]>,
+    /// Each kernel's bind group over these buffers, made on first use and kept while the
+    /// buffers are (across frames when they are recycled).
+    pub(super) bind_groups: Mutex<HashMap<Kernel, wgpu::BindGroup>>,
     pub(super) view: wgpu::Buffer,
     pub(super) view64: wgpu::Buffer,
     pub(super) coefficients64: wgpu::Buffer,

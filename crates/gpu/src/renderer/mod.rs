@@ -63,6 +63,9 @@ pub struct Renderer {
     /// into instead of allocating: on lavapipe new buffers cost page faults and wgpu's zero
     /// fill of every byte, each frame (see [`Renderer::recycle`]).
     spare_buffers: Mutex<Option<Buffers>>,
+    /// Each kernel's bind-group and pipeline layout, shared by all its pipelines, so that a
+    /// bind group made once for a frame's buffers serves every variant.
+    layouts: Mutex<HashMap<Kernel, (wgpu::BindGroupLayout, wgpu::PipelineLayout)>>,
 }
 
 impl Renderer {
@@ -81,6 +84,7 @@ impl Renderer {
             constants,
             pipelines: Mutex::new(HashMap::new()),
             spare_buffers: Mutex::new(None),
+            layouts: Mutex::new(HashMap::new()),
         })
     }
 
@@ -168,7 +172,7 @@ impl Renderer {
                 } else {
                     &roots[..1]
                 };
-                let layout = self.pipeline_layout(kernel);
+                let (_, layout) = self.layouts(kernel);
                 self.context
                     .device
                     .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -186,11 +190,19 @@ impl Renderer {
             .clone()
     }
 
-    /// `kernel`'s pipeline layout, from the binding table (`graph::bindings`, checked against
-    /// the WGSL by naga's reflection in the tests) rather than from what the compiled module
-    /// happens to use: a kernel compiled for one polynomial reads no `terms`, and its bind
-    /// groups stay those of every other variant.
-    fn pipeline_layout(&self, kernel: Kernel) -> wgpu::PipelineLayout {
+    /// `kernel`'s bind-group and pipeline layouts, from the binding table (`graph::bindings`,
+    /// checked against the WGSL by naga's reflection in the tests) rather than from what the
+    /// compiled module happens to use: a kernel compiled for one polynomial reads no `terms`,
+    /// and its bind groups stay those of every other variant. Created once per kernel.
+    fn layouts(&self, kernel: Kernel) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+        let mut table = self.layouts.lock().unwrap_or_else(|e| e.into_inner());
+        table
+            .entry(kernel)
+            .or_insert_with(|| self.new_layouts(kernel))
+            .clone()
+    }
+
+    fn new_layouts(&self, kernel: Kernel) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
         let entries: Vec<wgpu::BindGroupLayoutEntry> = graph::bindings(kernel)
             .iter()
             .enumerate()
@@ -223,11 +235,12 @@ impl Renderer {
             label: Some(kernel.file()),
             entries: &entries,
         });
-        device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        let pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some(kernel.file()),
             bind_group_layouts: &[Some(&group)],
             immediate_size: 0,
-        })
+        });
+        (group, pipeline)
     }
 
     /// Renders `scene`: the view frustum form on the CPU (f64), everything per pixel on the GPU.
@@ -612,6 +625,7 @@ impl Renderer {
         Buffers {
             sizes,
             exponents,
+            bind_groups: Mutex::new(HashMap::new()),
             view: self.init("view", std::slice::from_ref(view), uniform),
             view64: self.init("view f64", &view64, STORAGE),
             coefficients64: self.init("term coefficients f64", &coefficients64, STORAGE),
@@ -656,31 +670,28 @@ impl Renderer {
     }
 
     /// The bind group of `kernel`'s pipeline over `buffers`, in binding order.
-    fn bind_group(
-        &self,
-        kernel: Kernel,
-        pipeline: &wgpu::ComputePipeline,
-        b: &Buffers,
-    ) -> wgpu::BindGroup {
-        let list: Vec<&wgpu::Buffer> = graph::bindings(kernel)
-            .iter()
-            .map(|(resource, _)| b.get(*resource))
-            .collect();
-        let entries: Vec<wgpu::BindGroupEntry> = list
-            .iter()
-            .enumerate()
-            .map(|(i, buffer)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: buffer.as_entire_binding(),
+    fn bind_group(&self, kernel: Kernel, b: &Buffers) -> wgpu::BindGroup {
+        let mut groups = b.bind_groups.lock().unwrap_or_else(|e| e.into_inner());
+        groups
+            .entry(kernel)
+            .or_insert_with(|| {
+                let entries: Vec<wgpu::BindGroupEntry> = graph::bindings(kernel)
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (resource, _))| wgpu::BindGroupEntry {
+                        binding: i as u32,
+                        resource: b.get(*resource).as_entire_binding(),
+                    })
+                    .collect();
+                self.context
+                    .device
+                    .create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some(kernel.file()),
+                        layout: &self.layouts(kernel).0,
+                        entries: &entries,
+                    })
             })
-            .collect();
-        self.context
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some(kernel.file()),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &entries,
-            })
+            .clone()
     }
 
     /// Workgroup counts of `kernel` for `view`'s tile.
@@ -727,7 +738,7 @@ impl Renderer {
                       kernel: Kernel,
                       timestamps: Option<(&wgpu::QuerySet, u32)>| {
             let pipeline = self.pipeline(kernel, degree, &buffers.exponents);
-            let group = self.bind_group(kernel, &pipeline, buffers);
+            let group = self.bind_group(kernel, buffers);
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(kernel.pass()),
                 timestamp_writes: timestamps.map(|(query_set, i)| {

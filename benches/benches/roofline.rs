@@ -40,14 +40,26 @@ fn roofline(c: &mut Criterion) {
         attainable.gflops,
         attainable.bandwidth_gb_s
     );
+    // The separate passes too, for the generated search's own share.
+    let separate = Renderer::new(
+        &context,
+        RendererOptions {
+            fused_roots: false,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("shaders");
     for name in SCENES {
         let s = scene(name);
         renderer.render(&s).expect("warm-up");
-        let frames: Vec<_> = (0..5)
+        separate.render(&s).expect("warm-up");
+        let mut frames: Vec<_> = (0..5)
             .map(|_| renderer.render(&s).expect("frame"))
             .collect();
+        frames.extend((0..5).map(|_| separate.render(&s).expect("frame")));
         let passes = [
             "column_coefficients",
+            "coefficients_clip_roots",
             "ray_coefficients",
             "clip",
             "roots",
@@ -64,10 +76,31 @@ fn roofline(c: &mut Criterion) {
                         .map(|t| t.seconds)
                         .sum()
                 })
+                .filter(|&t| t > 0.0)
                 .collect();
+            if times.is_empty() {
+                continue;
+            }
             times.sort_by(f64::total_cmp);
             let seconds = times[times.len() / 2];
-            let frame = &frames[0];
+            let Some(frame) = frames
+                .iter()
+                .find(|f| f.timings.iter().any(|t| t.stage == pass))
+            else {
+                continue;
+            };
+            // The generated knot insertion's roots pass, counted as the fused pass counts its
+            // search: every operation of a steady-state step.
+            if pass == "roots" {
+                let ops = frame.stats.total_iterations as f64
+                    * surfcast_gpu::generated::knot_insertion_ops_per_step(s.degree()) as f64;
+                eprintln!(
+                    "    {pass:20} {:8.2} ms {ops:10.3e} ops {:7.2} Gop/s {:6.2}% of the fma roof (every operation of the generated step)",
+                    seconds * 1e3,
+                    ops / seconds * 1e-9,
+                    100.0 * ops / seconds * 1e-9 / attainable.gflops
+                );
+            }
             let Some(flops) = pass_flops(
                 pass,
                 frame,

@@ -579,6 +579,92 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
     Some(w)
 }
 
+/// Operations one lane executes in a steady-state step of the generated knot insertion for
+/// degree `d`, counted on the generated WGSL itself: every arithmetic operator, comparison,
+/// logical operator and `select`/`clamp`/`abs` call as 1, `opposite` as 7 (its 4 comparisons
+/// and 3 logical operators), and each register move of the left drop as 1 (a blend under the
+/// lanes' mask). Steady state: a left drop by 1 (stages for larger shifts skipped), k = d in
+/// the estimate's chain (one case of it), no right drop, μ ≤ 2d, and not the acceptance test
+/// (once per ray). Used by the roofline (`surfcast_gpu::roofline::pass_flops`).
+pub fn knot_insertion_ops_per_step(d: u32) -> u64 {
+    let mut body = String::new();
+    knot_insertion_step(&mut body, d, "");
+    let n0 = d + 1;
+    // A stack of "counted" flags, one per open block.
+    let mut counted = vec![true];
+    let mut ops = 0u64;
+    // Whether the `else` of the block being closed is the steady state's branch.
+    let mut else_taken = false;
+    for line in body.lines().map(str::trim) {
+        if line.starts_with('}') {
+            let closed = counted.pop().unwrap_or(true);
+            if line.ends_with('{') {
+                // `} else {` or `} else if …`: the alternative of the block just closed. Its
+                // condition is evaluated; its body runs in the steady state for the estimate
+                // at k = d and for the else of `if ck == 0.0`, not for the other cases.
+                let parent = *counted.last().unwrap_or(&true);
+                if parent {
+                    ops += line_ops(line.trim_start_matches('}').trim());
+                }
+                let taken = if line.contains("k == ") {
+                    line.contains(&format!("k == {d}u"))
+                } else {
+                    line == "} else {" && !closed && else_taken
+                };
+                counted.push(parent && taken);
+            }
+            continue;
+        }
+        let here = *counted.last().unwrap_or(&true);
+        if here {
+            ops += line_ops(line);
+        }
+        if line.ends_with('{') {
+            else_taken = line.starts_with("if ck == 0.0");
+            let skip = line.starts_with("if (drop & ") && !line.starts_with("if (drop & 1u)")
+                || line.starts_with("if ck == 0.0")
+                || line.starts_with(&format!("if n >= {}u", 3 * n0))
+                || line.starts_with("if k == 0u")
+                || line.starts_with("if has_previous")
+                || line.starts_with("if (!truncated")
+                || line.starts_with("if iterations >=")
+                || line.starts_with("if x >= tn")
+                || line.starts_with("if k == n");
+            counted.push(here && !skip);
+        }
+    }
+    ops
+}
+
+/// Operations on one line of generated WGSL, as [`knot_insertion_ops_per_step`] counts them.
+fn line_ops(line: &str) -> u64 {
+    let line = line.trim_end_matches('{').trim();
+    if let Some(moved) = line.strip_suffix(';')
+        && moved.split(" = ").count() == 2
+        && moved
+            .split(" = ")
+            .nth(1)
+            .is_some_and(|v| v.chars().all(|c| c.is_alphanumeric()))
+        && !moved.starts_with("var ")
+        && !moved.starts_with("let ")
+    {
+        // A register move `pi = pj;`.
+        return 1;
+    }
+    let mut ops = 0;
+    for call in ["select(", "clamp(", "abs("] {
+        ops += line.matches(call).count() as u64;
+    }
+    ops += 7 * line.matches("opposite(").count() as u64;
+    for op in [
+        " + ", " - ", " * ", " / ", " == ", " != ", " < ", " <= ", " > ", " >= ", " && ", " || ",
+        " -= ", "!(", "++",
+    ] {
+        ops += line.matches(op).count() as u64;
+    }
+    ops
+}
+
 /// Terms above which [`monomials`] is not generated: the loop over the terms buffer runs
 /// instead (straight-line code for thousands of terms would cost more to compile on lavapipe
 /// than a frame saves).
@@ -824,5 +910,29 @@ mod tests {
                     .unwrap_or_else(|e| panic!("{name} {kernel:?}: {e:?}"));
             }
         }
+    }
+
+    /// The steady-state count grows with the window and the degree, and lines are counted as
+    /// documented.
+    #[test]
+    fn knot_insertion_step_ops_are_counted_from_the_generated_text() {
+        let ops: Vec<u64> = [3, 6, 12]
+            .iter()
+            .map(|&d| super::knot_insertion_ops_per_step(d))
+            .collect();
+        assert!(ops[0] < ops[1] && ops[1] < ops[2], "{ops:?}");
+        for (&d, &count) in [3u64, 6, 12].iter().zip(&ops) {
+            let window = 3 * (d + 1);
+            assert!(
+                count > 10 * window && count < 60 * window,
+                "degree {d}: {count}"
+            );
+        }
+        assert_eq!(super::line_ops("p3 = p4;"), 1);
+        assert_eq!(super::line_ops("let l1 = (x - t1) / (t7 - t1);"), 3);
+        assert_eq!(
+            super::line_ops("else if 7u < n && (p7 == 0.0 || opposite(p6, p7)) {"),
+            11
+        );
     }
 }

@@ -11,7 +11,13 @@
 //! - clip: the restriction to [a, b] is two de Casteljau passes, n(n−1)/2 lerps of 3 flops
 //!   each: 3 n (n − 1) per pixel with a non-empty interval;
 //! - roots: knot insertion (and the other finders) update about n coefficients of 3 flops per
-//!   iteration: 3 n per iteration, over the frame's total iterations;
+//!   iteration: 3 n per iteration, over the frame's total iterations (the arithmetic alone:
+//!   an undercount of what a lane executes);
+//! - coefficients, clip and roots in one pass (the default for knot insertion, generated per
+//!   degree): the ray coefficients and the clip restriction of each pixel with a non-empty
+//!   interval as above, plus, per iteration, every operation a lane executes in a
+//!   steady-state step of the generated search, compares, selects, logic and register moves
+//!   included ([`crate::generated::knot_insertion_ops_per_step`], counted on the WGSL);
 //! - shade: f and ∇f from the monomials (4 flops per term for the value and three partials,
 //!   Horner-free) plus about 60 for the lighting of each light, per hit pixel.
 //!
@@ -94,6 +100,11 @@ pub fn pass_flops(
         "ray_coefficients" => Some(pixels * 2.0 * n * n),
         "clip" => Some(searched * 3.0 * n * (n - 1.0)),
         "roots" => Some(frame.stats.total_iterations as f64 * 3.0 * n),
+        "coefficients_clip_roots" => Some(
+            searched * (2.0 * n * n + 3.0 * n * (n - 1.0))
+                + frame.stats.total_iterations as f64
+                    * crate::generated::knot_insertion_ops_per_step(degree as u32) as f64,
+        ),
         "shade" => Some(hits * (4.0 * terms as f64 + 60.0 * lights as f64)),
         _ => None,
     }
@@ -111,6 +122,9 @@ pub fn pass_bytes(pass: &str, frame: &Frame, degree: usize, terms: usize) -> Opt
         "ray_coefficients" => Some(pixels * 4.0 * (n * n + 2.0 * n)),
         "clip" => Some(pixels * 8.0 + searched * 8.0 * n),
         "roots" => Some(pixels * 24.0 + searched * 4.0 * n),
+        // Intervals and records out, the column data and the row basis in, the coefficients
+        // written for later passes.
+        "coefficients_clip_roots" => Some(pixels * 24.0 + searched * 4.0 * (n * n + 2.0 * n)),
         "shade" => Some(pixels * 16.0 + hits * (16.0 * terms as f64 + 24.0)),
         _ => None,
     }

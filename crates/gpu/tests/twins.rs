@@ -257,20 +257,11 @@ fn roots_match_the_cpu_twin() {
 /// 12 reach every stage of the window's barrel shifter up to 16 and its right drop.
 #[test]
 fn generated_searches_match_the_hand_written_kernels_bit_for_bit() {
-    let Some(ctx) =
-        testing::context_or_skip("generated_searches_match_the_hand_written_kernels_bit_for_bit")
+    let Some((generated, hand_written)) =
+        generated_and_hand_written("generated_searches_match_the_hand_written_kernels_bit_for_bit")
     else {
         return;
     };
-    let generated = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders");
-    let hand_written = Renderer::new(
-        &ctx,
-        RendererOptions {
-            specialize_degree: false,
-            ..RendererOptions::gpu_only()
-        },
-    )
-    .expect("shaders");
     for name in [
         "cayley_cubic",
         "kummer_quartic",
@@ -338,21 +329,11 @@ fn generated_searches_match_the_hand_written_kernels_bit_for_bit() {
 /// singular points, fog, antialiasing) in the plan, for both generated finders.
 #[test]
 fn generated_kernels_give_the_hand_written_frames_bit_for_bit() {
-    let Some(ctx) =
-        testing::context_or_skip("generated_kernels_give_the_hand_written_frames_bit_for_bit")
+    let Some((generated, hand_written)) =
+        generated_and_hand_written("generated_kernels_give_the_hand_written_frames_bit_for_bit")
     else {
         return;
     };
-    let generated = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders");
-    let hand_written = Renderer::new(
-        &ctx,
-        RendererOptions {
-            generated_kernels: false,
-            fused_roots: false,
-            ..RendererOptions::gpu_only()
-        },
-    )
-    .expect("shaders");
     for (name, effects) in [
         ("barth_sextic", false),
         ("kummer_quartic", true),
@@ -401,6 +382,23 @@ fn generated_kernels_give_the_hand_written_frames_bit_for_bit() {
             }
         }
     }
+}
+
+/// The default renderer (generated kernels) and one with the hand-written kernels sized for
+/// the degree, as three separate passes.
+fn generated_and_hand_written(test: &str) -> Option<(Renderer, Renderer)> {
+    let ctx = testing::context_or_skip(test)?;
+    let generated = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders");
+    let hand_written = Renderer::new(
+        &ctx,
+        RendererOptions {
+            generated_kernels: false,
+            fused_roots: false,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("shaders");
+    Some((generated, hand_written))
 }
 
 /// Root records equal bit for bit: root, iterations and status.

@@ -388,7 +388,14 @@ fn generated_kernels_give_the_hand_written_frames_bit_for_bit() {
 /// the degree, as three separate passes.
 fn generated_and_hand_written(test: &str) -> Option<(Renderer, Renderer)> {
     let ctx = testing::context_or_skip(test)?;
-    let generated = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders");
+    let generated = Renderer::new(
+        &ctx,
+        RendererOptions {
+            polynomial_kernel_min_pixels: 0,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("shaders");
     let hand_written = Renderer::new(
         &ctx,
         RendererOptions {

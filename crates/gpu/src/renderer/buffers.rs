@@ -23,7 +23,7 @@ pub(crate) struct BufferSizes {
 pub(crate) struct Buffers {
     pub(super) sizes: BufferSizes,
     /// f's term exponents, in the order of `terms` (kernels that evaluate f are compiled for
-    /// them).
+    /// them); empty for frames below `RendererOptions::polynomial_kernel_min_pixels`.
     pub(super) exponents: Vec<[u32; 3]>,
     /// Each kernel's bind group over these buffers, made on first use and kept while the
     /// buffers are (across frames when they are recycled).

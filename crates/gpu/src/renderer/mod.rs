@@ -115,6 +115,24 @@ impl Renderer {
         self.options.polish && self.context.has_f64()
     }
 
+    /// The key of `kernel`'s pipeline for `degree` and, where the kernel evaluates f from its
+    /// terms, these term exponents.
+    fn pipeline_key(&self, kernel: Kernel, degree: usize, exponents: &[[u32; 3]]) -> PipelineKey {
+        let constant = if self.options.specialize_degree {
+            degree as u32
+        } else {
+            0
+        };
+        let per_polynomial = constant != 0
+            && self.options.generated_kernels
+            && !exponents.is_empty()
+            && exponents.len() <= crate::generated::MAX_GENERATED_TERMS
+            && graph::bindings(kernel)
+                .iter()
+                .any(|(r, _)| *r == Resource::Terms);
+        (kernel, constant, per_polynomial.then(|| exponents.to_vec()))
+    }
+
     /// The pipeline of `kernel` for `degree` (or the run-time-degree one) and, where the
     /// kernel evaluates f from its terms, for these term exponents; created once.
     fn pipeline(
@@ -123,18 +141,21 @@ impl Renderer {
         degree: usize,
         exponents: &[[u32; 3]],
     ) -> wgpu::ComputePipeline {
-        let constant = if self.options.specialize_degree {
-            degree as u32
-        } else {
-            0
-        };
-        let per_polynomial = constant != 0
-            && self.options.generated_kernels
-            && exponents.len() <= crate::generated::MAX_GENERATED_TERMS
-            && graph::bindings(kernel)
-                .iter()
-                .any(|(r, _)| *r == Resource::Terms);
-        let key = (kernel, constant, per_polynomial.then(|| exponents.to_vec()));
+        let key = self.pipeline_key(kernel, degree, exponents);
+        if let Some(pipeline) = self
+            .pipelines
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(&key)
+        {
+            return pipeline.clone();
+        }
+        let pipeline = self.create_pipeline(&key);
+        self.keep_pipeline(key, pipeline.clone());
+        pipeline
+    }
+
+    fn keep_pipeline(&self, key: PipelineKey, pipeline: wgpu::ComputePipeline) {
         let mut table = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
         // Pipelines of earlier polynomials go once there are many (a viewer session that
         // edits its equation); the per-degree ones stay.
@@ -144,50 +165,96 @@ impl Renderer {
                 table.retain(|k, _| k.2.is_none() || k.2 == key.2);
             }
         }
-        table
-            .entry(key)
-            .or_insert_with(|| {
-                let source = match constant {
-                    0 => kernel.source(),
-                    _ if per_polynomial => kernel.source_for_polynomial(constant, exponents),
-                    _ if self.options.generated_kernels => kernel.source_for_degree(constant),
-                    _ => kernel.hand_written_source_for_degree(constant),
-                };
-                let module =
-                    &self
-                        .context
-                        .device
-                        .create_shader_module(wgpu::ShaderModuleDescriptor {
-                            label: Some(kernel.file()),
-                            source: wgpu::ShaderSource::Wgsl(self.constants.apply(source).into()),
-                        });
-                let [gx, gy] = self.options.roots_workgroup;
-                let roots = [
-                    ("DEGREE", f64::from(constant)),
-                    ("ROOTS_GROUP_X", f64::from(gx)),
-                    ("ROOTS_GROUP_Y", f64::from(gy)),
-                ];
-                let constants = if kernel.is_roots() {
-                    &roots[..]
-                } else {
-                    &roots[..1]
-                };
-                let (_, layout) = self.layouts(kernel);
-                self.context
-                    .device
-                    .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                        label: Some(kernel.file()),
-                        layout: Some(&layout),
-                        module,
-                        entry_point: Some("main"),
-                        compilation_options: wgpu::PipelineCompilationOptions {
-                            constants,
-                            zero_initialize_workgroup_memory: false,
-                        },
-                        cache: None,
+        table.insert(key, pipeline);
+    }
+
+    /// Creates the pipelines of `kernels` that do not exist yet, each on its own thread:
+    /// lavapipe compiles (or loads from its cache) inside the call, and a frame's first
+    /// pipelines are most of a `--backend gpu` process's serial time. A pipeline whose
+    /// creation reports an error is not kept, so the frame creates it again inside its error
+    /// scope and reports the error there.
+    fn prepare_pipelines(&self, kernels: &[Kernel], degree: usize, exponents: &[[u32; 3]]) {
+        let mut missing: Vec<PipelineKey> = {
+            let table = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
+            kernels
+                .iter()
+                .map(|&k| self.pipeline_key(k, degree, exponents))
+                .filter(|key| !table.contains_key(key))
+                .collect()
+        };
+        missing.sort_by_key(|key| (key.0, key.1));
+        missing.dedup();
+        if missing.len() < 2 {
+            return;
+        }
+        // Layouts on this thread, inside the frame's error scope: one beyond the device's
+        // limits is reported there.
+        for key in &missing {
+            self.layouts(key.0);
+        }
+        let device = &self.context.device;
+        let created: Vec<(PipelineKey, Option<wgpu::ComputePipeline>)> = std::thread::scope(|s| {
+            let handles: Vec<_> = missing
+                .into_iter()
+                .map(|key| {
+                    s.spawn(move || {
+                        // Error scopes are per thread.
+                        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+                        let pipeline = self.create_pipeline(&key);
+                        let failed = pollster::block_on(scope.pop()).is_some();
+                        (key, (!failed).then_some(pipeline))
                     })
+                })
+                .collect();
+            handles.into_iter().filter_map(|h| h.join().ok()).collect()
+        });
+        for (key, pipeline) in created {
+            if let Some(pipeline) = pipeline {
+                self.keep_pipeline(key, pipeline);
+            }
+        }
+    }
+
+    fn create_pipeline(&self, key: &PipelineKey) -> wgpu::ComputePipeline {
+        let (kernel, constant, exponents) = (key.0, key.1, key.2.as_deref());
+        let source = match (constant, exponents) {
+            (0, _) => kernel.source(),
+            (_, Some(exponents)) => kernel.source_for_polynomial(constant, exponents),
+            _ if self.options.generated_kernels => kernel.source_for_degree(constant),
+            _ => kernel.hand_written_source_for_degree(constant),
+        };
+        let module = &self
+            .context
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(kernel.file()),
+                source: wgpu::ShaderSource::Wgsl(self.constants.apply(source).into()),
+            });
+        let [gx, gy] = self.options.roots_workgroup;
+        let roots = [
+            ("DEGREE", f64::from(constant)),
+            ("ROOTS_GROUP_X", f64::from(gx)),
+            ("ROOTS_GROUP_Y", f64::from(gy)),
+        ];
+        let constants = if kernel.is_roots() {
+            &roots[..]
+        } else {
+            &roots[..1]
+        };
+        let (_, layout) = self.layouts(kernel);
+        self.context
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(kernel.file()),
+                layout: Some(&layout),
+                module,
+                entry_point: Some("main"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    zero_initialize_workgroup_memory: false,
+                },
+                cache: None,
             })
-            .clone()
     }
 
     /// `kernel`'s bind-group and pipeline layouts, from the binding table (`graph::bindings`,
@@ -391,6 +458,8 @@ impl Renderer {
                     .map(|p| p.kernel)
                     .collect(),
             );
+            let all: Vec<Kernel> = passes.iter().map(|p| p.kernel).collect();
+            self.prepare_pipelines(&all, degree, &buffers.exponents);
             self.run(&per_frame, &buffers, &view, degree, &mut times)?;
             for row_offset in (0..frustum.height).step_by(tile_rows as usize) {
                 let rows = tile_rows.min(frustum.height - row_offset);
@@ -588,7 +657,13 @@ impl Renderer {
             .lock()
             .unwrap_or_else(|e| e.into_inner())
             .take();
-        let exponents: Vec<[u32; 3]> = terms.iter().map(|t| [t.x, t.y, t.z]).collect();
+        // Empty: this frame is too small for kernels compiled for its polynomial.
+        let image = u64::from(frustum.width) * u64::from(frustum.height);
+        let exponents: Vec<[u32; 3]> = if image >= self.options.polynomial_kernel_min_pixels {
+            terms.iter().map(|t| [t.x, t.y, t.z]).collect()
+        } else {
+            Vec::new()
+        };
         if let Some(mut old) = spare.filter(|old| old.sizes == sizes) {
             old.exponents = exponents;
             let queue = &self.context.queue;
@@ -724,6 +799,7 @@ impl Renderer {
         degree: usize,
         times: &mut PassTimes,
     ) -> Result<(), GpuError> {
+        self.prepare_pipelines(kernels, degree, &buffers.exponents);
         let ctx = &self.context;
         ctx.queue
             .write_buffer(&buffers.view, 0, bytemuck::bytes_of(view));

@@ -40,6 +40,13 @@ pub struct RendererOptions {
     /// the degree. Both give the same root records bit for bit (tests); `false` is there to
     /// measure what the generated kernels gain (`cargo bench --bench kernel_shape`).
     pub generated_kernels: bool,
+    /// With `generated_kernels`, frames of at least this many pixels get the kernels that
+    /// evaluate f (polish, shade, shadows, transparency, singular points, antialiasing)
+    /// compiled for their polynomial's term exponents; smaller frames use the kernels that
+    /// loop over the terms. A new polynomial costs a compile (on lavapipe about 50–200 ms for
+    /// the frame's pipelines, and memory the driver keeps), which a frame of 256 × 256 or
+    /// more repays; the default is 65 536. 0 compiles for every polynomial.
+    pub polynomial_kernel_min_pixels: u64,
     /// Where the kernels read their per-frame constants: `None` chooses by the device's
     /// limits ([`ConstantSpace::for_limits`]); `Some` forces one (storage fails to create
     /// pipelines on a device that binds too few storage buffers).
@@ -62,6 +69,7 @@ impl Default for RendererOptions {
             roots_workgroup: [8, 8],
             fused_roots: true,
             generated_kernels: true,
+            polynomial_kernel_min_pixels: 65_536,
             constant_space: None,
             cpu_texture_frames: false,
         }

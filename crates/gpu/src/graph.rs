@@ -99,153 +99,14 @@ pub enum Access {
     ReadWrite,
 }
 
-use Access::{Read, ReadWrite, Uniform};
+use Access::ReadWrite;
 use Resource as R;
 
-/// The bindings of `kernel`'s group 0, in binding order; must match the WGSL (a test checks
-/// it against naga's reflection).
+/// The bindings of `kernel`'s group 0, in binding order (its entry in the kernel table,
+/// [`crate::shaders::KERNELS`]); must match the WGSL (a test checks it against naga's
+/// reflection).
 pub fn bindings(kernel: Kernel) -> &'static [(Resource, Access)] {
-    match kernel {
-        Kernel::ColumnCoefficients => &[
-            (R::View, Uniform),
-            (R::FrustumForm, Read),
-            (R::ColumnBasis, Read),
-            (R::Columns, ReadWrite),
-        ],
-        Kernel::TileBounds => &[
-            (R::View, Uniform),
-            (R::FrustumForm, Read),
-            (R::TileRanges, ReadWrite),
-        ],
-        Kernel::RayCoefficients => &[
-            (R::View, Uniform),
-            (R::Columns, Read),
-            (R::RowBasis, Read),
-            (R::RayCoefficients, ReadWrite),
-            (R::TileRanges, Read),
-        ],
-        Kernel::Clip => &[
-            (R::View, Uniform),
-            (R::RayCoefficients, ReadWrite),
-            (R::ClipIntervals, ReadWrite),
-            (R::TileRanges, Read),
-        ],
-        Kernel::RootsKnotInsertion
-        | Kernel::RootsBezierSubdivision
-        | Kernel::RootsHybrid
-        | Kernel::RootsSignMarching => &[
-            (R::View, Uniform),
-            (R::RayCoefficients, Read),
-            (R::ClipIntervals, Read),
-            (R::Roots, ReadWrite),
-        ],
-        Kernel::Polish => &[
-            (R::View, Uniform),
-            (R::View64, Read),
-            (R::Terms, Read),
-            (R::Terms64, Read),
-            (R::ClipIntervals, Read),
-            (R::Roots, ReadWrite),
-        ],
-        Kernel::ShadowsKnotInsertion
-        | Kernel::ShadowsBezierSubdivision
-        | Kernel::ShadowsHybrid
-        | Kernel::ShadowsSignMarching => &[
-            (R::View, Uniform),
-            (R::Shading, Uniform),
-            (R::Terms, Read),
-            (R::Roots, Read),
-            (R::ShadowBasis, Read),
-            (R::ShadowMask, ReadWrite),
-        ],
-        Kernel::LayersKnotInsertion
-        | Kernel::LayersBezierSubdivision
-        | Kernel::LayersHybrid
-        | Kernel::LayersSignMarching => &[
-            (R::View, Uniform),
-            (R::Shading, Uniform),
-            (R::Terms, Read),
-            (R::RayCoefficients, Read),
-            (R::ClipIntervals, Read),
-            (R::Roots, Read),
-            (R::ShadowMask, Read),
-            (R::Background, Read),
-            (R::Image, ReadWrite),
-        ],
-        Kernel::Shade => &[
-            (R::View, Uniform),
-            (R::Shading, Uniform),
-            (R::Terms, Read),
-            (R::Roots, Read),
-            (R::ShadowMask, Read),
-            (R::Background, Read),
-            (R::Image, ReadWrite),
-            (R::Depth, ReadWrite),
-            (R::Normals, ReadWrite),
-            (R::Flags, ReadWrite),
-        ],
-        Kernel::Singular => &[
-            (R::View, Uniform),
-            (R::Terms, Read),
-            (R::RayCoefficients, Read),
-            (R::ClipIntervals, Read),
-            (R::Roots, Read),
-            (R::Image, ReadWrite),
-            (R::Flags, ReadWrite),
-        ],
-        Kernel::Fog => &[
-            (R::View, Uniform),
-            (R::Depth, Read),
-            (R::Flags, Read),
-            (R::Image, ReadWrite),
-        ],
-        Kernel::EdgeDetect => &[
-            (R::View, Uniform),
-            (R::Flags, Read),
-            (R::Normals, Read),
-            (R::EdgeCount, ReadWrite),
-            (R::EdgeList, ReadWrite),
-        ],
-        Kernel::EdgeArgs => &[(R::EdgeCount, Read), (R::EdgeDispatch, ReadWrite)],
-        Kernel::Antialias => &[
-            (R::View, Uniform),
-            (R::Terms, Read),
-            (R::Depth, Read),
-            (R::Flags, Read),
-            (R::Image, Read),
-            (R::EdgeCount, Read),
-            (R::EdgeList, Read),
-            (R::BlendedEdges, ReadWrite),
-        ],
-        Kernel::ViewMode => &[
-            (R::View, Uniform),
-            (R::Roots, Read),
-            (R::Depth, Read),
-            (R::Normals, Read),
-            (R::Flags, Read),
-            (R::Image, ReadWrite),
-        ],
-        Kernel::FusedKnotInsertion => &[
-            (R::View, Uniform),
-            (R::Columns, Read),
-            (R::RowBasis, Read),
-            (R::TileRanges, Read),
-            (R::RayCoefficients, ReadWrite),
-            (R::ClipIntervals, ReadWrite),
-            (R::Roots, ReadWrite),
-        ],
-        Kernel::IterationStats => &[
-            (R::View, Uniform),
-            (R::Roots, Read),
-            (R::IterationStats, ReadWrite),
-        ],
-        Kernel::AntialiasResolve => &[
-            (R::EdgeCount, Read),
-            (R::EdgeList, Read),
-            (R::BlendedEdges, Read),
-            (R::Image, ReadWrite),
-        ],
-    }
+    kernel.info().bindings
 }
 
 /// One pass of a frame and why it runs.
@@ -268,7 +129,7 @@ impl Pass {
         Pass {
             kernel,
             per_frame: false,
-            indirect: matches!(kernel, Kernel::Antialias | Kernel::AntialiasResolve),
+            indirect: kernel.info().dispatch == crate::shaders::Dispatch::Indirect,
             reason,
             inputs,
         }

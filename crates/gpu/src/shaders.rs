@@ -4,181 +4,395 @@
 //! kernel: a second import of the same file is dropped, so shared files may import each
 //! other freely.
 
-/// Every WGSL file, by its path under `shaders/`.
-const SOURCES: &[(&str, &str)] = &[
-    (
-        "shared/layout.wgsl",
-        include_str!("../../../shaders/shared/layout.wgsl"),
-    ),
-    (
-        "shared/bernstein.wgsl",
-        include_str!("../../../shaders/shared/bernstein.wgsl"),
-    ),
-    (
-        "shared/roots.wgsl",
-        include_str!("../../../shaders/shared/roots.wgsl"),
-    ),
-    (
-        "shared/monomials.wgsl",
-        include_str!("../../../shaders/shared/monomials.wgsl"),
-    ),
-    (
-        "shared/hessian.wgsl",
-        include_str!("../../../shaders/shared/hessian.wgsl"),
-    ),
-    (
-        "shared/monomials64.wgsl",
-        include_str!("../../../shaders/shared/monomials64.wgsl"),
-    ),
-    (
-        "shared/root_search.wgsl",
-        include_str!("../../../shaders/shared/root_search.wgsl"),
-    ),
-    (
-        "shared/knot_insertion.wgsl",
-        include_str!("../../../shaders/shared/knot_insertion.wgsl"),
-    ),
-    (
-        "shared/bezier_subdivision.wgsl",
-        include_str!("../../../shaders/shared/bezier_subdivision.wgsl"),
-    ),
-    (
-        "shared/hybrid.wgsl",
-        include_str!("../../../shaders/shared/hybrid.wgsl"),
-    ),
-    (
-        "shared/sign_marching.wgsl",
-        include_str!("../../../shaders/shared/sign_marching.wgsl"),
-    ),
-    (
-        "shared/color.wgsl",
-        include_str!("../../../shaders/shared/color.wgsl"),
-    ),
-    (
-        "shared/lighting.wgsl",
-        include_str!("../../../shaders/shared/lighting.wgsl"),
-    ),
-    (
-        "shared/clip_region.wgsl",
-        include_str!("../../../shaders/shared/clip_region.wgsl"),
-    ),
-    (
-        "shared/pixel_coefficients.wgsl",
-        include_str!("../../../shaders/shared/pixel_coefficients.wgsl"),
-    ),
-    (
-        "shared/pixel_interval.wgsl",
-        include_str!("../../../shaders/shared/pixel_interval.wgsl"),
-    ),
-    (
-        "shared/shadows.wgsl",
-        include_str!("../../../shaders/shared/shadows.wgsl"),
-    ),
-    (
-        "shared/layers.wgsl",
-        include_str!("../../../shaders/shared/layers.wgsl"),
-    ),
-    (
-        "column_coefficients.wgsl",
-        include_str!("../../../shaders/column_coefficients.wgsl"),
-    ),
-    (
-        "ray_coefficients.wgsl",
-        include_str!("../../../shaders/ray_coefficients.wgsl"),
-    ),
-    ("clip.wgsl", include_str!("../../../shaders/clip.wgsl")),
-    (
-        "roots_knot_insertion.wgsl",
-        include_str!("../../../shaders/roots_knot_insertion.wgsl"),
-    ),
-    (
-        "roots_bezier_subdivision.wgsl",
-        include_str!("../../../shaders/roots_bezier_subdivision.wgsl"),
-    ),
-    (
-        "roots_hybrid.wgsl",
-        include_str!("../../../shaders/roots_hybrid.wgsl"),
-    ),
-    (
-        "roots_sign_marching.wgsl",
-        include_str!("../../../shaders/roots_sign_marching.wgsl"),
-    ),
-    (
-        "shadows_hybrid.wgsl",
-        include_str!("../../../shaders/shadows_hybrid.wgsl"),
-    ),
-    (
-        "shadows_sign_marching.wgsl",
-        include_str!("../../../shaders/shadows_sign_marching.wgsl"),
-    ),
-    (
-        "layers_hybrid.wgsl",
-        include_str!("../../../shaders/layers_hybrid.wgsl"),
-    ),
-    (
-        "layers_sign_marching.wgsl",
-        include_str!("../../../shaders/layers_sign_marching.wgsl"),
-    ),
-    ("polish.wgsl", include_str!("../../../shaders/polish.wgsl")),
-    ("shade.wgsl", include_str!("../../../shaders/shade.wgsl")),
-    (
-        "shadows_knot_insertion.wgsl",
-        include_str!("../../../shaders/shadows_knot_insertion.wgsl"),
-    ),
-    (
-        "shadows_bezier_subdivision.wgsl",
-        include_str!("../../../shaders/shadows_bezier_subdivision.wgsl"),
-    ),
-    (
-        "layers_knot_insertion.wgsl",
-        include_str!("../../../shaders/layers_knot_insertion.wgsl"),
-    ),
-    (
-        "layers_bezier_subdivision.wgsl",
-        include_str!("../../../shaders/layers_bezier_subdivision.wgsl"),
-    ),
-    (
-        "singular.wgsl",
-        include_str!("../../../shaders/singular.wgsl"),
-    ),
-    ("fog.wgsl", include_str!("../../../shaders/fog.wgsl")),
-    ("edges.wgsl", include_str!("../../../shaders/edges.wgsl")),
-    (
-        "edge_args.wgsl",
-        include_str!("../../../shaders/edge_args.wgsl"),
-    ),
-    (
-        "antialias.wgsl",
-        include_str!("../../../shaders/antialias.wgsl"),
-    ),
-    (
-        "view_mode.wgsl",
-        include_str!("../../../shaders/view_mode.wgsl"),
-    ),
-    (
-        "fused_knot_insertion.wgsl",
-        include_str!("../../../shaders/fused_knot_insertion.wgsl"),
-    ),
-    (
-        "tile_bounds.wgsl",
-        include_str!("../../../shaders/tile_bounds.wgsl"),
-    ),
-    (
-        "roofline/fma.wgsl",
-        include_str!("../../../shaders/roofline/fma.wgsl"),
-    ),
-    (
-        "roofline/copy.wgsl",
-        include_str!("../../../shaders/roofline/copy.wgsl"),
-    ),
-    (
-        "iteration_stats.wgsl",
-        include_str!("../../../shaders/iteration_stats.wgsl"),
-    ),
-    (
-        "antialias_resolve.wgsl",
-        include_str!("../../../shaders/antialias_resolve.wgsl"),
-    ),
+use surfcast_core::RootFinder;
+
+use crate::graph::Access::{Read, ReadWrite, Uniform};
+use crate::graph::{Access, Resource, Resource as R};
+
+include!(concat!(env!("OUT_DIR"), "/sources.rs"));
+
+/// How a kernel's invocations cover a tile (the workgroup sizes are in its WGSL; a test checks
+/// them against naga's reflection).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dispatch {
+    /// One invocation per pixel, 8 × 8 workgroups.
+    Pixels,
+    /// One invocation per pixel, workgroups of `RendererOptions::roots_workgroup` (an override).
+    Roots,
+    /// (d + 1)² invocations per image column, workgroups of 64 (the column pass).
+    Columns,
+    /// One invocation per 8 × 8 screen tile, 8 × 8 workgroups (the tile bounds).
+    ScreenTiles,
+    /// One invocation (the antialiasing dispatch sizes).
+    Single,
+    /// Sized on the GPU from the edge count, workgroups of 64.
+    Indirect,
+}
+
+/// The part of a frame a kernel's root search serves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SearchRole {
+    /// The first root of each pixel's ray.
+    Roots,
+    /// Shadow rays towards the lights.
+    Shadows,
+    /// The further roots behind a transparent surface.
+    Layers,
+}
+
+/// One kernel's entry in [`KERNELS`].
+#[derive(Clone, Copy, Debug)]
+pub struct KernelInfo {
+    pub kernel: Kernel,
+    /// The file under `shaders/` with its entry point `main`.
+    pub file: &'static str,
+    /// The pass name in timings.
+    pub pass: &'static str,
+    /// Group 0's bindings in binding order.
+    pub bindings: &'static [(Resource, Access)],
+    pub dispatch: Dispatch,
+    /// The root finder and role of the search it runs, if it runs one.
+    pub search: Option<(RootFinder, SearchRole)>,
+}
+
+const ROOTS_BINDINGS: &[(Resource, Access)] = &[
+    (R::View, Uniform),
+    (R::RayCoefficients, Read),
+    (R::ClipIntervals, Read),
+    (R::Roots, ReadWrite),
+];
+
+const SHADOWS_BINDINGS: &[(Resource, Access)] = &[
+    (R::View, Uniform),
+    (R::Shading, Uniform),
+    (R::Terms, Read),
+    (R::Roots, Read),
+    (R::ShadowBasis, Read),
+    (R::ShadowMask, ReadWrite),
+];
+
+const LAYERS_BINDINGS: &[(Resource, Access)] = &[
+    (R::View, Uniform),
+    (R::Shading, Uniform),
+    (R::Terms, Read),
+    (R::RayCoefficients, Read),
+    (R::ClipIntervals, Read),
+    (R::Roots, Read),
+    (R::ShadowMask, Read),
+    (R::Background, Read),
+    (R::Image, ReadWrite),
+];
+
+/// Every kernel, in the order of [`Kernel::ALL`]: the one table of what a kernel is (file,
+/// pass, bindings, dispatch, search). The renderer's pipelines, layouts, bind groups and
+/// dispatch sizes and the frame graph's reads and writes all come from it.
+pub const KERNELS: [KernelInfo; 27] = [
+    KernelInfo {
+        kernel: Kernel::ColumnCoefficients,
+        file: "column_coefficients.wgsl",
+        pass: "column_coefficients",
+        bindings: &[
+            (R::View, Uniform),
+            (R::FrustumForm, Read),
+            (R::ColumnBasis, Read),
+            (R::Columns, ReadWrite),
+        ],
+        dispatch: Dispatch::Columns,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::TileBounds,
+        file: "tile_bounds.wgsl",
+        pass: "tile_bounds",
+        bindings: &[
+            (R::View, Uniform),
+            (R::FrustumForm, Read),
+            (R::TileRanges, ReadWrite),
+        ],
+        dispatch: Dispatch::ScreenTiles,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::RayCoefficients,
+        file: "ray_coefficients.wgsl",
+        pass: "ray_coefficients",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Columns, Read),
+            (R::RowBasis, Read),
+            (R::RayCoefficients, ReadWrite),
+            (R::TileRanges, Read),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::Clip,
+        file: "clip.wgsl",
+        pass: "clip",
+        bindings: &[
+            (R::View, Uniform),
+            (R::RayCoefficients, ReadWrite),
+            (R::ClipIntervals, ReadWrite),
+            (R::TileRanges, Read),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::RootsKnotInsertion,
+        file: "roots_knot_insertion.wgsl",
+        pass: "roots",
+        bindings: ROOTS_BINDINGS,
+        dispatch: Dispatch::Roots,
+        search: Some((RootFinder::KnotInsertion, SearchRole::Roots)),
+    },
+    KernelInfo {
+        kernel: Kernel::RootsBezierSubdivision,
+        file: "roots_bezier_subdivision.wgsl",
+        pass: "roots",
+        bindings: ROOTS_BINDINGS,
+        dispatch: Dispatch::Roots,
+        search: Some((RootFinder::BezierSubdivision, SearchRole::Roots)),
+    },
+    KernelInfo {
+        kernel: Kernel::RootsHybrid,
+        file: "roots_hybrid.wgsl",
+        pass: "roots",
+        bindings: ROOTS_BINDINGS,
+        dispatch: Dispatch::Roots,
+        search: Some((RootFinder::Hybrid, SearchRole::Roots)),
+    },
+    KernelInfo {
+        kernel: Kernel::RootsSignMarching,
+        file: "roots_sign_marching.wgsl",
+        pass: "roots",
+        bindings: ROOTS_BINDINGS,
+        dispatch: Dispatch::Roots,
+        search: Some((RootFinder::SignMarching, SearchRole::Roots)),
+    },
+    KernelInfo {
+        kernel: Kernel::Polish,
+        file: "polish.wgsl",
+        pass: "polish",
+        bindings: &[
+            (R::View, Uniform),
+            (R::View64, Read),
+            (R::Terms, Read),
+            (R::Terms64, Read),
+            (R::ClipIntervals, Read),
+            (R::Roots, ReadWrite),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::ShadowsKnotInsertion,
+        file: "shadows_knot_insertion.wgsl",
+        pass: "shadows",
+        bindings: SHADOWS_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::KnotInsertion, SearchRole::Shadows)),
+    },
+    KernelInfo {
+        kernel: Kernel::ShadowsBezierSubdivision,
+        file: "shadows_bezier_subdivision.wgsl",
+        pass: "shadows",
+        bindings: SHADOWS_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::BezierSubdivision, SearchRole::Shadows)),
+    },
+    KernelInfo {
+        kernel: Kernel::ShadowsHybrid,
+        file: "shadows_hybrid.wgsl",
+        pass: "shadows",
+        bindings: SHADOWS_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::Hybrid, SearchRole::Shadows)),
+    },
+    KernelInfo {
+        kernel: Kernel::ShadowsSignMarching,
+        file: "shadows_sign_marching.wgsl",
+        pass: "shadows",
+        bindings: SHADOWS_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::SignMarching, SearchRole::Shadows)),
+    },
+    KernelInfo {
+        kernel: Kernel::Shade,
+        file: "shade.wgsl",
+        pass: "shade",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Shading, Uniform),
+            (R::Terms, Read),
+            (R::Roots, Read),
+            (R::ShadowMask, Read),
+            (R::Background, Read),
+            (R::Image, ReadWrite),
+            (R::Depth, ReadWrite),
+            (R::Normals, ReadWrite),
+            (R::Flags, ReadWrite),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::LayersKnotInsertion,
+        file: "layers_knot_insertion.wgsl",
+        pass: "transparency",
+        bindings: LAYERS_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::KnotInsertion, SearchRole::Layers)),
+    },
+    KernelInfo {
+        kernel: Kernel::LayersBezierSubdivision,
+        file: "layers_bezier_subdivision.wgsl",
+        pass: "transparency",
+        bindings: LAYERS_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::BezierSubdivision, SearchRole::Layers)),
+    },
+    KernelInfo {
+        kernel: Kernel::LayersHybrid,
+        file: "layers_hybrid.wgsl",
+        pass: "transparency",
+        bindings: LAYERS_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::Hybrid, SearchRole::Layers)),
+    },
+    KernelInfo {
+        kernel: Kernel::LayersSignMarching,
+        file: "layers_sign_marching.wgsl",
+        pass: "transparency",
+        bindings: LAYERS_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::SignMarching, SearchRole::Layers)),
+    },
+    KernelInfo {
+        kernel: Kernel::Singular,
+        file: "singular.wgsl",
+        pass: "singularities",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Terms, Read),
+            (R::RayCoefficients, Read),
+            (R::ClipIntervals, Read),
+            (R::Roots, Read),
+            (R::Image, ReadWrite),
+            (R::Flags, ReadWrite),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::Fog,
+        file: "fog.wgsl",
+        pass: "fog",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Depth, Read),
+            (R::Flags, Read),
+            (R::Image, ReadWrite),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::EdgeDetect,
+        file: "edges.wgsl",
+        pass: "edges",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Flags, Read),
+            (R::Normals, Read),
+            (R::EdgeCount, ReadWrite),
+            (R::EdgeList, ReadWrite),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::EdgeArgs,
+        file: "edge_args.wgsl",
+        pass: "edges",
+        bindings: &[(R::EdgeCount, Read), (R::EdgeDispatch, ReadWrite)],
+        dispatch: Dispatch::Single,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::Antialias,
+        file: "antialias.wgsl",
+        pass: "antialias",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Terms, Read),
+            (R::Depth, Read),
+            (R::Flags, Read),
+            (R::Image, Read),
+            (R::EdgeCount, Read),
+            (R::EdgeList, Read),
+            (R::BlendedEdges, ReadWrite),
+        ],
+        dispatch: Dispatch::Indirect,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::AntialiasResolve,
+        file: "antialias_resolve.wgsl",
+        pass: "antialias",
+        bindings: &[
+            (R::EdgeCount, Read),
+            (R::EdgeList, Read),
+            (R::BlendedEdges, Read),
+            (R::Image, ReadWrite),
+        ],
+        dispatch: Dispatch::Indirect,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::ViewMode,
+        file: "view_mode.wgsl",
+        pass: "view_mode",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Roots, Read),
+            (R::Depth, Read),
+            (R::Normals, Read),
+            (R::Flags, Read),
+            (R::Image, ReadWrite),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::FusedKnotInsertion,
+        file: "fused_knot_insertion.wgsl",
+        pass: "coefficients_clip_roots",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Columns, Read),
+            (R::RowBasis, Read),
+            (R::TileRanges, Read),
+            (R::RayCoefficients, ReadWrite),
+            (R::ClipIntervals, ReadWrite),
+            (R::Roots, ReadWrite),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::IterationStats,
+        file: "iteration_stats.wgsl",
+        pass: "iteration_stats",
+        bindings: &[
+            (R::View, Uniform),
+            (R::Roots, Read),
+            (R::IterationStats, ReadWrite),
+        ],
+        dispatch: Dispatch::Pixels,
+        search: None,
+    },
 ];
 
 /// One compute kernel: a file under `shaders/` with entry point `main`.
@@ -258,46 +472,40 @@ impl Kernel {
         Kernel::IterationStats,
     ];
 
+    /// This kernel's entry in [`KERNELS`].
+    pub fn info(self) -> &'static KernelInfo {
+        &KERNELS[self as usize]
+    }
+
+    /// The kernel of `finder`'s search in `role`.
+    pub fn search(finder: RootFinder, role: SearchRole) -> Kernel {
+        KERNELS
+            .iter()
+            .find(|k| k.search == Some((finder, role)))
+            .map(|k| k.kernel)
+            // Every finder has a kernel in every role (tested).
+            .unwrap_or_else(|| panic!("no {role:?} kernel for {finder:?}"))
+    }
+
     /// The roots kernel of a finder.
-    pub fn roots(finder: surfcast_core::RootFinder) -> Kernel {
-        match finder {
-            surfcast_core::RootFinder::KnotInsertion => Kernel::RootsKnotInsertion,
-            surfcast_core::RootFinder::BezierSubdivision => Kernel::RootsBezierSubdivision,
-            surfcast_core::RootFinder::Hybrid => Kernel::RootsHybrid,
-            surfcast_core::RootFinder::SignMarching => Kernel::RootsSignMarching,
-        }
+    pub fn roots(finder: RootFinder) -> Kernel {
+        Kernel::search(finder, SearchRole::Roots)
     }
 
     /// The shadows kernel of a finder.
-    pub fn shadows(finder: surfcast_core::RootFinder) -> Kernel {
-        match finder {
-            surfcast_core::RootFinder::KnotInsertion => Kernel::ShadowsKnotInsertion,
-            surfcast_core::RootFinder::BezierSubdivision => Kernel::ShadowsBezierSubdivision,
-            surfcast_core::RootFinder::Hybrid => Kernel::ShadowsHybrid,
-            surfcast_core::RootFinder::SignMarching => Kernel::ShadowsSignMarching,
-        }
+    pub fn shadows(finder: RootFinder) -> Kernel {
+        Kernel::search(finder, SearchRole::Shadows)
     }
 
     /// The transparency kernel of a finder.
-    pub fn layers(finder: surfcast_core::RootFinder) -> Kernel {
-        match finder {
-            surfcast_core::RootFinder::KnotInsertion => Kernel::LayersKnotInsertion,
-            surfcast_core::RootFinder::BezierSubdivision => Kernel::LayersBezierSubdivision,
-            surfcast_core::RootFinder::Hybrid => Kernel::LayersHybrid,
-            surfcast_core::RootFinder::SignMarching => Kernel::LayersSignMarching,
-        }
+    pub fn layers(finder: RootFinder) -> Kernel {
+        Kernel::search(finder, SearchRole::Layers)
     }
 
     /// Whether this is a roots kernel (its workgroup shape is the renderer's
     /// `roots_workgroup`).
     pub fn is_roots(self) -> bool {
-        matches!(
-            self,
-            Kernel::RootsKnotInsertion
-                | Kernel::RootsBezierSubdivision
-                | Kernel::RootsHybrid
-                | Kernel::RootsSignMarching
-        )
+        self.info().dispatch == Dispatch::Roots
     }
 
     /// Whether the kernel uses f64 (WGSL `f64`, device feature `SHADER_F64`).
@@ -307,66 +515,12 @@ impl Kernel {
 
     /// The kernel's file under `shaders/`.
     pub fn file(self) -> &'static str {
-        match self {
-            Kernel::ColumnCoefficients => "column_coefficients.wgsl",
-            Kernel::TileBounds => "tile_bounds.wgsl",
-            Kernel::RayCoefficients => "ray_coefficients.wgsl",
-            Kernel::Clip => "clip.wgsl",
-            Kernel::RootsKnotInsertion => "roots_knot_insertion.wgsl",
-            Kernel::RootsBezierSubdivision => "roots_bezier_subdivision.wgsl",
-            Kernel::RootsHybrid => "roots_hybrid.wgsl",
-            Kernel::RootsSignMarching => "roots_sign_marching.wgsl",
-            Kernel::Polish => "polish.wgsl",
-            Kernel::ShadowsKnotInsertion => "shadows_knot_insertion.wgsl",
-            Kernel::ShadowsBezierSubdivision => "shadows_bezier_subdivision.wgsl",
-            Kernel::ShadowsHybrid => "shadows_hybrid.wgsl",
-            Kernel::ShadowsSignMarching => "shadows_sign_marching.wgsl",
-            Kernel::Shade => "shade.wgsl",
-            Kernel::LayersKnotInsertion => "layers_knot_insertion.wgsl",
-            Kernel::LayersBezierSubdivision => "layers_bezier_subdivision.wgsl",
-            Kernel::LayersHybrid => "layers_hybrid.wgsl",
-            Kernel::LayersSignMarching => "layers_sign_marching.wgsl",
-            Kernel::Singular => "singular.wgsl",
-            Kernel::Fog => "fog.wgsl",
-            Kernel::EdgeDetect => "edges.wgsl",
-            Kernel::EdgeArgs => "edge_args.wgsl",
-            Kernel::Antialias => "antialias.wgsl",
-            Kernel::AntialiasResolve => "antialias_resolve.wgsl",
-            Kernel::ViewMode => "view_mode.wgsl",
-            Kernel::IterationStats => "iteration_stats.wgsl",
-            Kernel::FusedKnotInsertion => "fused_knot_insertion.wgsl",
-        }
+        self.info().file
     }
 
     /// The pass name used in timings.
     pub fn pass(self) -> &'static str {
-        match self {
-            Kernel::ColumnCoefficients => "column_coefficients",
-            Kernel::TileBounds => "tile_bounds",
-            Kernel::RayCoefficients => "ray_coefficients",
-            Kernel::Clip => "clip",
-            Kernel::RootsKnotInsertion
-            | Kernel::RootsBezierSubdivision
-            | Kernel::RootsHybrid
-            | Kernel::RootsSignMarching => "roots",
-            Kernel::Polish => "polish",
-            Kernel::ShadowsKnotInsertion
-            | Kernel::ShadowsBezierSubdivision
-            | Kernel::ShadowsHybrid
-            | Kernel::ShadowsSignMarching => "shadows",
-            Kernel::Shade => "shade",
-            Kernel::LayersKnotInsertion
-            | Kernel::LayersBezierSubdivision
-            | Kernel::LayersHybrid
-            | Kernel::LayersSignMarching => "transparency",
-            Kernel::Singular => "singularities",
-            Kernel::Fog => "fog",
-            Kernel::EdgeDetect | Kernel::EdgeArgs => "edges",
-            Kernel::Antialias | Kernel::AntialiasResolve => "antialias",
-            Kernel::ViewMode => "view_mode",
-            Kernel::IterationStats => "iteration_stats",
-            Kernel::FusedKnotInsertion => "coefficients_clip_roots",
-        }
+        self.info().pass
     }
 
     /// How many buffers the kernel binds (uniform and storage).
@@ -484,35 +638,30 @@ impl Kernel {
     /// The generated text of this kernel at `degree` and the hand-written file it stands in
     /// for (kept out of the expansion), where there is one.
     fn generated_source(self, degree: u32) -> Option<(String, Vec<&'static str>)> {
-        use surfcast_core::RootFinder::{BezierSubdivision, KnotInsertion};
         if !(1..=crate::layout::MAX_DEGREE).contains(&degree) {
             return None;
         }
-        let (finder, roots) = match self {
-            Kernel::Clip => return Some((crate::generated::clip(degree), Vec::new())),
-            Kernel::FusedKnotInsertion => {
-                return crate::generated::fused(KnotInsertion, degree)
-                    .map(|text| (text, Vec::new()));
+        match (self, self.info().search) {
+            (Kernel::Clip, _) => Some((crate::generated::clip(degree), Vec::new())),
+            (Kernel::FusedKnotInsertion, _) => {
+                crate::generated::fused(RootFinder::KnotInsertion, degree)
+                    .map(|text| (text, Vec::new()))
             }
-            Kernel::RootsKnotInsertion => (KnotInsertion, true),
-            Kernel::RootsBezierSubdivision => (BezierSubdivision, true),
-            Kernel::ShadowsKnotInsertion | Kernel::LayersKnotInsertion => (KnotInsertion, false),
-            Kernel::ShadowsBezierSubdivision | Kernel::LayersBezierSubdivision => {
-                (BezierSubdivision, false)
+            (_, Some((finder, SearchRole::Roots))) => {
+                crate::generated::roots(finder, degree).map(|text| (text, Vec::new()))
             }
-            _ => return None,
-        };
-        if roots {
-            return crate::generated::roots(finder, degree).map(|text| (text, Vec::new()));
+            (_, Some((finder, SearchRole::Shadows | SearchRole::Layers))) => {
+                let library = crate::generated::search_library(finder, degree)?;
+                let text = format!("{library}\n#import {}\n", self.file());
+                Some((
+                    text,
+                    crate::generated::replaced_file(finder)
+                        .into_iter()
+                        .collect(),
+                ))
+            }
+            (_, None) => None,
         }
-        let library = crate::generated::search_library(finder, degree)?;
-        let text = format!("{library}\n#import {}\n", self.file());
-        Some((
-            text,
-            crate::generated::replaced_file(finder)
-                .into_iter()
-                .collect(),
-        ))
     }
 }
 

@@ -305,3 +305,44 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
         );
     }
 }
+
+/// The kernel table: one entry per kernel in the order of `Kernel::ALL` (which `info` indexes
+/// by discriminant), every finder with a kernel in every role, and each entry's dispatch
+/// shape the workgroup size naga reflects from its WGSL.
+#[test]
+fn kernel_table_matches_the_kernels_and_their_workgroup_sizes() {
+    use crate::shaders::{Dispatch, KERNELS, SearchRole};
+    for (i, kernel) in Kernel::ALL.into_iter().enumerate() {
+        assert_eq!(KERNELS[i].kernel, kernel, "entry {i}");
+        assert_eq!(
+            kernel as usize, i,
+            "{kernel:?}: ALL is in declaration order"
+        );
+        let (module, _) = validate(kernel);
+        let entry = module
+            .entry_points
+            .iter()
+            .find(|e| e.name == "main")
+            .expect("entry point main");
+        let expected = match kernel.info().dispatch {
+            Dispatch::Pixels | Dispatch::ScreenTiles => Some([8, 8, 1]),
+            Dispatch::Columns | Dispatch::Indirect => Some([64, 1, 1]),
+            Dispatch::Single => Some([1, 1, 1]),
+            // Set by overrides (ROOTS_GROUP_X, ROOTS_GROUP_Y).
+            Dispatch::Roots => None,
+        };
+        match expected {
+            Some(size) => assert_eq!(entry.workgroup_size, size, "{kernel:?}"),
+            None => assert!(
+                entry.workgroup_size_overrides.is_some(),
+                "{kernel:?}: the roots shape is an override"
+            ),
+        }
+    }
+    for finder in surfcast_core::RootFinder::ALL {
+        for role in [SearchRole::Roots, SearchRole::Shadows, SearchRole::Layers] {
+            let kernel = Kernel::search(finder, role);
+            assert_eq!(kernel.info().search, Some((finder, role)));
+        }
+    }
+}

@@ -28,7 +28,7 @@ use crate::GpuError;
 use crate::context::Context;
 use crate::graph::{self, Pass, Resource};
 use crate::layout::{self, RootOut, Shading, View};
-use crate::shaders::{ConstantSpace, Kernel};
+use crate::shaders::{ConstantSpace, Dispatch, Kernel};
 
 mod buffers;
 mod options;
@@ -772,20 +772,20 @@ impl Renderer {
     /// Workgroup counts of `kernel` for `view`'s tile.
     fn workgroups(&self, kernel: Kernel, view: &View, degree: usize) -> (u32, u32) {
         let n = degree as u32 + 1;
-        match kernel {
-            _ if kernel.is_roots() => {
+        match kernel.info().dispatch {
+            Dispatch::Roots => {
                 let [gx, gy] = self.options.roots_workgroup;
                 (view.width.div_ceil(gx), view.tile_rows.div_ceil(gy))
             }
-            Kernel::ColumnCoefficients => ((n * n).div_ceil(64), view.width),
-            Kernel::EdgeArgs => (1, 1),
-            Kernel::TileBounds => {
+            Dispatch::Columns => ((n * n).div_ceil(64), view.width),
+            Dispatch::Single | Dispatch::Indirect => (1, 1),
+            Dispatch::ScreenTiles => {
                 let tile = surfcast_core::cull::TILE;
                 let last = view.row_offset + view.tile_rows - 1;
                 let down = last / tile - view.row_offset / tile + 1;
                 (view.width.div_ceil(tile).div_ceil(8), down.div_ceil(8))
             }
-            _ => (view.width.div_ceil(8), view.tile_rows.div_ceil(8)),
+            Dispatch::Pixels => (view.width.div_ceil(8), view.tile_rows.div_ceil(8)),
         }
     }
 
@@ -827,11 +827,9 @@ impl Renderer {
             });
             pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &group, &[]);
-            match kernel {
+            match kernel.info().dispatch {
                 // Sized by the edge count on the GPU: the work grows with the edges only.
-                Kernel::Antialias | Kernel::AntialiasResolve => {
-                    pass.dispatch_workgroups_indirect(&buffers.edge_args, 0)
-                }
+                Dispatch::Indirect => pass.dispatch_workgroups_indirect(&buffers.edge_args, 0),
                 _ => {
                     let (x, y) = self.workgroups(kernel, view, degree);
                     pass.dispatch_workgroups(x, y, 1);

@@ -18,7 +18,11 @@ use std::fmt::Write as _;
 use surfcast_core::RootFinder;
 
 /// The finders whose searches are generated with the ray in registers.
-pub const FINDERS: [RootFinder; 2] = [RootFinder::KnotInsertion, RootFinder::BezierSubdivision];
+pub const FINDERS: [RootFinder; 3] = [
+    RootFinder::KnotInsertion,
+    RootFinder::BezierSubdivision,
+    RootFinder::SignMarching,
+];
 
 /// The roots kernel of `finder` for degree `d` (1 ≤ d ≤ 32), the ray in registers; `None`
 /// for the finders that run the hand-written kernel (hybrid and sign marching).
@@ -88,7 +92,8 @@ pub fn replaced_file(finder: RootFinder) -> Option<&'static str> {
     match finder {
         RootFinder::KnotInsertion => Some("shared/knot_insertion.wgsl"),
         RootFinder::BezierSubdivision => Some("shared/bezier_subdivision.wgsl"),
-        RootFinder::Hybrid | RootFinder::SignMarching => None,
+        RootFinder::SignMarching => Some("shared/sign_marching.wgsl"),
+        RootFinder::Hybrid => None,
     }
 }
 
@@ -104,7 +109,8 @@ fn search_functions(finder: RootFinder, d: u32) -> Option<String> {
     match finder {
         RootFinder::KnotInsertion => search_knot_insertion(&mut w, d),
         RootFinder::BezierSubdivision => search_bezier_subdivision(&mut w, d),
-        RootFinder::Hybrid | RootFinder::SignMarching => return None,
+        RootFinder::SignMarching => search_sign_marching(&mut w, d),
+        RootFinder::Hybrid => return None,
     }
     Some(w)
 }
@@ -201,6 +207,54 @@ fn search_bezier_subdivision(w: &mut String, d: u32) {
     w.push_str("        }\n    }\n    return missed(iterations);\n}\n\n");
 }
 
+/// `value_registers(t, c0, …, cd)`: p(t) of the ray by de Casteljau, as `bernstein_eval`.
+fn value_registers(w: &mut String, d: u32) {
+    let c: Vec<String> = (0..=d).map(|i| format!("c{i}")).collect();
+    let params = c
+        .iter()
+        .map(|c| format!("{c}: f32"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    writeln!(w, "fn value_registers(t: f32, {params}) -> f32 {{").ok();
+    let (left, _) = triangle(w, "    ", "e", &c, "t");
+    writeln!(w, "    return {};\n}}\n", left[d as usize]).ok();
+}
+
+/// Fixed-step sign marching on scalars, as `shared/sign_marching.wgsl`: `view.marching_steps`
+/// equal steps, the first sign change, one secant step. Twin:
+/// `surfcast_core::roots::sign_marching`.
+fn search_sign_marching(w: &mut String, d: u32) {
+    value_registers(w, d);
+    let c: Vec<String> = (0..=d).map(|i| format!("c{i}")).collect();
+    let params = c
+        .iter()
+        .map(|c| format!("{c}: f32"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let args = c.join(", ");
+    writeln!(
+        w,
+        "fn search_registers(a: f32, b: f32, {params}, tolerance: f32, max_iterations: u32) -> RootOut {{\n    \
+             let steps = max(view.marching_steps, 1u);\n    \
+             var previous = c0;\n    \
+             if previous == 0.0 {{\n        return found(a, 0u, true);\n    }}\n    \
+             var s0 = 0.0;\n    \
+             for (var k = 1u; k <= steps; k++) {{\n        \
+                 let s = f32(k) / f32(steps);\n        \
+                 let value = value_registers(s, {args});\n        \
+                 if value == 0.0 {{\n            return found(a + s * (b - a), k, true);\n        }}\n        \
+                 if (value > 0.0) != (previous > 0.0) {{\n            \
+                     let x = s0 - previous * (s - s0) / (value - previous);\n            \
+                     return found(a + x * (b - a), k, true);\n        }}\n        \
+                 previous = value;\n        \
+                 s0 = s;\n    \
+             }}\n    \
+             return missed(steps);\n\
+         }}\n"
+    )
+    .ok();
+}
+
 /// Mørken–Reimers knot insertion on scalars: the window of `shared/knot_insertion.wgsl`
 /// (3 (d + 1) coefficients p_i, 4 (d + 1) knots t_i) held in registers, every index a
 /// constant, the same arithmetic in the same order. Twin: `surfcast_core::roots::knot_insertion`.
@@ -231,11 +285,7 @@ fn search_knot_insertion(w: &mut String, d: u32) {
         .collect::<Vec<_>>()
         .join(", ");
 
-    // p(t) of the ray by de Casteljau, as `bernstein_eval`.
-    writeln!(w, "fn value_registers(t: f32, {params}) -> f32 {{").ok();
-    let c: Vec<String> = (0..n0).map(|i| format!("c{i}")).collect();
-    let (left, _) = triangle(w, "    ", "e", &c, "t");
-    writeln!(w, "    return {};\n}}\n", left[d as usize]).ok();
+    value_registers(w, d);
     // As `accept` of shared/bernstein.wgsl.
     writeln!(
         w,

@@ -18,10 +18,11 @@ use std::fmt::Write as _;
 use surfcast_core::RootFinder;
 
 /// The finders whose searches are generated with the ray in registers.
-pub const FINDERS: [RootFinder; 3] = [
+pub const FINDERS: [RootFinder; 4] = [
     RootFinder::KnotInsertion,
     RootFinder::BezierSubdivision,
     RootFinder::SignMarching,
+    RootFinder::Hybrid,
 ];
 
 /// The roots kernel of `finder` for degree `d` (1 ≤ d ≤ 32), the ray in registers; `None`
@@ -93,7 +94,7 @@ pub fn replaced_file(finder: RootFinder) -> Option<&'static str> {
         RootFinder::KnotInsertion => Some("shared/knot_insertion.wgsl"),
         RootFinder::BezierSubdivision => Some("shared/bezier_subdivision.wgsl"),
         RootFinder::SignMarching => Some("shared/sign_marching.wgsl"),
-        RootFinder::Hybrid => None,
+        RootFinder::Hybrid => Some("shared/hybrid.wgsl"),
     }
 }
 
@@ -110,7 +111,7 @@ fn search_functions(finder: RootFinder, d: u32) -> Option<String> {
         RootFinder::KnotInsertion => search_knot_insertion(&mut w, d),
         RootFinder::BezierSubdivision => search_bezier_subdivision(&mut w, d),
         RootFinder::SignMarching => search_sign_marching(&mut w, d),
-        RootFinder::Hybrid => return None,
+        RootFinder::Hybrid => search_hybrid(&mut w, d),
     }
     Some(w)
 }
@@ -254,6 +255,145 @@ fn search_sign_marching(w: &mut String, d: u32) {
     )
     .ok();
 }
+
+/// Sign-variation isolation and Illinois regula falsi on scalars, as `shared/hybrid.wgsl`.
+/// Twin: `surfcast_core::roots::hybrid`.
+///
+/// The hand-written kernel bisects [0, 1] depth first with a stack of pieces (left half
+/// first). Here the piece is the dyadic interval [k, k + 1] / 2^j and the stack is implicit:
+/// after a piece proves empty the next one is the right sibling of the deepest ancestor that
+/// is a left child (strip k's trailing ones), and the stack's size at piece (k, j) is the
+/// number of left turns on the way down, j − popcount(k). The bounds are the same f32 values
+/// as the stack's midpoints: dyadic, exact up to level 24, and the search stops by width
+/// before level 20 (the tolerance floor, 1e-6 of a w-interval of at most 1).
+fn search_hybrid(w: &mut String, d: u32) {
+    value_registers(w, d);
+    let c: Vec<String> = (0..=d).map(|i| format!("c{i}")).collect();
+    let params = c
+        .iter()
+        .map(|c| format!("{c}: f32"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let args = c.join(", ");
+    writeln!(
+        w,
+        "fn illinois_registers(lo: f32, hi: f32, tol: f32, cap: u32, {params}) -> vec3<f32> {{\n    \
+             var l = lo;\n    var h = hi;\n    var fl = c0;\n    var fh = c{d};\n    \
+             var previous = -1.0;\n    var side = 0;\n    \
+             for (var step = 0u; step < cap; step++) {{\n        \
+                 let x = clamp(l - fl * (h - l) / (fh - fl), l, h);\n        \
+                 if h - l < tol {{\n            return vec3<f32>(x, f32(step), 1.0);\n        }}\n        \
+                 if abs(x - previous) < tol {{\n            \
+                     let a = max(x - tol, l);\n            \
+                     let b = min(x + tol, h);\n            \
+                     var fa = fl;\n            \
+                     if a != l {{\n                fa = value_registers(clamp((a - lo) / (hi - lo), 0.0, 1.0), {args});\n            }}\n            \
+                     var fb = fh;\n            \
+                     if b != h {{\n                fb = value_registers(clamp((b - lo) / (hi - lo), 0.0, 1.0), {args});\n            }}\n            \
+                     if fa == 0.0 || fb == 0.0 || opposite(fa, fb) {{\n                return vec3<f32>(x, f32(step), 1.0);\n            }}\n        \
+                 }}\n        \
+                 previous = x;\n        \
+                 let fx = value_registers(clamp((x - lo) / (hi - lo), 0.0, 1.0), {args});\n        \
+                 if fx == 0.0 {{\n            return vec3<f32>(x, f32(step + 1u), 1.0);\n        }}\n        \
+                 if (fx > 0.0) == (fl > 0.0) {{\n            \
+                     l = x;\n            fl = fx;\n            \
+                     if side == -1 {{\n                fh *= 0.5;\n            }}\n            \
+                     side = -1;\n        \
+                 }} else {{\n            \
+                     h = x;\n            fh = fx;\n            \
+                     if side == 1 {{\n                fl *= 0.5;\n            }}\n            \
+                     side = 1;\n        \
+                 }}\n    \
+             }}\n    \
+             return vec3<f32>(l - fl * (h - l) / (fh - fl), f32(cap), 0.0);\n\
+         }}\n"
+    )
+    .ok();
+    writeln!(
+        w,
+        "fn search_registers(a: f32, b: f32, {params}, tolerance: f32, max_iterations: u32) -> RootOut {{\n    \
+             if c0 == 0.0 {{\n        return found(a, 0u, true);\n    }}\n    \
+             let width = b - a;\n    \
+             let tol = tolerance / width;\n    \
+             var k = 0u;\n    \
+             var j = 0u;\n    \
+             var iterations = 0u;\n    \
+             loop {{\n        \
+                 let lo = ldexp(f32(k), -i32(j));\n        \
+                 let hi = ldexp(f32(k + 1u), -i32(j));"
+    )
+    .ok();
+    // The piece: the ray restricted to [lo, hi] (unchanged on [0, 1], as `restrict_to`).
+    let mut inner = String::new();
+    let restricted = restriction(&mut inner, &c, "lo", "hi");
+    let names = restricted;
+    // Declared by `restriction`; assigned here for [0, 1].
+    let declarations: String = inner
+        .lines()
+        .take_while(|l| l.trim_start().starts_with("var "))
+        .map(|l| format!("    {l}\n"))
+        .collect();
+    let body: String = inner
+        .lines()
+        .skip_while(|l| l.trim_start().starts_with("var "))
+        .map(|l| format!("        {l}\n"))
+        .collect();
+    w.push_str(&declarations);
+    w.push_str("        if lo == 0.0 && hi == 1.0 {\n");
+    for (name, ci) in names.iter().zip(&c) {
+        writeln!(w, "            {name} = {ci};").ok();
+    }
+    w.push_str("        } else {\n");
+    w.push_str(&body);
+    w.push_str("        }\n");
+    // Sign variations of the piece, zeros skipped.
+    w.push_str("        var v = 0u;\n        var last = 0.0;\n");
+    for name in &names {
+        writeln!(
+            w,
+            "        v += select(0u, 1u, {name} != 0.0 && last != 0.0 && (({name} > 0.0) != (last > 0.0)));\n        last = select(last, {name}, {name} != 0.0);"
+        )
+        .ok();
+    }
+    let rd = &names[d as usize];
+    let piece = names.join(", ");
+    writeln!(
+        w,
+        "        if v == 0u {{\n            \
+                     if {rd} == 0.0 {{\n                return found(a + hi * width, iterations, true);\n            }}\n            \
+                     // The next piece: the right sibling of the deepest left child.\n            \
+                     loop {{\n                \
+                         if j == 0u || (k & 1u) == 0u {{\n                    break;\n                }}\n                \
+                         k = k >> 1u;\n                \
+                         j -= 1u;\n            \
+                     }}\n            \
+                     if j == 0u {{\n                break;\n            }}\n            \
+                     k += 1u;\n            \
+                     continue;\n        \
+                 }}\n        \
+                 if r0 == 0.0 {{\n            return found(a + lo * width, iterations, true);\n        }}\n        \
+                 if v == 1u && (r0 > 0.0) != ({rd} > 0.0) && {rd} != 0.0 {{\n            \
+                     let r = illinois_registers(lo, hi, tol, max_iterations - min(iterations, max_iterations), {piece});\n            \
+                     return found(a + r.x * width, iterations + u32(r.y), r.z > 0.5);\n        \
+                 }}\n        \
+                 if hi - lo < tol {{\n            return found(a + 0.5 * (lo + hi) * width, iterations, true);\n        }}\n        \
+                 // The hand-written stack's size after its pop: the left turns above this piece.\n        \
+                 let pending = j - countOneBits(k);\n        \
+                 if iterations >= max_iterations || pending + 2u > {HYBRID_STACK}u {{\n            \
+                     return found(a + lo * width, iterations, false);\n        \
+                 }}\n        \
+                 k = 2u * k;\n        \
+                 j += 1u;\n        \
+                 iterations++;\n    \
+             }}\n    \
+             return missed(iterations);\n\
+         }}\n"
+    )
+    .ok();
+}
+
+/// `HYBRID_STACK` of `shared/hybrid.wgsl`: the pieces its stack holds.
+const HYBRID_STACK: u32 = 40;
 
 /// Mørken–Reimers knot insertion on scalars: the window of `shared/knot_insertion.wgsl`
 /// (3 (d + 1) coefficients p_i, 4 (d + 1) knots t_i) held in registers, every index a
@@ -511,7 +651,7 @@ pub fn clip(d: u32) -> String {
     for (i, name) in c.iter().enumerate() {
         writeln!(w, "    let {name} = coefficients[base + {i}u];").ok();
     }
-    for (i, r) in restriction(&mut w, &c).iter().enumerate() {
+    for (i, r) in restriction(&mut w, &c, "a", "b").iter().enumerate() {
         writeln!(w, "    coefficients[base + {i}u] = {r};").ok();
     }
     w.push_str("}\n");
@@ -522,21 +662,21 @@ pub fn clip(d: u32) -> String {
 /// triangles in the order and arithmetic of `restrict_to` (`shared/bernstein.wgsl`), for
 /// [a, b] ≠ [0, 1], into `var`s `r0 … rd`, and returns their names. As `restrict_to`, the
 /// second parameter is a ratio whose denominator is at least 1/2.
-fn restriction(w: &mut String, c: &[String]) -> Vec<String> {
+fn restriction(w: &mut String, c: &[String], a: &str, b: &str) -> Vec<String> {
     let names: Vec<String> = (0..c.len()).map(|i| format!("r{i}")).collect();
     for name in &names {
         writeln!(w, "    var {name}: f32;").ok();
     }
-    w.push_str("    if b >= 1.0 - a {\n");
-    let (left, _) = triangle(w, "        ", "l", c, "b");
-    writeln!(w, "        let ratio = a / b;").ok();
+    writeln!(w, "    if {b} >= 1.0 - {a} {{").ok();
+    let (left, _) = triangle(w, "        ", "l", c, b);
+    writeln!(w, "        let ratio = {a} / {b};").ok();
     let (_, right) = triangle(w, "        ", "m", &left, "ratio");
     for (name, r) in names.iter().zip(&right) {
         writeln!(w, "        {name} = {r};").ok();
     }
     w.push_str("    } else {\n");
-    let (_, right) = triangle(w, "        ", "r", c, "a");
-    writeln!(w, "        let ratio = (b - a) / (1.0 - a);").ok();
+    let (_, right) = triangle(w, "        ", "r", c, a);
+    writeln!(w, "        let ratio = ({b} - {a}) / (1.0 - {a});").ok();
     let (left, _) = triangle(w, "        ", "q", &right, "ratio");
     for (name, l) in names.iter().zip(&left) {
         writeln!(w, "        {name} = {l};").ok();
@@ -608,7 +748,7 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
     }
     w.push_str("    if !(a == 0.0 && b == 1.0) {\n");
     let mut inner = String::new();
-    let restricted = restriction(&mut inner, &c);
+    let restricted = restriction(&mut inner, &c, "a", "b");
     for line in inner.lines() {
         writeln!(w, "    {line}").ok();
     }

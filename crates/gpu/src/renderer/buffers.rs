@@ -137,3 +137,214 @@ impl PassTimes {
 pub(super) const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
     .union(wgpu::BufferUsages::COPY_DST)
     .union(wgpu::BufferUsages::COPY_SRC);
+
+impl Renderer {
+    pub(crate) fn storage(&self, label: &str, bytes: u64) -> wgpu::Buffer {
+        self.context.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            // Bindings must not be empty; sizes are kept multiples of 4.
+            size: bytes.max(16).next_multiple_of(4),
+            usage: STORAGE,
+            mapped_at_creation: false,
+        })
+    }
+
+    pub(super) fn init<T: Pod>(
+        &self,
+        label: &str,
+        data: &[T],
+        usage: wgpu::BufferUsages,
+    ) -> wgpu::Buffer {
+        let padded = padded(data);
+        // Not `create_buffer_init`: it panics when the device is lost (its mapped range is
+        // missing); a write on a lost device is an error the scope reports.
+        let buffer = self.context.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: padded.len() as u64,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.context.queue.write_buffer(&buffer, 0, &padded);
+        buffer
+    }
+
+    /// Keeps `buffers` for the next frame's [`Renderer::buffers`] (the GPU work written into
+    /// them is queued before anything the next frame writes, so it may still be running).
+    pub(crate) fn recycle(&self, buffers: Buffers) {
+        *self.spare_buffers.lock().unwrap_or_else(|e| e.into_inner()) = Some(buffers);
+    }
+
+    /// The buffers of a frame of `scene`, its inputs written: the spare ones of an earlier
+    /// frame where their sizes match ([`BufferSizes`]), else new ones.
+    pub(crate) fn buffers(
+        &self,
+        scene: &Scene,
+        frustum: &Frustum,
+        form: &FrustumForm,
+        view: &View,
+        shading: &Shading,
+        tile_rows: u32,
+    ) -> Buffers {
+        let f = &scene.polynomial;
+        let n = form.degree() + 1;
+        let basis = |count: u32, t: &dyn Fn(u32) -> f64| {
+            let mut out = vec![0.0f32; count as usize * n];
+            let mut b = [0.0f64; MAX_DEGREE as usize + 1];
+            for (p, row) in out.chunks_mut(n).enumerate() {
+                bernstein::basis_into(t(p as u32), &mut b[..n]);
+                for (o, x) in row.iter_mut().zip(&b) {
+                    *o = *x as f32;
+                }
+            }
+            out
+        };
+        let form32: Vec<f32> = form.coefficients().iter().map(|&g| g as f32).collect();
+        let pixels = u64::from(frustum.width) * u64::from(tile_rows);
+        // Bound as uniform or storage buffers (see `ConstantSpace`).
+        let uniform = wgpu::BufferUsages::UNIFORM
+            | wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST;
+        let fr = frustum;
+        let view64: Vec<f64> = [fr.eye, fr.fwd, fr.right, fr.up]
+            .iter()
+            .flat_map(|v| v.to_array())
+            .chain([fr.tx, fr.ty, fr.z_near, fr.z_far])
+            .collect();
+        let terms = layout::terms(f);
+        let mut coefficients64: Vec<f64> = f.terms().iter().map(|t| t.coefficient).collect();
+        coefficients64.resize(terms.len(), 0.0);
+        let degree = form.degree();
+        let shadow_basis: Vec<f32> = if degree > 0 {
+            surfcast_core::vff::collocation_inverse(degree)
+                .iter()
+                .chain(&surfcast_core::vff::chebyshev_nodes(degree))
+                .map(|&x| x as f32)
+                .collect()
+        } else {
+            vec![0.0]
+        };
+        let background: Vec<u32> = (0..frustum.height)
+            .map(|r| layout::pack_rgba8(scene.background_rgba8(r)))
+            .collect();
+        let tile_ranges = vec![[0.0f32, 1.0]; tile_count(frustum.width, tile_rows)];
+        let sizes = BufferSizes {
+            width: frustum.width,
+            height: frustum.height,
+            tile_rows,
+            degree,
+            inputs: [
+                padded(&terms).len(),
+                padded(&coefficients64).len(),
+                padded(&shadow_basis).len(),
+                padded(&tile_ranges).len(),
+            ],
+        };
+        let spare = self
+            .spare_buffers
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
+        // Empty: this frame is too small for kernels compiled for its polynomial.
+        let image = u64::from(frustum.width) * u64::from(frustum.height);
+        let exponents: Vec<[u32; 3]> = if image >= self.options.polynomial_kernel_min_pixels {
+            terms.iter().map(|t| [t.x, t.y, t.z]).collect()
+        } else {
+            Vec::new()
+        };
+        if let Some(mut old) = spare.filter(|old| old.sizes == sizes) {
+            old.exponents = exponents;
+            let queue = &self.context.queue;
+            let write =
+                |buffer: &wgpu::Buffer, bytes: Vec<u8>| queue.write_buffer(buffer, 0, &bytes);
+            write(&old.view, padded(std::slice::from_ref(view)));
+            write(&old.view64, padded(&view64));
+            write(&old.coefficients64, padded(&coefficients64));
+            write(&old.shading, padded(std::slice::from_ref(shading)));
+            write(&old.terms, padded(&terms));
+            write(&old.form, padded(&form32));
+            write(
+                &old.column_basis,
+                padded(&basis(frustum.width, &|p| frustum.u_of_column(p))),
+            );
+            write(
+                &old.row_basis,
+                padded(&basis(frustum.height, &|r| frustum.v_of_row(r))),
+            );
+            write(&old.shadow_basis, padded(&shadow_basis));
+            write(&old.background, padded(&background));
+            write(&old.tile_ranges, padded(&tile_ranges));
+            // Zero (no light blocked) unless this frame's shadows pass writes it.
+            let mut encoder =
+                self.context
+                    .device
+                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                        label: Some("recycled buffers"),
+                    });
+            encoder.clear_buffer(&old.shadow_mask, 0, None);
+            queue.submit([encoder.finish()]);
+            return old;
+        }
+        Buffers {
+            sizes,
+            exponents,
+            bind_groups: Mutex::new(HashMap::new()),
+            view: self.init("view", std::slice::from_ref(view), uniform),
+            view64: self.init("view f64", &view64, STORAGE),
+            coefficients64: self.init("term coefficients f64", &coefficients64, STORAGE),
+            shading: self.init("shading", std::slice::from_ref(shading), uniform),
+            terms: self.init("terms", &terms, STORAGE),
+            form: self.init("frustum form", &form32, STORAGE),
+            column_basis: self.init(
+                "column basis",
+                &basis(frustum.width, &|p| frustum.u_of_column(p)),
+                STORAGE,
+            ),
+            row_basis: self.init(
+                "row basis",
+                &basis(frustum.height, &|r| frustum.v_of_row(r)),
+                STORAGE,
+            ),
+            columns: self.storage("columns", 4 * u64::from(frustum.width) * (n * n) as u64),
+            coefficients: self.storage("ray coefficients", 4 * pixels * n as u64),
+            intervals: self.storage("clip intervals", 8 * pixels),
+            roots: self.storage("roots", 16 * pixels),
+            rgba: self.storage("rgba", 4 * pixels),
+            depth: self.storage("depth", 4 * pixels),
+            normals: self.storage("normals", 12 * pixels),
+            flags: self.storage("flags", 4 * pixels),
+            edge_count: self.storage("edge count", 4),
+            edge_list: self.storage("edge list", 4 * pixels),
+            blended: self.storage("blended edge colours", 4 * pixels),
+            shadow_basis: self.init("shadow basis", &shadow_basis, STORAGE),
+            // Zero (no light blocked) unless the shadows pass writes it.
+            shadow_mask: self.storage("shadow mask", 4 * pixels),
+            background: self.init("background rows", &background, STORAGE),
+            iteration_stats: self.storage("iteration statistics", 24),
+            // The full range for every tile, unless the tile bounds pass overwrites it.
+            tile_ranges: self.init("tile w-ranges", &tile_ranges, STORAGE),
+            edge_args: self.context.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("edge dispatch"),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::INDIRECT,
+                mapped_at_creation: false,
+            }),
+        }
+    }
+}
+
+/// Screen tiles (of `surfcast_core::cull::TILE` pixels) that a row tile of `rows` image rows
+/// touches: a screen-tile row more than `rows` alone would need, as row tiles need not start
+/// on a screen-tile row.
+/// `data`'s bytes padded as buffers are: at least 16 (bindings must not be empty), a
+/// multiple of 4.
+fn padded<T: Pod>(data: &[T]) -> Vec<u8> {
+    let bytes: &[u8] = bytemuck::cast_slice(data);
+    let mut padded = bytes.to_vec();
+    padded.resize(bytes.len().max(16).next_multiple_of(4), 0);
+    padded
+}
+
+fn tile_count(width: u32, rows: u32) -> usize {
+    let tile = surfcast_core::cull::TILE;
+    (width.div_ceil(tile) * (rows.div_ceil(tile) + 1)) as usize
+}

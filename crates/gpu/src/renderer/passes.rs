@@ -1,0 +1,225 @@
+//! Encoding and running a frame's passes (dispatch sizes from the kernel table, timestamps
+//! or wall-clock pass times) and reading buffers back.
+
+use super::*;
+
+impl Renderer {
+    /// Workgroup counts of `kernel` for `view`'s tile.
+    pub(super) fn workgroups(&self, kernel: Kernel, view: &View, degree: usize) -> (u32, u32) {
+        let n = degree as u32 + 1;
+        match kernel.info().dispatch {
+            Dispatch::Roots => {
+                let [gx, gy] = self.options.roots_workgroup;
+                (view.width.div_ceil(gx), view.tile_rows.div_ceil(gy))
+            }
+            Dispatch::Columns => ((n * n).div_ceil(64), view.width),
+            Dispatch::Single | Dispatch::Indirect => (1, 1),
+            Dispatch::ScreenTiles => {
+                let tile = surfcast_core::cull::TILE;
+                let last = view.row_offset + view.tile_rows - 1;
+                let down = last / tile - view.row_offset / tile + 1;
+                (view.width.div_ceil(tile).div_ceil(8), down.div_ceil(8))
+            }
+            Dispatch::Pixels => (view.width.div_ceil(8), view.tile_rows.div_ceil(8)),
+        }
+    }
+
+    /// Writes `view`, runs `kernels` in order and waits for them. With timestamps all passes
+    /// go in one submission; without, each pass is its own submission timed on the wall clock.
+    pub(crate) fn run(
+        &self,
+        kernels: &[Kernel],
+        buffers: &Buffers,
+        view: &View,
+        degree: usize,
+        times: &mut PassTimes,
+    ) -> Result<(), GpuError> {
+        self.prepare_pipelines(kernels, degree, &buffers.exponents);
+        let ctx = &self.context;
+        ctx.queue
+            .write_buffer(&buffers.view, 0, bytemuck::bytes_of(view));
+        if kernels.contains(&Kernel::EdgeDetect) {
+            ctx.queue.write_buffer(&buffers.edge_count, 0, &[0; 4]);
+        }
+        if kernels.contains(&Kernel::IterationStats) {
+            ctx.queue
+                .write_buffer(&buffers.iteration_stats, 0, &[0; 24]);
+        }
+        let encode = |encoder: &mut wgpu::CommandEncoder,
+                      kernel: Kernel,
+                      timestamps: Option<(&wgpu::QuerySet, u32)>| {
+            let pipeline = self.pipeline(kernel, degree, &buffers.exponents);
+            let group = self.bind_group(kernel, buffers);
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(kernel.pass()),
+                timestamp_writes: timestamps.map(|(query_set, i)| {
+                    wgpu::ComputePassTimestampWrites {
+                        query_set,
+                        beginning_of_pass_write_index: Some(2 * i),
+                        end_of_pass_write_index: Some(2 * i + 1),
+                    }
+                }),
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            match kernel.info().dispatch {
+                // Sized by the edge count on the GPU: the work grows with the edges only.
+                Dispatch::Indirect => pass.dispatch_workgroups_indirect(&buffers.edge_args, 0),
+                _ => {
+                    let (x, y) = self.workgroups(kernel, view, degree);
+                    pass.dispatch_workgroups(x, y, 1);
+                }
+            }
+        };
+        if ctx.has_timestamps() && self.options.gpu_timestamps {
+            let count = 2 * kernels.len() as u32;
+            let query_set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count,
+            });
+            let resolve = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamp resolve"),
+                size: 8 * u64::from(count),
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let mut encoder = ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("passes"),
+                });
+            for (i, &k) in kernels.iter().enumerate() {
+                encode(&mut encoder, k, Some((&query_set, i as u32)));
+            }
+            encoder.resolve_query_set(&query_set, 0..count, &resolve, 0);
+            ctx.queue.submit([encoder.finish()]);
+            let ticks: Vec<u64> = self.read(&resolve, count as usize)?;
+            let period = f64::from(ctx.queue.get_timestamp_period()) * 1e-9;
+            for (i, &k) in kernels.iter().enumerate() {
+                let dt = ticks[2 * i + 1].saturating_sub(ticks[2 * i]);
+                times.add(k.pass(), dt as f64 * period);
+            }
+        } else {
+            for &k in kernels {
+                let t = Instant::now();
+                let mut encoder =
+                    ctx.device
+                        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                            label: Some(k.pass()),
+                        });
+                encode(&mut encoder, k, None);
+                let index = ctx.queue.submit([encoder.finish()]);
+                self.wait(Some(index))?;
+                times.add(k.pass(), t.elapsed().as_secs_f64());
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn wait(&self, index: Option<wgpu::SubmissionIndex>) -> Result<(), GpuError> {
+        self.context
+            .device
+            .poll(wgpu::PollType::Wait {
+                submission_index: index,
+                timeout: None,
+            })
+            .map(|_| ())
+            .map_err(|e| GpuError::DeviceLost(e.to_string()))
+    }
+
+    /// Copies the first `count` elements of `buffer` back to the host.
+    pub(crate) fn read<T: Pod>(
+        &self,
+        buffer: &wgpu::Buffer,
+        count: usize,
+    ) -> Result<Vec<T>, GpuError> {
+        let bytes = (count * std::mem::size_of::<T>()) as u64;
+        let mut out = Vec::new();
+        self.read_with(&[(buffer, bytes)], |b| {
+            out = bytemuck::pod_collect_to_vec(b[0]);
+        })?;
+        Ok(out)
+    }
+
+    /// Copies the first `bytes` of each buffer into staging buffers (one submission, one
+    /// wait) and hands the mapped bytes to `f`, without further copies. The parts share as
+    /// few staging buffers as the device's buffer size allows (each part alone fits, as its
+    /// source buffer does).
+    pub(super) fn read_with(
+        &self,
+        parts: &[(&wgpu::Buffer, u64)],
+        f: impl FnOnce(&[&[u8]]),
+    ) -> Result<(), GpuError> {
+        let ctx = &self.context;
+        // Copy offsets must be multiples of 4 (and of 16 keeps every cast aligned).
+        let padded = |b: u64| b.next_multiple_of(16);
+        let limit = ctx.device.limits().max_buffer_size;
+        let mut sizes: Vec<u64> = Vec::new();
+        let mut places = Vec::with_capacity(parts.len());
+        for (_, bytes) in parts {
+            let p = padded(*bytes);
+            if sizes.last().is_none_or(|&s| s > 0 && s + p > limit) {
+                sizes.push(0);
+            }
+            let i = sizes.len() - 1;
+            places.push((i, sizes[i]));
+            sizes[i] += p;
+        }
+        let staging: Vec<wgpu::Buffer> = sizes
+            .iter()
+            .map(|&size| {
+                ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("readback"),
+                    size: size.max(16),
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                })
+            })
+            .collect();
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
+        for ((buffer, bytes), &(i, offset)) in parts.iter().zip(&places) {
+            if *bytes > 0 {
+                encoder.copy_buffer_to_buffer(buffer, 0, &staging[i], offset, *bytes);
+            }
+        }
+        let index = ctx.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        for buffer in &staging {
+            let tx = tx.clone();
+            buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send(r);
+            });
+        }
+        drop(tx);
+        self.wait(Some(index))?;
+        for _ in &staging {
+            rx.recv()
+                .map_err(|e| GpuError::Map(e.to_string()))?
+                .map_err(|e| GpuError::Map(e.to_string()))?;
+        }
+        {
+            let views = staging
+                .iter()
+                .map(|b| b.get_mapped_range(..))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| GpuError::Map(e.to_string()))?;
+            let slices: Vec<&[u8]> = parts
+                .iter()
+                .zip(&places)
+                .map(|((_, bytes), &(i, offset))| {
+                    &views[i][offset as usize..(offset + bytes) as usize]
+                })
+                .collect();
+            f(&slices);
+        }
+        for buffer in &staging {
+            buffer.unmap();
+        }
+        Ok(())
+    }
+}

@@ -10,6 +10,7 @@
 
 use crate::camera::Frustum;
 use crate::frame::Frame;
+pub use crate::frame::heat_color;
 use crate::poly::Polynomial;
 use crate::roots::{RootFinder, RootSettings};
 use crate::scene::Scene;
@@ -280,22 +281,6 @@ pub fn cross_check(scene: &Scene, stride: u32) -> CrossCheck {
         }
     }
     out
-}
-
-/// A colour map for t in [0, 1]: dark blue → cyan → yellow → white, readable on screen.
-pub fn heat_color(t: f64) -> [u8; 4] {
-    let t = t.clamp(0.0, 1.0);
-    let stops = [
-        [20.0, 20.0, 80.0],
-        [30.0, 150.0, 200.0],
-        [250.0, 220.0, 60.0],
-        [255.0, 255.0, 255.0],
-    ];
-    let x = t * 3.0;
-    let k = (x.floor() as usize).min(2);
-    let f = x - k as f64;
-    let c = [0, 1, 2].map(|j| (stops[k][j] * (1.0 - f) + stops[k + 1][j] * f).round() as u8);
-    [c[0], c[1], c[2], 255]
 }
 
 /// Per-pixel root-finder iterations as an RGBA8 image: black where nothing was searched, else

@@ -98,12 +98,12 @@ pub fn frame_epsilon(effects: &Effects, frustum: &Frustum) -> f64 {
 pub struct EffectsSection {
     pub singularities: Option<bool>,
     pub singular_epsilon: Option<f64>,
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub singular_color: Option<[f64; 3]>,
     pub antialias: Option<bool>,
     pub crease_cos: Option<f64>,
     pub fog: Option<bool>,
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub fog_color: Option<[f64; 3]>,
     pub fog_density: Option<f64>,
     pub transparency: Option<bool>,

@@ -1,6 +1,8 @@
 //! A rendered frame: the RGBA8 image and the per-pixel AOV buffers (DESIGN §2.5), with the
 //! per-stage timings and root-finder statistics, and its PNG and EXR writers.
 
+pub use crate::output::OutputError;
+pub use crate::scene::{SCENE_KEYWORD, ViewMode};
 use std::path::{Path, PathBuf};
 
 use crate::output::{StagedFile, write_atomically};
@@ -33,48 +35,6 @@ impl PixelFlags {
 
     pub fn has(self, bit: u8) -> bool {
         self.0 & bit != 0
-    }
-}
-
-/// What the image shows: the shaded surface, or one of the numbers behind it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ViewMode {
-    #[default]
-    Shaded,
-    /// Forward depth: white at the near plane, black at the far plane.
-    Depth,
-    /// The unit normal n as the colour (n + 1)/2.
-    Normals,
-    /// Root-finder iterations, log2(1 + k)/log2(1 + cap) on a heat map.
-    Iterations,
-    /// Flags: grey hits, blue back sides, yellow edges, magenta singular points, dimmed
-    /// shadowed pixels.
-    Flags,
-}
-
-impl ViewMode {
-    pub const ALL: [ViewMode; 5] = [
-        ViewMode::Shaded,
-        ViewMode::Depth,
-        ViewMode::Normals,
-        ViewMode::Iterations,
-        ViewMode::Flags,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            ViewMode::Shaded => "shaded",
-            ViewMode::Depth => "depth",
-            ViewMode::Normals => "normals",
-            ViewMode::Iterations => "iterations",
-            ViewMode::Flags => "flags",
-        }
-    }
-
-    /// The shader code (`View.view_mode`).
-    pub fn code(self) -> u32 {
-        self as u32
     }
 }
 
@@ -112,7 +72,7 @@ pub fn view_mode_color(
         }
         ViewMode::Iterations => {
             let t = f64::from(frame.iterations[i] + 1).log2() / f64::from(cap + 1).log2();
-            let c = crate::accuracy::heat_color(t);
+            let c = heat_color(t);
             [c[0], c[1], c[2], 255]
         }
         ViewMode::Flags => {
@@ -220,24 +180,6 @@ pub struct Remedy {
     pub sampled_rays: usize,
     /// What was done instead, e.g. "roots in f64 on the CPU".
     pub action: &'static str,
-}
-
-/// Why a frame could not be written. The target file is then untouched.
-/// The PNG text keyword under which surfcast stores a frame's scene (TOML): `surfcast
-/// render picture.png` and the viewer read it back.
-pub const SCENE_KEYWORD: &str = "surfcast-scene";
-
-/// Why a file (PNG, EXR, scene, report) could not be written; the target is left as it was.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum OutputError {
-    #[error("cannot write {}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("cannot encode {}: {message}", path.display())]
-    Encode { path: PathBuf, message: String },
 }
 
 impl Frame {
@@ -459,6 +401,22 @@ impl<'a> ApngWriter<'a> {
 pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     use std::io::Write as _;
     write_atomically(path, |out| out.write_all(bytes).map_err(|e| e.to_string()))
+}
+
+/// A colour map for t in [0, 1]: dark blue → cyan → yellow → white, readable on screen.
+pub fn heat_color(t: f64) -> [u8; 4] {
+    let t = t.clamp(0.0, 1.0);
+    let stops = [
+        [20.0, 20.0, 80.0],
+        [30.0, 150.0, 200.0],
+        [250.0, 220.0, 60.0],
+        [255.0, 255.0, 255.0],
+    ];
+    let x = t * 3.0;
+    let k = (x.floor() as usize).min(2);
+    let f = x - k as f64;
+    let c = [0, 1, 2].map(|j| (stops[k][j] * (1.0 - f) + stops[k + 1][j] * f).round() as u8);
+    [c[0], c[1], c[2], 255]
 }
 
 #[cfg(test)]

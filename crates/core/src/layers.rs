@@ -18,8 +18,8 @@
 
 use crate::bernstein;
 use crate::camera::Frustum;
+use crate::hit::surface_color;
 use crate::poly::Polynomial;
-use crate::render::surface_color;
 use crate::roots::{self, RootScratch, RootSettings};
 use crate::scene::Scene;
 use crate::shade::{self, ResolvedLight};

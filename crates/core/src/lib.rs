@@ -16,7 +16,7 @@ pub mod frame;
 #[cfg(feature = "fuzzing")]
 pub mod fuzz_targets;
 pub mod gallery;
-pub mod jsurf;
+pub mod hit;
 pub mod layers;
 pub mod output;
 pub mod packet;
@@ -28,8 +28,11 @@ pub mod ray;
 pub mod render;
 pub mod roots;
 pub mod scene;
+/// SURFER's `.jsurf` files, read into scenes (`scene::jsurf`).
+pub use scene::jsurf;
 pub mod shade;
 pub mod shadows;
+mod triple;
 pub mod vec3;
 pub mod vff;
 

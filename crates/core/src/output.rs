@@ -12,7 +12,18 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use crate::frame::OutputError;
+/// Why a file (PNG, EXR, scene, report) could not be written; the target is left as it was.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot encode {}: {message}", path.display())]
+    Encode { path: PathBuf, message: String },
+}
 
 /// The temporary files of every [`StagedFile`] alive in this process.
 static STAGED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());

@@ -63,15 +63,12 @@ pub enum LightSpace {
 #[serde(deny_unknown_fields)]
 pub struct Light {
     /// Direction from the surface towards the light (need not be unit length).
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub direction: Option<[f64; 3]>,
     /// Position of a point light.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub position: Option<[f64; 3]>,
-    #[serde(
-        default = "white",
-        deserialize_with = "crate::scene::triple::deserialize"
-    )]
+    #[serde(default = "white", deserialize_with = "crate::triple::deserialize")]
     pub color: [f64; 3],
     #[serde(default = "one")]
     pub intensity: f64,

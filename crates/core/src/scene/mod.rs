@@ -39,6 +39,8 @@
 //!
 //! Unknown keys are errors that name the key and the file.
 
+pub mod jsurf;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -46,12 +48,57 @@ use serde::{Deserialize, Serialize};
 
 use crate::camera::{Camera, ClipShape, ClipSphere, Frustum, ViewError};
 use crate::effects::{Effects, EffectsSection};
-use crate::frame::SCENE_KEYWORD;
 use crate::parse::{ParseError, parse_equation_about};
 use crate::poly::Polynomial;
 use crate::roots::{RootFinder, RootSettings};
 use crate::shade::{Light, Material, linear_to_srgb, srgb_to_linear};
 use crate::vec3::Vec3;
+
+/// The PNG text keyword under which surfcast stores a frame's scene (TOML): `surfcast
+/// render picture.png` and the viewer read it back.
+pub const SCENE_KEYWORD: &str = "surfcast-scene";
+
+/// What the image shows: the shaded surface, or one of the numbers behind it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViewMode {
+    #[default]
+    Shaded,
+    /// Forward depth: white at the near plane, black at the far plane.
+    Depth,
+    /// The unit normal n as the colour (n + 1)/2.
+    Normals,
+    /// Root-finder iterations, log2(1 + k)/log2(1 + cap) on a heat map.
+    Iterations,
+    /// Flags: grey hits, blue back sides, yellow edges, magenta singular points, dimmed
+    /// shadowed pixels.
+    Flags,
+}
+
+impl ViewMode {
+    pub const ALL: [ViewMode; 5] = [
+        ViewMode::Shaded,
+        ViewMode::Depth,
+        ViewMode::Normals,
+        ViewMode::Iterations,
+        ViewMode::Flags,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewMode::Shaded => "shaded",
+            ViewMode::Depth => "depth",
+            ViewMode::Normals => "normals",
+            ViewMode::Iterations => "iterations",
+            ViewMode::Flags => "flags",
+        }
+    }
+
+    /// The shader code (`View.view_mode`).
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+}
 
 /// Largest image side accepted.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -106,13 +153,13 @@ pub struct SurfaceSection {
 #[serde(deny_unknown_fields)]
 pub struct CameraSection {
     /// Default: the target moved back along +z by 3 clip radii.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub eye: Option<[f64; 3]>,
     /// Default: the clip centre.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub target: Option<[f64; 3]>,
     /// Default: +y.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub up: Option<[f64; 3]>,
     /// Default: the clip sphere fills 90% of the image height.
     pub fov_y_deg: Option<f64>,
@@ -124,15 +171,15 @@ pub struct ClipSection {
     /// Default: a sphere.
     pub kind: Option<ClipKind>,
     /// Sphere and no clipping: the bounding sphere's centre; default the origin.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub center: Option<[f64; 3]>,
     /// Sphere and no clipping: its radius; default 2.
     pub radius: Option<f64>,
     /// Box: its lowest corner.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub min: Option<[f64; 3]>,
     /// Box: its highest corner.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub max: Option<[f64; 3]>,
 }
 
@@ -158,13 +205,13 @@ pub struct ImageSection {
     /// Default 512.
     pub height: Option<u32>,
     /// sRGB in [0, 1]; default white. With `background_top`, the colour of the bottom row.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub background: Option<[f64; 3]>,
     /// A vertical gradient: the top row's colour, blended to `background` in linear light.
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub background_top: Option<[f64; 3]>,
     /// What the image shows: "shaded" (default), "depth", "normals", "iterations", "flags".
-    pub mode: Option<crate::frame::ViewMode>,
+    pub mode: Option<ViewMode>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -202,7 +249,7 @@ pub struct MaterialSection {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialPatch {
-    #[serde(default, deserialize_with = "crate::scene::triple::option")]
+    #[serde(default, deserialize_with = "crate::triple::option")]
     pub color: Option<[f64; 3]>,
     pub ambient: Option<f64>,
     pub diffuse: Option<f64>,
@@ -270,7 +317,7 @@ pub struct Scene {
     pub render: RootSettings,
     pub gpu_precision: GpuPrecision,
     /// What the image shows.
-    pub view_mode: crate::frame::ViewMode,
+    pub view_mode: ViewMode,
     pub front: Material,
     pub back: Material,
     pub lights: Vec<Light>,
@@ -413,32 +460,6 @@ impl SceneDescription {
 
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
-    }
-}
-
-/// Deserialisers of the scene's 3-vectors (points, directions, colours) that take exactly
-/// three numbers: serde's `[f64; 3]` reads the first three of a longer TOML array and
-/// ignores the rest, so `eye = [0, 5, 1, 2]` rendered, and `up = [0, 1, 0, "junk"]` too.
-pub(crate) mod triple {
-    use serde::{Deserialize, Deserializer, de::Error};
-
-    fn exactly_three<E: Error>(v: Vec<f64>) -> Result<[f64; 3], E> {
-        <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
-            E::custom(format!(
-                "expected an array of 3 numbers, found {} elements",
-                v.len()
-            ))
-        })
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
-        exactly_three(Vec::<f64>::deserialize(d)?)
-    }
-
-    pub fn option<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 3]>, D::Error> {
-        Option::<Vec<f64>>::deserialize(d)?
-            .map(exactly_three)
-            .transpose()
     }
 }
 
@@ -1097,7 +1118,7 @@ mod tests {
     /// serialised, and each of its keys must appear in the reference as `key`.
     #[test]
     fn the_reference_names_every_key() {
-        let reference = include_str!("../../../docs/scene-format.md");
+        let reference = include_str!("../../../../docs/scene-format.md");
         let patch = MaterialPatch {
             color: Some([0.5; 3]),
             ambient: Some(0.1),
@@ -1134,7 +1155,7 @@ mod tests {
                 height: Some(2),
                 background: Some([1.0; 3]),
                 background_top: Some([1.0; 3]),
-                mode: Some(crate::frame::ViewMode::Depth),
+                mode: Some(ViewMode::Depth),
             },
             render: RenderSection {
                 root_finder: Some(RootFinder::KnotInsertion),

@@ -483,9 +483,11 @@ fn knot_insertion_step(w: &mut String, d: u32, args: &str) {
     let df = format!("{d}.0");
     let mut body = String::new();
     let b = &mut body;
-    // The first sign change among the n live coefficients (slots below n0 are always live).
-    writeln!(b, "var k = n;\nif p0 == 0.0 {{\n    k = 0u;\n}}").ok();
-    for i in 1..slots {
+    // The first sign change among the n live coefficients (slots below n0 are always live):
+    // the smallest slot whose test holds, as selects from the top down. (An `else if` chain
+    // as long as the window, 3 (d + 1) cases, was miscompiled on lavapipe from d = 28 on.)
+    b.push_str("var k = n;\n");
+    for i in (1..slots).rev() {
         let live = if i < n0 {
             String::new()
         } else {
@@ -493,11 +495,12 @@ fn knot_insertion_step(w: &mut String, d: u32, args: &str) {
         };
         writeln!(
             b,
-            "else if {live}(p{i} == 0.0 || opposite(p{j}, p{i})) {{\n    k = {i}u;\n}}",
+            "k = select(k, {i}u, {live}(p{i} == 0.0 || opposite(p{j}, p{i})));",
             j = i - 1
         )
         .ok();
     }
+    b.push_str("k = select(k, 0u, p0 == 0.0);\n");
     b.push_str("if k == n {\n    return missed(iterations);\n}\n");
     // The safe left drop by k − d, one stage per bit.
     writeln!(b, "if k > {d}u {{\n    let drop = k - {d}u;").ok();

@@ -322,6 +322,58 @@ fn generated_searches_match_the_hand_written_kernels_bit_for_bit() {
     }
 }
 
+/// The generated searches at the highest degrees, against the CPU twin on the same f32 inputs:
+/// hit or miss agree on all but 0.5% of the searched rays, for every finder. (Here the
+/// hand-written kernels are no reference: lavapipe runs the hand-written hybrid wrongly at
+/// d = 32, and an `else if` chain as long as knot insertion's window was miscompiled from
+/// d = 28 on before the generated search used selects.)
+#[test]
+fn generated_searches_at_high_degree_agree_with_the_cpu_twin() {
+    let Some(r) = renderer("generated_searches_at_high_degree_agree_with_the_cpu_twin") else {
+        return;
+    };
+    for d in [28u32, 32] {
+        let mut s = Scene::from_equation(&format!("x^{d} + y^{d} + z^{d} - 1")).expect("scene");
+        s.width = 32;
+        s.height = 32;
+        let (fr, form, clipped, intervals) = roots_input(&r, &s);
+        let n = d as usize + 1;
+        for finder in RootFinder::ALL {
+            let settings = RootSettings {
+                finder,
+                tolerance: 1e-6,
+                max_iterations: 200,
+                ..Default::default()
+            };
+            let gpu = r
+                .roots(&s, &fr, &form, &settings, &clipped, &intervals)
+                .expect("gpu pass");
+            let (mut searched, mut disagree, mut hits) = (0, 0, 0);
+            for q in 0..gpu.len() {
+                let [a, b] = intervals[q].map(f64::from);
+                if a >= b {
+                    continue;
+                }
+                searched += 1;
+                let c: Vec<f64> = clipped[q * n..(q + 1) * n]
+                    .iter()
+                    .map(|&x| f64::from(x))
+                    .collect();
+                let cpu = roots::smallest_root(&c, a, b, &settings, &mut RootScratch::default());
+                hits += usize::from(cpu.root.is_some());
+                if cpu.root.is_some() != gpu[q].hit() {
+                    disagree += 1;
+                }
+            }
+            assert!(hits > 0, "degree {d} {finder:?}: no hits");
+            assert!(
+                disagree as f64 <= 0.005 * searched as f64,
+                "degree {d} {finder:?}: {disagree} of {searched} rays disagree on hit or miss"
+            );
+        }
+    }
+}
+
 /// Whole frames from the generated kernels (the ray in registers, f's terms as straight-line
 /// code, the fused coefficients-clip-roots pass) against the hand-written kernels sized for
 /// the degree: the same frame bit for bit (image, depth, normals, flags, iterations), with

@@ -666,6 +666,16 @@ fn view(args: RenderArgs) -> anyhow::Result<()> {
     if args.output.is_some() || args.exr.is_some() {
         bail!("view shows the scene in a window; export from the viewer or use `surfcast render`");
     }
+    let cpu_frames = match args.backend {
+        Backend::Auto => None,
+        Backend::Gpu => Some(false),
+        Backend::Cpu => Some(true),
+        Backend::Reference => {
+            bail!(
+                "view draws with the GPU kernels or the CPU fast path: --backend auto, gpu or cpu"
+            )
+        }
+    };
     surfcast_gpu::check_backend_env().map_err(anyhow::Error::msg)?;
     let nothing_given = args.scene.is_none()
         && args.gallery.is_none()
@@ -691,7 +701,8 @@ fn view(args: RenderArgs) -> anyhow::Result<()> {
             }
         };
     let window = args.overrides.size.map(|(w, h)| [w as f32, h as f32]);
-    surfcast_viewer::run(description, &origin, window).map_err(|e| anyhow::anyhow!("viewer: {e}"))
+    surfcast_viewer::run_with_frames(description, &origin, window, cpu_frames)
+        .map_err(|e| anyhow::anyhow!("viewer: {e}"))
 }
 
 /// An output that is one of the inputs (the scene file, the equation file) would destroy it:

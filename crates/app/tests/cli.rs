@@ -279,6 +279,10 @@ fn hostile_inputs_fail_fast_with_one_line() {
             ],
             "up",
         ),
+        (
+            &["view", "--backend", "reference"],
+            "--backend auto, gpu or cpu",
+        ),
     ];
     for (args, needle) in cases {
         assert_bad_input(args, needle);

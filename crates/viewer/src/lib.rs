@@ -45,6 +45,18 @@ pub fn run(
     origin: &str,
     size: Option<[f32; 2]>,
 ) -> Result<(), eframe::Error> {
+    run_with_frames(description, origin, size, None)
+}
+
+/// [`run`], with the view drawn by the CPU fast path (`Some(true)`) or the GPU kernels
+/// (`Some(false)`) whatever the adapter; `None` chooses as [`ViewerApp::set_cpu_frames`]
+/// documents (the CPU on a software adapter).
+pub fn run_with_frames(
+    description: SceneDescription,
+    origin: &str,
+    size: Option<[f32; 2]>,
+    cpu_frames: Option<bool>,
+) -> Result<(), eframe::Error> {
     let origin = origin.to_string();
     let mut options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -57,7 +69,11 @@ pub fn run(
         "surfcast",
         options,
         Box::new(move |cc| {
-            let app = ViewerApp::new(cc, description, &origin);
+            let mut app = ViewerApp::new(cc, description, &origin);
+            if let Some(cpu) = cpu_frames {
+                // Without a device the app already shows why; there is nothing to switch.
+                let _ = app.set_cpu_frames(cpu);
+            }
             Ok(Box::new(match autosave_path() {
                 Some(path) => app.with_autosave(path),
                 None => app,

@@ -9,9 +9,17 @@
 //! (the same arithmetic, in the same order, as `keep_left` and `keep_right` of
 //! `shared/bernstein.wgsl`). The view's dials are read once per invocation.
 //!
-//! `Kernel::source_for_degree` serves these for the clip pass and the roots pass of Bézier
-//! subdivision; the text for one degree is printed by
-//! `cargo run -p surfcast-gpu --example print_kernel`.
+//! What is generated: the searches of all four finders ([`roots`] for the roots pass,
+//! [`search_library`] for the shadows and transparency kernels), the clip pass ([`clip`]),
+//! the fused coefficients-clip-roots pass ([`fused`]), and per polynomial the evaluation of f
+//! and ∇f from its term exponents ([`monomials`]). `Kernel::source_for_degree` and
+//! `Kernel::source_for_polynomial` serve them; every one does the arithmetic of the
+//! hand-written kernel it replaces in the same order, and the twin tests compare their
+//! results bit for bit. `cargo run -p surfcast-gpu --example print_kernel` prints one.
+//!
+//! Long `else if` chains are avoided where they would grow with the window: lavapipe
+//! miscompiled knot insertion's 3 (d + 1)-case chain from d = 28 on, so that search picks the
+//! first sign change by selects.
 
 use std::fmt::Write as _;
 

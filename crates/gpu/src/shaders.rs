@@ -1,4 +1,5 @@
-//! The WGSL sources in `shaders/`, embedded at build time, and the `#import` preprocessor.
+//! The kernel table ([`KERNELS`]: each kernel's file, pass, bindings, dispatch and search),
+//! the WGSL sources in `shaders/` (embedded by `build.rs`), and the `#import` preprocessor.
 //!
 //! A line `#import shared/NAME.wgsl` is replaced by that file (itself preprocessed), once per
 //! kernel: a second import of the same file is dropped, so shared files may import each

@@ -175,8 +175,8 @@ pub fn plan(scene: &Scene, polish: bool, cull: bool) -> Vec<Pass> {
     plan_shaped(scene, polish, cull, false)
 }
 
-/// [`plan`], with `fused`: the ray coefficients, clip and roots passes as one kernel where the
-/// scene's finder is knot insertion (`RendererOptions::fused_roots`).
+/// [`plan`], with `fused`: the ray coefficients, clip and roots passes as one kernel
+/// (`RendererOptions::fused_roots`).
 pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<Pass> {
     // Everything the frustum form, the ray polynomials and their roots depend on.
     let geometry = format!(
@@ -232,11 +232,11 @@ pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<
             geometry.clone(),
         ),
     ];
-    if fused && scene.render.finder == surfcast_core::RootFinder::KnotInsertion {
+    if fused {
         passes.truncate(1);
         passes.push(Pass::new(
-            Kernel::FusedKnotInsertion,
-            "ray coefficients, clip and knot insertion in one kernel",
+            Kernel::search(scene.render.finder, crate::shaders::SearchRole::Fused),
+            "ray coefficients, clip and the roots in one kernel",
             geometry.clone(),
         ));
     }

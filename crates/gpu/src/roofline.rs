@@ -13,8 +13,8 @@
 //! - roots: knot insertion (and the other finders) update about n coefficients of 3 flops per
 //!   iteration: 3 n per iteration, over the frame's total iterations (the arithmetic alone:
 //!   an undercount of what a lane executes);
-//! - coefficients, clip and roots in one pass (the default for knot insertion, generated per
-//!   degree): the ray coefficients and the clip restriction of each pixel with a non-empty
+//! - coefficients, clip and roots in one pass (the default, generated per degree), counted
+//!   for knot insertion (the default finder; the other finders' steps are not counted): the ray coefficients and the clip restriction of each pixel with a non-empty
 //!   interval as above, plus, per iteration, every operation a lane executes in a
 //!   steady-state step of the generated search, compares, selects, logic and register moves
 //!   included ([`crate::generated::knot_insertion_ops_per_step`], counted on the WGSL);

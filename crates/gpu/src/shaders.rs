@@ -39,6 +39,8 @@ pub enum SearchRole {
     Shadows,
     /// The further roots behind a transparent surface.
     Layers,
+    /// The first root, in one pass with the ray coefficients and the clip restriction.
+    Fused,
 }
 
 /// One kernel's entry in [`KERNELS`].
@@ -84,10 +86,20 @@ const LAYERS_BINDINGS: &[(Resource, Access)] = &[
     (R::Image, ReadWrite),
 ];
 
+const FUSED_BINDINGS: &[(Resource, Access)] = &[
+    (R::View, Uniform),
+    (R::Columns, Read),
+    (R::RowBasis, Read),
+    (R::TileRanges, Read),
+    (R::RayCoefficients, ReadWrite),
+    (R::ClipIntervals, ReadWrite),
+    (R::Roots, ReadWrite),
+];
+
 /// Every kernel, in the order of [`Kernel::ALL`]: the one table of what a kernel is (file,
 /// pass, bindings, dispatch, search). The renderer's pipelines, layouts, bind groups and
 /// dispatch sizes and the frame graph's reads and writes all come from it.
-pub const KERNELS: [KernelInfo; 27] = [
+pub const KERNELS: [KernelInfo; 30] = [
     KernelInfo {
         kernel: Kernel::ColumnCoefficients,
         file: "column_coefficients.wgsl",
@@ -370,17 +382,9 @@ pub const KERNELS: [KernelInfo; 27] = [
         kernel: Kernel::FusedKnotInsertion,
         file: "fused_knot_insertion.wgsl",
         pass: "coefficients_clip_roots",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Columns, Read),
-            (R::RowBasis, Read),
-            (R::TileRanges, Read),
-            (R::RayCoefficients, ReadWrite),
-            (R::ClipIntervals, ReadWrite),
-            (R::Roots, ReadWrite),
-        ],
+        bindings: FUSED_BINDINGS,
         dispatch: Dispatch::Pixels,
-        search: None,
+        search: Some((RootFinder::KnotInsertion, SearchRole::Fused)),
     },
     KernelInfo {
         kernel: Kernel::IterationStats,
@@ -393,6 +397,30 @@ pub const KERNELS: [KernelInfo; 27] = [
         ],
         dispatch: Dispatch::Pixels,
         search: None,
+    },
+    KernelInfo {
+        kernel: Kernel::FusedBezierSubdivision,
+        file: "fused_bezier_subdivision.wgsl",
+        pass: "coefficients_clip_roots",
+        bindings: FUSED_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::BezierSubdivision, SearchRole::Fused)),
+    },
+    KernelInfo {
+        kernel: Kernel::FusedHybrid,
+        file: "fused_hybrid.wgsl",
+        pass: "coefficients_clip_roots",
+        bindings: FUSED_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::Hybrid, SearchRole::Fused)),
+    },
+    KernelInfo {
+        kernel: Kernel::FusedSignMarching,
+        file: "fused_sign_marching.wgsl",
+        pass: "coefficients_clip_roots",
+        bindings: FUSED_BINDINGS,
+        dispatch: Dispatch::Pixels,
+        search: Some((RootFinder::SignMarching, SearchRole::Fused)),
     },
 ];
 
@@ -434,16 +462,19 @@ pub enum Kernel {
     AntialiasResolve,
     /// Depth, normals, iterations or flags as the image, only when the scene asks for them.
     ViewMode,
-    /// Ray coefficients, clip and knot insertion in one kernel (`fused_roots`), instead of
-    /// the three passes.
+    /// Ray coefficients, clip and the finder's search in one kernel (`fused_roots`), instead
+    /// of the three passes.
     FusedKnotInsertion,
     /// The root records' iteration statistics reduced on the GPU, only for frames drawn into
     /// a texture (whose records are not read back).
     IterationStats,
+    FusedBezierSubdivision,
+    FusedHybrid,
+    FusedSignMarching,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 27] = [
+    pub const ALL: [Kernel; 30] = [
         Kernel::ColumnCoefficients,
         Kernel::TileBounds,
         Kernel::RayCoefficients,
@@ -471,6 +502,9 @@ impl Kernel {
         Kernel::ViewMode,
         Kernel::FusedKnotInsertion,
         Kernel::IterationStats,
+        Kernel::FusedBezierSubdivision,
+        Kernel::FusedHybrid,
+        Kernel::FusedSignMarching,
     ];
 
     /// This kernel's entry in [`KERNELS`].
@@ -644,9 +678,8 @@ impl Kernel {
         }
         match (self, self.info().search) {
             (Kernel::Clip, _) => Some((crate::generated::clip(degree), Vec::new())),
-            (Kernel::FusedKnotInsertion, _) => {
-                crate::generated::fused(RootFinder::KnotInsertion, degree)
-                    .map(|text| (text, Vec::new()))
+            (_, Some((finder, SearchRole::Fused))) => {
+                crate::generated::fused(finder, degree).map(|text| (text, Vec::new()))
             }
             (_, Some((finder, SearchRole::Roots))) => {
                 crate::generated::roots(finder, degree).map(|text| (text, Vec::new()))

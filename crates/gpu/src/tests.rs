@@ -340,7 +340,12 @@ fn kernel_table_matches_the_kernels_and_their_workgroup_sizes() {
         }
     }
     for finder in surfcast_core::RootFinder::ALL {
-        for role in [SearchRole::Roots, SearchRole::Shadows, SearchRole::Layers] {
+        for role in [
+            SearchRole::Roots,
+            SearchRole::Shadows,
+            SearchRole::Layers,
+            SearchRole::Fused,
+        ] {
             let kernel = Kernel::search(finder, role);
             assert_eq!(kernel.info().search, Some((finder, role)));
         }

@@ -28,8 +28,8 @@ pub struct RendererOptions {
     /// default: on lavapipe the other shapes measured no faster (`cargo bench --bench
     /// kernel_shape`); other GPUs may prefer another.
     pub roots_workgroup: [u32; 2],
-    /// One kernel for the ray coefficients, clip and roots passes where the finder is knot
-    /// insertion (generated per degree, `fused_knot_insertion.wgsl` for the run-time degree):
+    /// One kernel for the ray coefficients, clip and roots passes (generated per degree,
+    /// `fused_<finder>.wgsl` for the run-time degree):
     /// the same frame bit for bit, the ray's coefficients never leaving registers between
     /// the three steps. On by default: with the search in registers it measured a little
     /// faster on lavapipe (`cargo bench --bench kernel_shape`, README).

@@ -1,0 +1,54 @@
+// Fused pass (RendererOptions::fused_roots): the ray coefficients, the clip restriction and
+// the search (`search(ray, d)`, imported by the kernel file with its finder) of one pixel in
+// one invocation, the ray polynomial kept in the invocation instead of crossing the coefficient
+// buffer three times. It writes what the three passes write and later passes read (the
+// restricted coefficients, the interval, the root record) with the same arithmetic; rays
+// outside the clip region skip the coefficients. Twins: those of ray_coefficients.wgsl,
+// clip.wgsl and the finder's roots kernel (a test compares the frames).
+
+#import shared/layout.wgsl
+#import shared/bernstein.wgsl
+#import shared/pixel_interval.wgsl
+#import shared/pixel_coefficients.wgsl
+
+@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(1) var<storage, read> columns: array<f32>;
+@group(0) @binding(2) var<storage, read> row_basis: array<f32>;
+@group(0) @binding(3) var<storage, read> tile_ranges: array<vec2<f32>>;
+@group(0) @binding(4) var<storage, read_write> coefficients: array<f32>;
+@group(0) @binding(5) var<storage, read_write> intervals: array<vec2<f32>>;
+@group(0) @binding(6) var<storage, read_write> roots: array<RootOut>;
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if !in_tile(view, id) {
+        return;
+    }
+    let p = id.x;
+    let tile_row = id.y;
+    let pixel = tile_row * view.width + p;
+    let d = degree_of(view);
+    let n = d + 1u;
+    let interval = pixel_interval(id);
+    intervals[pixel] = interval;
+    let a = interval.x;
+    let b = interval.y;
+    if !(a < b) || d == 0u {
+        let status = select(0u, STATUS_SEARCHED | STATUS_CONVERGED, a < b);
+        roots[pixel] = RootOut(0.0, 0u, status, 0u);
+        return;
+    }
+    var c = pixel_coefficients(p, tile_row, n);
+    // As clip.wgsl (restrict_to keeps c for the whole interval [0, 1]).
+    restrict_to(&c, n, a, b);
+    let base = pixel * n;
+    for (var k = 0u; k < n; k++) {
+        coefficients[base + k] = c[k];
+    }
+    var ray: RayInput;
+    ray.pixel = pixel;
+    ray.a = a;
+    ray.b = b;
+    ray.c = c;
+    roots[pixel] = search(ray, d);
+}

@@ -25,16 +25,8 @@ use std::fmt::Write as _;
 
 use surfcast_core::RootFinder;
 
-/// The finders whose searches are generated with the ray in registers.
-pub const FINDERS: [RootFinder; 4] = [
-    RootFinder::KnotInsertion,
-    RootFinder::BezierSubdivision,
-    RootFinder::SignMarching,
-    RootFinder::Hybrid,
-];
-
 /// The roots kernel of `finder` for degree `d` (1 ≤ d ≤ 32), the ray in registers; `None`
-/// for the finders that run the hand-written kernel (hybrid and sign marching).
+/// outside degrees 1–32.
 pub fn roots(finder: RootFinder, d: u32) -> Option<String> {
     let search = search_functions(finder, d)?;
     let n = d + 1;
@@ -77,9 +69,8 @@ pub fn roots(finder: RootFinder, d: u32) -> Option<String> {
 }
 
 /// `search(ray, d)` of `finder` for degree `d` on the ray's coefficients in registers: what
-/// the shadows and transparency kernels import in place of the hand-written
-/// `shared/knot_insertion.wgsl` or `shared/bezier_subdivision.wgsl` (the file it replaces is
-/// [`replaced_file`]). `None` for the other finders.
+/// the shadows and transparency kernels import in place of the finder's hand-written search
+/// ([`replaced_file`]). `None` outside degrees 1–32.
 pub fn search_library(finder: RootFinder, d: u32) -> Option<String> {
     let mut w = search_functions(finder, d)?;
     let loads = (0..=d)
@@ -97,12 +88,12 @@ pub fn search_library(finder: RootFinder, d: u32) -> Option<String> {
 }
 
 /// The hand-written search that [`search_library`] replaces.
-pub fn replaced_file(finder: RootFinder) -> Option<&'static str> {
+pub fn replaced_file(finder: RootFinder) -> &'static str {
     match finder {
-        RootFinder::KnotInsertion => Some("shared/knot_insertion.wgsl"),
-        RootFinder::BezierSubdivision => Some("shared/bezier_subdivision.wgsl"),
-        RootFinder::SignMarching => Some("shared/sign_marching.wgsl"),
-        RootFinder::Hybrid => Some("shared/hybrid.wgsl"),
+        RootFinder::KnotInsertion => "shared/knot_insertion.wgsl",
+        RootFinder::BezierSubdivision => "shared/bezier_subdivision.wgsl",
+        RootFinder::SignMarching => "shared/sign_marching.wgsl",
+        RootFinder::Hybrid => "shared/hybrid.wgsl",
     }
 }
 
@@ -131,9 +122,8 @@ fn search_bezier_subdivision(w: &mut String, d: u32) {
     let n = d + 1;
     let c = |i: u32| format!("c{i}");
     let p = |i: u32| format!("p{i}");
-    let list = |f: &dyn Fn(u32) -> String| (0..n).map(f).collect::<Vec<_>>().join(", ");
     // The search, on scalars.
-    let params = list(&|i| format!("{}: f32", c(i)));
+    let (_, params, _) = ray_scalars(d);
     writeln!(
         w,
         "fn search_registers(a: f32, b: f32, {params}, tolerance: f32, max_iterations: u32) -> RootOut {{"
@@ -216,14 +206,22 @@ fn search_bezier_subdivision(w: &mut String, d: u32) {
     w.push_str("        }\n    }\n    return missed(iterations);\n}\n\n");
 }
 
-/// `value_registers(t, c0, …, cd)`: p(t) of the ray by de Casteljau, as `bernstein_eval`.
-fn value_registers(w: &mut String, d: u32) {
-    let c: Vec<String> = (0..=d).map(|i| format!("c{i}")).collect();
-    let params = c
+/// The ray's coefficients as the generated functions take them: the names c0 … cd, the
+/// parameter list `c0: f32, …` and the argument list `c0, …`.
+fn ray_scalars(d: u32) -> (Vec<String>, String, String) {
+    let names: Vec<String> = (0..=d).map(|i| format!("c{i}")).collect();
+    let params = names
         .iter()
         .map(|c| format!("{c}: f32"))
         .collect::<Vec<_>>()
         .join(", ");
+    let args = names.join(", ");
+    (names, params, args)
+}
+
+/// `value_registers(t, c0, …, cd)`: p(t) of the ray by de Casteljau, as `bernstein_eval`.
+fn value_registers(w: &mut String, d: u32) {
+    let (c, params, _) = ray_scalars(d);
     writeln!(w, "fn value_registers(t: f32, {params}) -> f32 {{").ok();
     let (left, _) = triangle(w, "    ", "e", &c, "t");
     writeln!(w, "    return {};\n}}\n", left[d as usize]).ok();
@@ -234,13 +232,7 @@ fn value_registers(w: &mut String, d: u32) {
 /// `surfcast_core::roots::sign_marching`.
 fn search_sign_marching(w: &mut String, d: u32) {
     value_registers(w, d);
-    let c: Vec<String> = (0..=d).map(|i| format!("c{i}")).collect();
-    let params = c
-        .iter()
-        .map(|c| format!("{c}: f32"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let args = c.join(", ");
+    let (_, params, args) = ray_scalars(d);
     writeln!(
         w,
         "fn search_registers(a: f32, b: f32, {params}, tolerance: f32, max_iterations: u32) -> RootOut {{\n    \
@@ -276,13 +268,7 @@ fn search_sign_marching(w: &mut String, d: u32) {
 /// before level 20 (the tolerance floor, 1e-6 of a w-interval of at most 1).
 fn search_hybrid(w: &mut String, d: u32) {
     value_registers(w, d);
-    let c: Vec<String> = (0..=d).map(|i| format!("c{i}")).collect();
-    let params = c
-        .iter()
-        .map(|c| format!("{c}: f32"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let args = c.join(", ");
+    let (c, params, args) = ray_scalars(d);
     writeln!(
         w,
         "fn illinois_registers(lo: f32, hi: f32, tol: f32, cap: u32, {params}) -> vec3<f32> {{\n    \
@@ -332,27 +318,13 @@ fn search_hybrid(w: &mut String, d: u32) {
     )
     .ok();
     // The piece: the ray restricted to [lo, hi] (unchanged on [0, 1], as `restrict_to`).
-    let mut inner = String::new();
-    let restricted = restriction(&mut inner, &c, "lo", "hi");
-    let names = restricted;
-    // Declared by `restriction`; assigned here for [0, 1].
-    let declarations: String = inner
-        .lines()
-        .take_while(|l| l.trim_start().starts_with("var "))
-        .map(|l| format!("    {l}\n"))
-        .collect();
-    let body: String = inner
-        .lines()
-        .skip_while(|l| l.trim_start().starts_with("var "))
-        .map(|l| format!("        {l}\n"))
-        .collect();
-    w.push_str(&declarations);
+    declare_restricted(w, c.len(), "        ");
     w.push_str("        if lo == 0.0 && hi == 1.0 {\n");
-    for (name, ci) in names.iter().zip(&c) {
-        writeln!(w, "            {name} = {ci};").ok();
+    for (i, ci) in c.iter().enumerate() {
+        writeln!(w, "            r{i} = {ci};").ok();
     }
     w.push_str("        } else {\n");
-    w.push_str(&body);
+    let names = restriction(w, &c, "lo", "hi", "            ");
     w.push_str("        }\n");
     // Sign variations of the piece, zeros skipped.
     w.push_str("        var v = 0u;\n        var last = 0.0;\n");
@@ -424,14 +396,7 @@ fn search_knot_insertion(w: &mut String, d: u32) {
     let n0 = d + 1;
     let window = 3 * n0;
     let knots = 4 * n0;
-    let params = (0..n0)
-        .map(|i| format!("c{i}: f32"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let args = (0..n0)
-        .map(|i| format!("c{i}"))
-        .collect::<Vec<_>>()
-        .join(", ");
+    let (_, params, args) = ray_scalars(d);
 
     value_registers(w, d);
     // As `accept` of shared/bernstein.wgsl.
@@ -662,7 +627,8 @@ pub fn clip(d: u32) -> String {
     for (i, name) in c.iter().enumerate() {
         writeln!(w, "    let {name} = coefficients[base + {i}u];").ok();
     }
-    for (i, r) in restriction(&mut w, &c, "a", "b").iter().enumerate() {
+    declare_restricted(&mut w, c.len(), "    ");
+    for (i, r) in restriction(&mut w, &c, "a", "b", "    ").iter().enumerate() {
         writeln!(w, "    coefficients[base + {i}u] = {r};").ok();
     }
     w.push_str("}\n");
@@ -671,36 +637,42 @@ pub fn clip(d: u32) -> String {
 
 /// Writes the restriction of the ray polynomial `c` (on [0, 1]) to [a, b] by two de Casteljau
 /// triangles in the order and arithmetic of `restrict_to` (`shared/bernstein.wgsl`), for
-/// [a, b] ≠ [0, 1], into `var`s `r0 … rd`, and returns their names. As `restrict_to`, the
+/// [a, b] ≠ [0, 1], into `r0 … rd` (declared by [`declare_restricted`]), and returns their
+/// names; `a` and `b` are WGSL names, `indent` the block's. As `restrict_to`, the
 /// second parameter is a ratio whose denominator is at least 1/2.
-fn restriction(w: &mut String, c: &[String], a: &str, b: &str) -> Vec<String> {
+fn restriction(w: &mut String, c: &[String], a: &str, b: &str, indent: &str) -> Vec<String> {
     let names: Vec<String> = (0..c.len()).map(|i| format!("r{i}")).collect();
-    for name in &names {
-        writeln!(w, "    var {name}: f32;").ok();
-    }
-    writeln!(w, "    if {b} >= 1.0 - {a} {{").ok();
-    let (left, _) = triangle(w, "        ", "l", c, b);
-    writeln!(w, "        let ratio = {a} / {b};").ok();
-    let (_, right) = triangle(w, "        ", "m", &left, "ratio");
+    let inner = format!("{indent}    ");
+    writeln!(w, "{indent}if {b} >= 1.0 - {a} {{").ok();
+    let (left, _) = triangle(w, &inner, "l", c, b);
+    writeln!(w, "{inner}let ratio = {a} / {b};").ok();
+    let (_, right) = triangle(w, &inner, "m", &left, "ratio");
     for (name, r) in names.iter().zip(&right) {
-        writeln!(w, "        {name} = {r};").ok();
+        writeln!(w, "{inner}{name} = {r};").ok();
     }
-    w.push_str("    } else {\n");
-    let (_, right) = triangle(w, "        ", "r", c, a);
-    writeln!(w, "        let ratio = ({b} - {a}) / (1.0 - {a});").ok();
-    let (left, _) = triangle(w, "        ", "q", &right, "ratio");
+    writeln!(w, "{indent}}} else {{").ok();
+    let (_, right) = triangle(w, &inner, "r", c, a);
+    writeln!(w, "{inner}let ratio = ({b} - {a}) / (1.0 - {a});").ok();
+    let (left, _) = triangle(w, &inner, "q", &right, "ratio");
     for (name, l) in names.iter().zip(&left) {
-        writeln!(w, "        {name} = {l};").ok();
+        writeln!(w, "{inner}{name} = {l};").ok();
     }
-    w.push_str("    }\n");
+    writeln!(w, "{indent}}}").ok();
     names
+}
+
+/// `var r0: f32; … var rd: f32;`, the names [`restriction`] assigns, for `n` coefficients.
+fn declare_restricted(w: &mut String, n: usize, indent: &str) {
+    for i in 0..n {
+        writeln!(w, "{indent}var r{i}: f32;").ok();
+    }
 }
 
 /// The fused pass of `finder` for degree `d` (1 ≤ d ≤ 32), everything in registers: the ray
 /// coefficients (as `pixel_coefficients`, the same sums in the same order), the clip interval
 /// and restriction (as [`clip`]) and the search (as [`roots`]), one pixel per invocation. It
 /// writes what the three passes write for later passes (the restricted coefficients, the
-/// interval, the root record). `None` for the finders without a generated search. Twins:
+/// interval, the root record). `None` outside degrees 1–32. Twins:
 /// those of the three passes.
 pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
     let search = search_functions(finder, d)?;
@@ -758,11 +730,8 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
         }
     }
     w.push_str("    if !(a == 0.0 && b == 1.0) {\n");
-    let mut inner = String::new();
-    let restricted = restriction(&mut inner, &c, "a", "b");
-    for line in inner.lines() {
-        writeln!(w, "    {line}").ok();
-    }
+    declare_restricted(&mut w, c.len(), "        ");
+    let restricted = restriction(&mut w, &c, "a", "b", "        ");
     for (name, r) in c.iter().zip(&restricted) {
         writeln!(w, "        {name} = {r};").ok();
     }
@@ -1001,7 +970,7 @@ mod tests {
     #[test]
     fn generated_kernels_validate_and_index_nothing() {
         for d in 1..=crate::layout::MAX_DEGREE {
-            for finder in super::FINDERS {
+            for finder in surfcast_core::RootFinder::ALL {
                 let text = super::roots(finder, d).expect("generated");
                 let search = &text[text.find("fn ").expect("search")
                     ..text.find("@compute").expect("entry point")];

@@ -687,12 +687,7 @@ impl Kernel {
             (_, Some((finder, SearchRole::Shadows | SearchRole::Layers))) => {
                 let library = crate::generated::search_library(finder, degree)?;
                 let text = format!("{library}\n#import {}\n", self.file());
-                Some((
-                    text,
-                    crate::generated::replaced_file(finder)
-                        .into_iter()
-                        .collect(),
-                ))
+                Some((text, vec![crate::generated::replaced_file(finder)]))
             }
             (_, None) => None,
         }

@@ -163,6 +163,15 @@ fn root_bound(c: &[f64], a: f64, b: f64, x: f64, tol: f64) -> f64 {
     tol + best
 }
 
+/// Pixel `q`'s ray polynomial (n coefficients) from the clip pass's f32 output, in f64 for
+/// the CPU twin.
+fn ray_of(clipped: &[f32], n: usize, q: usize) -> Vec<f64> {
+    clipped[q * n..(q + 1) * n]
+        .iter()
+        .map(|&x| f64::from(x))
+        .collect()
+}
+
 /// The clip pass's output for `scene`, as the roots pass sees it.
 fn roots_input(r: &Renderer, s: &Scene) -> (Frustum, FrustumForm, Vec<f32>, Vec<[f32; 2]>) {
     let (fr, form) = form_of(s);
@@ -215,10 +224,7 @@ fn roots_match_the_cpu_twin() {
                     continue;
                 }
                 searched += 1;
-                let c: Vec<f64> = clipped[q * n..(q + 1) * n]
-                    .iter()
-                    .map(|&x| f64::from(x))
-                    .collect();
+                let c = ray_of(&clipped, n, q);
                 let cpu = roots::smallest_root(&c, a, b, &settings, &mut scratch);
                 assert!(gpu[q].searched(), "{name} pixel {q}: not searched");
                 match (cpu.root, gpu[q].hit()) {
@@ -273,7 +279,7 @@ fn generated_searches_match_the_hand_written_kernels_bit_for_bit() {
     ] {
         let s = scene(name, 40, 32);
         let (fr, form, clipped, intervals) = roots_input(&generated, &s);
-        for finder in surfcast_gpu::generated::FINDERS {
+        for finder in RootFinder::ALL {
             for (tolerance, max_iterations) in [(1e-5, 300), (1e-7, 40), (1e-4, 4)] {
                 let settings = RootSettings {
                     finder,
@@ -300,7 +306,7 @@ fn generated_searches_match_the_hand_written_kernels_bit_for_bit() {
     let cases = planted_cubics();
     let coefficients: Vec<f32> = cases.iter().flatten().map(|&x| x as f32).collect();
     let intervals = vec![[0.0f32, 1.0]; cases.len()];
-    for finder in surfcast_gpu::generated::FINDERS {
+    for finder in RootFinder::ALL {
         for max_iterations in [3, 200] {
             let settings = RootSettings {
                 finder,
@@ -355,10 +361,7 @@ fn generated_searches_at_high_degree_agree_with_the_cpu_twin() {
                     continue;
                 }
                 searched += 1;
-                let c: Vec<f64> = clipped[q * n..(q + 1) * n]
-                    .iter()
-                    .map(|&x| f64::from(x))
-                    .collect();
+                let c = ray_of(&clipped, n, q);
                 let cpu = roots::smallest_root(&c, a, b, &settings, &mut RootScratch::default());
                 hits += usize::from(cpu.root.is_some());
                 if cpu.root.is_some() != gpu[q].hit() {
@@ -392,7 +395,7 @@ fn generated_kernels_give_the_hand_written_frames_bit_for_bit() {
         ("chmutov_octic", true),
         ("sarti_dodecic", false),
     ] {
-        for finder in surfcast_gpu::generated::FINDERS {
+        for finder in RootFinder::ALL {
             let mut s = scene(name, 40, 32);
             s.render.finder = finder;
             if effects {

@@ -233,10 +233,10 @@ impl Renderer {
             tile_rows,
             degree,
             inputs: [
-                padded(&terms).len(),
-                padded(&coefficients64).len(),
-                padded(&shadow_basis).len(),
-                padded(&tile_ranges).len(),
+                padded_len(&terms),
+                padded_len(&coefficients64),
+                padded_len(&shadow_basis),
+                padded_len(&tile_ranges),
             ],
         };
         let spare = self
@@ -340,8 +340,13 @@ impl Renderer {
 fn padded<T: Pod>(data: &[T]) -> Vec<u8> {
     let bytes: &[u8] = bytemuck::cast_slice(data);
     let mut padded = bytes.to_vec();
-    padded.resize(bytes.len().max(16).next_multiple_of(4), 0);
+    padded.resize(padded_len(data), 0);
     padded
+}
+
+/// The length of [`padded`]`(data)`, without the copy.
+fn padded_len<T: Pod>(data: &[T]) -> usize {
+    std::mem::size_of_val(data).max(16).next_multiple_of(4)
 }
 
 fn tile_count(width: u32, rows: u32) -> usize {

@@ -265,8 +265,6 @@ impl Renderer {
                     .map(|p| p.kernel)
                     .collect(),
             );
-            let all: Vec<Kernel> = passes.iter().map(|p| p.kernel).collect();
-            self.prepare_pipelines(&all, degree, &buffers.exponents);
             self.run(&per_frame, &buffers, &view, degree, &mut times)?;
             for row_offset in (0..frustum.height).step_by(tile_rows as usize) {
                 let rows = tile_rows.min(frustum.height - row_offset);

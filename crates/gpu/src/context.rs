@@ -61,7 +61,7 @@ impl Context {
         let sink = uncaptured.clone();
         device.on_uncaptured_error(Arc::new(move |e| {
             if let Ok(mut v) = sink.lock() {
-                v.push(e.to_string());
+                v.push(one_line(&e));
             }
         }));
         let lost = Arc::new(Mutex::new(None));
@@ -159,6 +159,19 @@ impl Context {
     }
 }
 
+/// A wgpu error on one line: wgpu writes the error and each of its causes on lines of their
+/// own ("Validation Error", blank, "Caused by:", indented causes), and surfcast's errors are
+/// one line each, so the causes follow the error after colons.
+pub(crate) fn one_line(error: &wgpu::Error) -> String {
+    error
+        .to_string()
+        .lines()
+        .map(str::trim)
+        .filter(|line| !line.is_empty() && *line != "Caused by:")
+        .collect::<Vec<_>>()
+        .join(": ")
+}
+
 /// The adapter the environment chooses (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`,
 /// `WGPU_POWER_PREF`), without a device.
 ///
@@ -166,10 +179,8 @@ impl Context {
 /// asked: GL adapters are refused anyway, and initialising EGL costs tens of milliseconds.
 ///
 /// Headless, with `XDG_RUNTIME_DIR` unset, Mesa's implicit Vulkan layer `device_select`
-/// connects to Wayland and libwayland prints "error: XDG_RUNTIME_DIR is invalid or not set
-/// in the environment." twice per instance. Only the environment turns it off (set
-/// `XDG_RUNTIME_DIR`, or `NODEVICE_SELECT=1`), which a library cannot change safely once
-/// other threads run; the CLI does it first thing in `main`.
+/// would make libwayland print "error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment." twice per instance: [`crate::quiet_wayland`] drops that one message.
 async fn adapter_from_env() -> Result<wgpu::Adapter, GpuError> {
     let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
     if std::env::var_os("WGPU_BACKEND").is_none() {
@@ -181,6 +192,7 @@ async fn adapter_from_env() -> Result<wgpu::Adapter, GpuError> {
 async fn adapter_on(descriptor: wgpu::InstanceDescriptor) -> Result<wgpu::Adapter, GpuError> {
     check_backend_env().map_err(GpuError::NoAdapter)?;
     let instance = wgpu::Instance::new(descriptor);
+    crate::quiet_wayland::quiet_headless_wayland();
     match std::env::var("WGPU_ADAPTER_NAME") {
         Ok(name) => {
             let wanted = name.to_lowercase();

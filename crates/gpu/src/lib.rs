@@ -21,6 +21,7 @@ pub mod generated;
 pub mod graph;
 pub mod layout;
 mod present;
+mod quiet_wayland;
 mod renderer;
 mod reuse;
 pub mod roofline;

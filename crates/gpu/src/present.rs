@@ -36,6 +36,12 @@ impl Renderer {
     /// of the scene's size with `COPY_DST` usage, created on this renderer's device. The width
     /// must be a multiple of [`TEXTURE_WIDTH_ALIGNMENT`] and the image must fit one tile.
     /// Returns the stage timings and the iteration statistics.
+    ///
+    /// # Errors
+    /// Besides the frame's own errors: a texture of the wrong size or of another device
+    /// ([`GpuError::Validation`], naming both devices). A texture of another wgpu *instance*
+    /// cannot be told apart through wgpu's API (its ids are per instance, and wgpu-core
+    /// panics on an unknown one), so `target` must come from this renderer's instance.
     pub fn render_to_texture(
         &self,
         scene: &Scene,
@@ -56,16 +62,7 @@ impl Renderer {
         if self.options().cpu_texture_frames {
             let fast = surfcast_core::render_fast_with(scene, &Default::default())?;
             let t = Instant::now();
-            self.context().queue.write_texture(
-                target.as_image_copy(),
-                &fast.frame.rgba,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(4 * width),
-                    rows_per_image: Some(height),
-                },
-                target.size(),
-            );
+            self.upload(&fast.frame.rgba, target)?;
             let mut timings = fast.frame.timings;
             timings.push(StageTiming {
                 stage: "upload",
@@ -86,16 +83,7 @@ impl Renderer {
         let (risk_seconds, fallback) = self.f64_fallback(scene, &form, &frustum)?;
         if let Some(frame) = fallback {
             // f32 cannot resolve the view: the f64 CPU frame is uploaded instead.
-            self.context().queue.write_texture(
-                target.as_image_copy(),
-                &frame.rgba,
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(4 * width),
-                    rows_per_image: Some(height),
-                },
-                target.size(),
-            );
+            self.upload(&frame.rgba, target)?;
             return Ok(TextureFrame {
                 timings: frame.timings,
                 stats: frame.stats,
@@ -161,6 +149,24 @@ impl Renderer {
             timings,
             stats,
             remedy: None,
+        })
+    }
+
+    /// Writes an RGBA8 image of `target`'s size into it, inside the renderer's error scopes
+    /// so that a texture of another device is an error rather than an uncaptured one.
+    fn upload(&self, rgba: &[u8], target: &wgpu::Texture) -> Result<(), GpuError> {
+        self.scoped(|| {
+            self.context().queue.write_texture(
+                target.as_image_copy(),
+                rgba,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * target.width()),
+                    rows_per_image: Some(target.height()),
+                },
+                target.size(),
+            );
+            Ok(())
         })
     }
 }

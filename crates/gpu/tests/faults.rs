@@ -142,3 +142,71 @@ fn frames_beyond_the_buffer_limits_are_tiled_or_refused() {
         .expect_err("a single pass cannot tile");
     assert!(matches!(err, GpuError::ImageTooLarge(_)), "{err:?}");
 }
+
+/// A 64×16 RGBA texture on `device` that a texture frame can be copied into.
+fn texture_on(device: &wgpu::Device) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("target texture"),
+        size: wgpu::Extent3d {
+            width: 64,
+            height: 16,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8Unorm,
+        usage: wgpu::TextureUsages::COPY_DST | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    })
+}
+
+/// A texture made by another device (here another instance's) is refused with an error, not
+/// a panic inside wgpu.
+#[test]
+fn a_texture_of_another_device_is_an_error() {
+    let Some(ctx) = testing::context_or_skip("a_texture_of_another_device_is_an_error") else {
+        return;
+    };
+    // Two devices of one instance: a texture of another instance cannot be detected (see
+    // `render_to_texture`).
+    let _ = ctx;
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter =
+        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .expect("adapter");
+    let device = |label| {
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some(label),
+            required_features: wgpu::Features::TIMESTAMP_QUERY,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .expect("device");
+        Context::from_device(device, queue, adapter.get_info())
+    };
+    let (ctx, other) = (device("renderer's"), device("other"));
+    let scene = small("torus", 64, 16);
+    // Both ways a frame reaches the texture: the kernels' copy, and the upload of a CPU frame.
+    for cpu_texture_frames in [false, true] {
+        let options = RendererOptions {
+            cpu_texture_frames,
+            ..RendererOptions::gpu_only()
+        };
+        let renderer = Renderer::new(&ctx, options).expect("shaders");
+        let err = renderer
+            .render_to_texture(&scene, &texture_on(&other.device))
+            .expect_err("another device's texture");
+        let message = err.to_string();
+        assert!(!message.contains('\n'), "one line: {message}");
+        assert!(
+            message.contains("other") && message.contains("renderer's"),
+            "{message}"
+        );
+        // The renderer's own device is unharmed.
+        renderer
+            .render_to_texture(&scene, &texture_on(&ctx.device))
+            .expect("own texture");
+    }
+}

@@ -351,10 +351,10 @@ impl Renderer {
             return Err(e);
         }
         if let Some(e) = oom {
-            return Err(GpuError::OutOfMemory(e.to_string()));
+            return Err(GpuError::OutOfMemory(crate::context::one_line(&e)));
         }
         if let Some(e) = validation {
-            return Err(GpuError::Validation(e.to_string()));
+            return Err(GpuError::Validation(crate::context::one_line(&e)));
         }
         if let Some(e) = self.context.take_uncaptured() {
             return Err(GpuError::Validation(e));

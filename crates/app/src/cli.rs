@@ -9,8 +9,8 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use surfcast_core::output::StagedFile;
-use surfcast_core::scene::SceneDescription;
-use surfcast_core::{RootFinder, Scene, gallery};
+use surfcast_core::scene::{SceneDescription, SceneOverrides, parse_triple};
+use surfcast_core::{Scene, gallery};
 
 /// How a run failed.
 pub enum Failure {
@@ -134,6 +134,10 @@ struct RenderArgs {
 
 /// Scene fields that can be set from the command line (they replace the scene's values).
 #[derive(Args, Debug, Default)]
+#[command(
+    after_help = "On/off flags such as --fog also take =true or =false, and --no-NAME turns \
+                  one off (--no-fog)."
+)]
 pub(crate) struct Overrides {
     /// The surface's equation, e.g. "x^2+y^2+z^2-1" or "x^2 = y^2*z". With a scene file or
     /// --gallery it replaces the scene's equation; the scene's camera, clip and the rest stay.
@@ -149,189 +153,20 @@ pub(crate) struct Overrides {
     /// Image size (for `view`: the window's size).
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     size: Option<(u32, u32)>,
-    /// The camera's position, in the equation's coordinates (default: the target moved back
-    /// along +z by 3 clip radii).
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
-    eye: Option<[f64; 3]>,
-    /// The point the camera looks at, the image's centre (default: the clip centre).
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
-    target: Option<[f64; 3]>,
-    /// The direction that is up in the image; it need not be at right angles to the view
-    /// (default: 0,1,0).
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
-    up: Option<[f64; 3]>,
-    /// Vertical field of view in degrees (between the top and bottom rows' rays).
-    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
-    fov: Option<f64>,
-    /// Radius of the clip sphere, in the equation's units: only the surface inside is drawn
-    /// (default: 2; gallery scenes set their own).
-    #[arg(long, value_name = "R", allow_negative_numbers = true)]
-    clip_radius: Option<f64>,
-    /// Centre of the clip sphere; f is expanded about it (default: the origin).
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
-    clip_center: Option<[f64; 3]>,
-    /// Lowest corner of a clip box (with --clip-max; implies --clip-kind box).
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
-    clip_min: Option<[f64; 3]>,
-    /// Highest corner of a clip box (with --clip-min; implies --clip-kind box).
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vec3, allow_hyphen_values = true)]
-    clip_max: Option<[f64; 3]>,
+    /// The scene's sections' keys, a flag each (`--eye`, `--clip-radius`, `--fog`, …).
+    #[command(flatten)]
+    scene: SceneOverrides,
     /// Colour of the side ∇f points to, sRGB in [0, 1].
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_triple, help_heading = "Materials")]
     front_color: Option<[f64; 3]>,
     /// Colour of the other side, sRGB in [0, 1] (default: 0.36,0.56,0.86, a blue).
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_triple, help_heading = "Materials")]
     back_color: Option<[f64; 3]>,
-    /// Colour of pixels that miss the surface, sRGB in [0, 1] (default: 1,1,1, white).
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
-    background: Option<[f64; 3]>,
-    /// What the image shows: the shaded surface, or depth, normals, iterations or flags.
-    #[arg(long, value_enum)]
-    mode: Option<ModeArg>,
-    /// Top row's colour of a vertical background gradient down to --background.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
-    background_top: Option<[f64; 3]>,
-    /// Clip region: sphere (default), box (with --clip-min and --clip-max, or the scene's
-    /// clip.min and clip.max) or none. Choosing one drops the other shape's keys.
-    #[arg(long, value_enum)]
-    clip_kind: Option<ClipKindArg>,
     /// Every light casts hard shadows; `--no-shadows` turns them all off.
-    #[arg(long, overrides_with = "no_shadows")]
+    #[arg(long, overrides_with = "no_shadows", help_heading = "Lights")]
     shadows: bool,
     #[arg(long, hide = true)]
     no_shadows: bool,
-    /// Blend every surface layer along each ray with its side's alpha; `--no-transparency`
-    /// turns it off.
-    #[arg(long, overrides_with = "no_transparency")]
-    transparency: bool,
-    #[arg(long, hide = true)]
-    no_transparency: bool,
-    /// How each ray's first root is found (default: knot-insertion). The CPU fast path
-    /// searches by its own exact packet method whichever exact finder is named.
-    #[arg(long, value_enum)]
-    root_finder: Option<FinderArg>,
-    /// Root-finder tolerance in the frustum's w (0 = near, 1 = far).
-    #[arg(long, allow_negative_numbers = true)]
-    tolerance: Option<f64>,
-    /// Most steps of the root search per ray; a ray that reaches it is counted as stopped at
-    /// the cap (default: 200).
-    #[arg(long, value_name = "N")]
-    max_iterations: Option<u32>,
-    /// Steps of `--root-finder sign-marching`.
-    #[arg(long, value_name = "N")]
-    marching_steps: Option<u32>,
-    /// Precision of the GPU's roots: f32, or f32 polished in f64 (the default, where the
-    /// device has SHADER_F64).
-    #[arg(long, value_enum)]
-    gpu_precision: Option<PrecisionArg>,
-    /// Flag singular points (and highlight them); `--no-singularities` turns it off.
-    #[arg(long, overrides_with = "no_singularities")]
-    singularities: bool,
-    #[arg(long, hide = true)]
-    no_singularities: bool,
-    /// ε of the singularity test, relative to the size of the view frustum form.
-    #[arg(long, value_name = "EPS")]
-    singular_epsilon: Option<f64>,
-    /// sRGB highlight of singular pixels.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_vec3)]
-    singular_color: Option<[f64; 3]>,
-    /// Depth cueing: hits fade towards the fog colour (the background unless the scene sets
-    /// `effects.fog_color`) with depth; `--no-fog` turns it off.
-    #[arg(long, overrides_with = "no_fog")]
-    fog: bool,
-    #[arg(long, hide = true)]
-    no_fog: bool,
-    /// Antialias silhouettes and creases; `--no-antialias` turns it off.
-    #[arg(long, overrides_with = "no_antialias")]
-    antialias: bool,
-    #[arg(long, hide = true)]
-    no_antialias: bool,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum ModeArg {
-    /// The lit surface (the default).
-    Shaded,
-    /// Depth as grey, near light and far dark.
-    Depth,
-    /// Normals as colours, (n + 1) / 2 per channel.
-    Normals,
-    /// The root finder's iterations per pixel, as a heat map.
-    Iterations,
-    /// Per-pixel flags (hit, back, singular, edge) as colours.
-    Flags,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum PrecisionArg {
-    /// Roots in f32 only.
-    F32,
-    /// Roots in f32, each hit polished by Newton steps in f64 (where the device has f64).
-    F64Polish,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum ClipKindArg {
-    /// A sphere: --clip-center, --clip-radius.
-    Sphere,
-    /// An axis-aligned box: --clip-min, --clip-max.
-    Box,
-    /// No clipping: the frustum between the near and far planes.
-    None,
-}
-
-impl From<ClipKindArg> for surfcast_core::scene::ClipKind {
-    fn from(k: ClipKindArg) -> Self {
-        match k {
-            ClipKindArg::Sphere => surfcast_core::scene::ClipKind::Sphere,
-            ClipKindArg::Box => surfcast_core::scene::ClipKind::Box,
-            ClipKindArg::None => surfcast_core::scene::ClipKind::None,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum FinderArg {
-    /// Mørken–Reimers knot insertion: exact, converges quadratically.
-    KnotInsertion,
-    /// Bézier subdivision at the control polygon's first zero: exact, fewest steps.
-    BezierSubdivision,
-    /// Sign-variation isolation, then Illinois regula falsi: exact.
-    Hybrid,
-    /// Fixed steps looking for a sign change (--marching-steps): the baseline, not exact
-    /// (misses roots without a sign change between steps).
-    SignMarching,
-}
-
-impl From<FinderArg> for RootFinder {
-    fn from(f: FinderArg) -> Self {
-        match f {
-            FinderArg::KnotInsertion => RootFinder::KnotInsertion,
-            FinderArg::BezierSubdivision => RootFinder::BezierSubdivision,
-            FinderArg::Hybrid => RootFinder::Hybrid,
-            FinderArg::SignMarching => RootFinder::SignMarching,
-        }
-    }
-}
-
-fn parse_numbers<const N: usize>(s: &str, what: &str) -> Result<[f64; N], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let bad = || format!("expected {what}");
-    if parts.len() != N {
-        return Err(bad());
-    }
-    let mut out = [0.0; N];
-    for (o, p) in out.iter_mut().zip(parts) {
-        *o = p.parse::<f64>().map_err(|_| bad())?;
-        if !o.is_finite() {
-            return Err(bad());
-        }
-    }
-    Ok(out)
-}
-
-fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
-    parse_numbers::<3>(s, "three comma-separated numbers X,Y,Z")
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -384,9 +219,50 @@ fn parse_param(s: &str) -> Result<(String, ParamValue), String> {
     Ok((name.to_string(), value))
 }
 
+/// The scene's on/off keys are flags with an optional value (`--fog`, `--fog=false`), derived
+/// from the scene's sections; clap has no `--no-` form, so `--no-NAME` becomes
+/// `--NAME=false` here for every such flag of the command, up to a `--`.
+fn negations_spelled_out(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
+    use clap::CommandFactory as _;
+    let cli = Cli::command();
+    let toggles: std::collections::BTreeSet<String> = cli
+        .get_subcommands()
+        .flat_map(|sub| sub.get_arguments())
+        .filter(|a| is_toggle(a))
+        .filter_map(|a| a.get_long().map(str::to_string))
+        .collect();
+    let mut after_separator = false;
+    args.into_iter()
+        .map(|arg| {
+            after_separator |= arg == "--";
+            let negated = arg
+                .to_str()
+                .and_then(|a| a.strip_prefix("--no-"))
+                .filter(|name| !after_separator && toggles.contains(*name));
+            match negated {
+                Some(name) => format!("--{name}=false").into(),
+                None => arg,
+            }
+        })
+        .collect()
+}
+
+/// An on/off flag: its value is optional and is `true` or `false`.
+fn is_toggle(arg: &clap::Arg) -> bool {
+    let values: Vec<String> = arg
+        .get_possible_values()
+        .iter()
+        .map(|v| v.get_name().to_string())
+        .collect();
+    arg.get_num_args()
+        .is_some_and(|n| n.min_values() == 0 && n.max_values() == 1)
+        && values == ["true", "false"]
+}
+
 /// Parses `args` and runs the command.
 pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
-    let cli = match Cli::try_parse_from(args) {
+    let args = negations_spelled_out(args);
+    let cli = match Cli::try_parse_from(&args) {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -400,9 +276,17 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
             }
             let rendered = e.render().to_string();
             let first = rendered.lines().next().unwrap_or("error: bad arguments");
-            return Err(Failure::Usage(format!(
-                "surfcast: {first} (see surfcast --help)"
-            )));
+            // Point at the help that lists the flag: the subcommand's, where there is one.
+            use clap::CommandFactory as _;
+            let command = Cli::command();
+            let sub = args.iter().skip(1).find_map(|a| {
+                let a = a.to_str()?;
+                command.find_subcommand(a).map(|s| s.get_name().to_string())
+            });
+            let help = sub.map_or("surfcast --help".to_string(), |s| {
+                format!("surfcast help {s}")
+            });
+            return Err(Failure::Usage(format!("surfcast: {first} (see {help})")));
         }
     };
     init_logging(cli.quiet, cli.verbose);
@@ -566,43 +450,7 @@ pub(crate) fn load_scene_parts(
         d.image.width = Some(w);
         d.image.height = Some(h);
     }
-    let set = |slot: &mut Option<[f64; 3]>, v: Option<[f64; 3]>| {
-        if v.is_some() {
-            *slot = v;
-        }
-    };
-    set(&mut d.camera.eye, o.eye);
-    set(&mut d.camera.target, o.target);
-    set(&mut d.camera.up, o.up);
-    // A shape chosen here replaces the scene's: the other shape's keys go with it.
-    let kind = o
-        .clip_kind
-        .or_else(|| (o.clip_min.is_some() || o.clip_max.is_some()).then_some(ClipKindArg::Box));
-    if let Some(k) = kind {
-        d.clip.kind = Some(k.into());
-        if k == ClipKindArg::Box {
-            d.clip.center = None;
-            d.clip.radius = None;
-        } else {
-            d.clip.min = None;
-            d.clip.max = None;
-        }
-    }
-    set(&mut d.clip.min, o.clip_min);
-    set(&mut d.clip.max, o.clip_max);
-    set(&mut d.clip.center, o.clip_center);
-    set(&mut d.image.background, o.background);
-    set(&mut d.image.background_top, o.background_top);
-    if let Some(m) = o.mode {
-        use surfcast_core::frame::ViewMode;
-        d.image.mode = Some(match m {
-            ModeArg::Shaded => ViewMode::Shaded,
-            ModeArg::Depth => ViewMode::Depth,
-            ModeArg::Normals => ViewMode::Normals,
-            ModeArg::Iterations => ViewMode::Iterations,
-            ModeArg::Flags => ViewMode::Flags,
-        });
-    }
+    o.scene.apply(&mut d)?;
     if o.shadows || o.no_shadows {
         if d.lights.is_empty() {
             d.lights = surfcast_core::shade::Light::defaults();
@@ -611,53 +459,11 @@ pub(crate) fn load_scene_parts(
             l.shadows = o.shadows;
         }
     }
-    if o.transparency || o.no_transparency {
-        d.effects.transparency = Some(o.transparency);
-    }
-    if o.fov.is_some() {
-        d.camera.fov_y_deg = o.fov;
-    }
-    if o.clip_radius.is_some() {
-        d.clip.radius = o.clip_radius;
-    }
     if let Some(c) = o.front_color {
         d.materials.front.get_or_insert_default().color = Some(c);
     }
     if let Some(c) = o.back_color {
         d.materials.back.get_or_insert_default().color = Some(c);
-    }
-    if let Some(f) = o.root_finder {
-        d.render.root_finder = Some(f.into());
-    }
-    if o.tolerance.is_some() {
-        d.render.tolerance = o.tolerance;
-    }
-    if o.max_iterations.is_some() {
-        d.render.max_iterations = o.max_iterations;
-    }
-    if o.marching_steps.is_some() {
-        d.render.marching_steps = o.marching_steps;
-    }
-    if let Some(p) = o.gpu_precision {
-        d.render.gpu_precision = Some(match p {
-            PrecisionArg::F32 => surfcast_core::scene::GpuPrecision::F32,
-            PrecisionArg::F64Polish => surfcast_core::scene::GpuPrecision::F64Polish,
-        });
-    }
-    if o.singularities || o.no_singularities {
-        d.effects.singularities = Some(o.singularities);
-    }
-    if o.fog || o.no_fog {
-        d.effects.fog = Some(o.fog);
-    }
-    if o.antialias || o.no_antialias {
-        d.effects.antialias = Some(o.antialias);
-    }
-    if o.singular_epsilon.is_some() {
-        d.effects.singular_epsilon = o.singular_epsilon;
-    }
-    if o.singular_color.is_some() {
-        d.effects.singular_color = o.singular_color;
     }
     Ok(Scene::new(d, &origin)?)
 }
@@ -1008,6 +814,66 @@ pub(crate) fn renderer_for(
 #[cfg(test)]
 mod tests {
     use clap::CommandFactory as _;
+    use clap::{Args as _, FromArgMatches as _};
+    use surfcast_core::scene::{SceneDescription, SceneOverrides};
+
+    /// Every flag derived from the scene's sections reaches the scene: given a value, it
+    /// changes the description (a flag whose section were left out of the overlay would not).
+    #[test]
+    fn every_scene_flag_sets_its_key() {
+        let command = SceneOverrides::augment_args(clap::Command::new("flags"));
+        let flags: Vec<&clap::Arg> = command.get_arguments().collect();
+        assert!(flags.len() >= 25, "{} scene flags", flags.len());
+        for arg in flags {
+            let long = arg.get_long().expect("a long flag");
+            let value = match arg.get_value_names().map(|v| v[0].as_str()) {
+                _ if super::is_toggle(arg) => None,
+                Some("X,Y,Z" | "R,G,B") => Some("0.5,0.25,0.125".to_string()),
+                _ => Some(match arg.get_possible_values().last() {
+                    Some(v) => v.get_name().to_string(),
+                    None => "3".to_string(),
+                }),
+            };
+            let mut argv = vec!["flags".to_string(), format!("--{long}")];
+            argv.extend(value);
+            let matches = command.clone().try_get_matches_from(&argv).expect("parse");
+            let overrides = SceneOverrides::from_arg_matches(&matches).expect("overrides");
+            let mut d = SceneDescription::from_equation("x");
+            let before = d.clone();
+            overrides.apply(&mut d).expect("apply");
+            assert_ne!(d, before, "--{long} changed nothing");
+        }
+    }
+
+    /// `--no-NAME` is `--NAME=false` for the on/off flags only, and not after `--`.
+    #[test]
+    fn negations_are_spelled_out_for_toggles_only() {
+        let spelled = super::negations_spelled_out(
+            [
+                "surfcast",
+                "render",
+                "--no-fog",
+                "--no-apng",
+                "--fog",
+                "--",
+                "--no-fog",
+            ]
+            .map(std::ffi::OsString::from),
+        );
+        assert_eq!(
+            spelled,
+            [
+                "surfcast",
+                "render",
+                "--fog=false",
+                "--no-apng",
+                "--fog",
+                "--",
+                "--no-fog"
+            ]
+            .map(std::ffi::OsString::from)
+        );
+    }
 
     /// Every flag of every subcommand says what it does (and `--root-finder` what each value
     /// does): `surfcast help render` once listed eight flags with no text.
@@ -1026,7 +892,8 @@ mod tests {
                     "{} --{name}: no help",
                     sub.get_name()
                 );
-                let values = if arg.get_action().takes_values() {
+                // On/off flags' values are `true` and `false`, which need no words.
+                let values = if arg.get_action().takes_values() && !super::is_toggle(arg) {
                     arg.get_possible_values()
                 } else {
                     Vec::new()

@@ -92,21 +92,73 @@ pub fn frame_epsilon(effects: &Effects, frustum: &Frustum) -> f64 {
     effects.singular_epsilon / f64::from(frustum.width.max(frustum.height) - 1)
 }
 
-/// The `[effects]` section of a scene file.
+/// The `[effects]` section of a scene file. With the `cli` feature each key is also a flag
+/// of the `surfcast` command (an on/off key is `--fog`, `--fog=false` or `--no-fog`), with the
+/// doc comment as its help.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct EffectsSection {
+    /// Flag singular points and highlight them (default: off).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL")
+    )]
     pub singularities: Option<bool>,
+    /// ε_px of the singularity test, relative to the size of the view frustum form and per
+    /// pixel (default: 0.75).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "EPS", allow_negative_numbers = true)
+    )]
     pub singular_epsilon: Option<f64>,
+    /// sRGB highlight of singular pixels, in [0, 1] (default: 0.9,0.1,0.45).
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "R,G,B", value_parser = crate::scene::parse_triple)
+    )]
     pub singular_color: Option<[f64; 3]>,
+    /// Antialias silhouettes and creases (default: off).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL")
+    )]
     pub antialias: Option<bool>,
+    /// Neighbouring hits whose unit normals have n1·n2 below this are a crease, for
+    /// antialiasing (default: 0.5).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "COS", allow_negative_numbers = true)
+    )]
     pub crease_cos: Option<f64>,
+    /// Depth cueing: hits fade towards the fog colour with depth (default: off).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL")
+    )]
     pub fog: Option<bool>,
+    /// The colour hits fade towards with depth, sRGB in [0, 1] (default: the background).
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "R,G,B", value_parser = crate::scene::parse_triple)
+    )]
     pub fog_color: Option<[f64; 3]>,
+    /// Fraction of the fog colour at the far plane (default: 0.7).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "F", allow_negative_numbers = true)
+    )]
     pub fog_density: Option<f64>,
+    /// Blend every surface layer along each ray with its side's alpha (default: off).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL")
+    )]
     pub transparency: Option<bool>,
+    /// Most surface layers blended per pixel with transparency (default: 8).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub layers: Option<u32>,
 }
 

@@ -22,13 +22,18 @@ use crate::bernstein;
 
 /// Which root finder to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum RootFinder {
+    /// Mørken–Reimers knot insertion: exact, converges quadratically.
     #[default]
     KnotInsertion,
+    /// Bézier subdivision at the control polygon's first zero: exact, fewest steps.
     BezierSubdivision,
+    /// Sign-variation isolation, then Illinois regula falsi: exact.
     Hybrid,
-    /// `marching_steps` equal steps (not exact).
+    /// `marching_steps` equal steps looking for a sign change: the baseline, not exact
+    /// (misses roots without a sign change between steps).
     SignMarching,
 }
 

@@ -40,6 +40,9 @@
 //! Unknown keys are errors that name the key and the file.
 
 pub mod jsurf;
+pub(crate) mod overrides;
+
+pub use overrides::{SceneOverrides, parse_triple};
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -60,8 +63,10 @@ pub const SCENE_KEYWORD: &str = "surfcast-scene";
 
 /// What the image shows: the shaded surface, or one of the numbers behind it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum ViewMode {
+    /// The lit surface (the default).
     #[default]
     Shaded,
     /// Forward depth: white at the near plane, black at the far plane.
@@ -149,42 +154,95 @@ pub struct SurfaceSection {
     pub note: Option<String>,
 }
 
+/// `[camera]`. With the `cli` feature each key is also a flag of the `surfcast` command, with
+/// the doc comment as its help (so a new key is one edit here).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct CameraSection {
-    /// Default: the target moved back along +z by 3 clip radii.
+    /// The camera's position, in the equation's coordinates (default: the target moved back
+    /// along +z by 3 clip radii).
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)
+    )]
     pub eye: Option<[f64; 3]>,
-    /// Default: the clip centre.
+    /// The point the camera looks at, the image's centre (default: the clip centre).
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)
+    )]
     pub target: Option<[f64; 3]>,
-    /// Default: +y.
+    /// The direction that is up in the image; it need not be at right angles to the view
+    /// (default: 0,1,0).
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)
+    )]
     pub up: Option<[f64; 3]>,
-    /// Default: the clip sphere fills 90% of the image height.
+    /// Vertical field of view in degrees, between the top and bottom rows' rays (default:
+    /// the clip sphere fills 90% of the image height).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long = "fov", value_name = "DEG", allow_negative_numbers = true)
+    )]
     pub fov_y_deg: Option<f64>,
 }
 
+/// `[clip]` (flags `--clip-kind`, `--clip-center`, …; see [`CameraSection`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct ClipSection {
-    /// Default: a sphere.
+    /// Clip region: sphere (default), box (with min and max) or none. Choosing one from
+    /// outside the scene file (a flag, [`SceneOverrides`]) drops the other shape's keys.
+    #[cfg_attr(
+        feature = "cli",
+        arg(long = "clip-kind", id = "clip_kind", value_name = "KIND")
+    )]
     pub kind: Option<ClipKind>,
-    /// Sphere and no clipping: the bounding sphere's centre; default the origin.
+    /// Centre of the clip sphere (with no clipping: of the sphere whose near and far planes
+    /// bound the view); f is expanded about it (default: the origin).
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long = "clip-center", id = "clip_center", value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)
+    )]
     pub center: Option<[f64; 3]>,
-    /// Sphere and no clipping: its radius; default 2.
+    /// Radius of the clip sphere, in the equation's units: only the surface inside is drawn
+    /// (default: 2; gallery scenes set their own).
+    #[cfg_attr(
+        feature = "cli",
+        arg(
+            long = "clip-radius",
+            id = "clip_radius",
+            value_name = "R",
+            allow_negative_numbers = true
+        )
+    )]
     pub radius: Option<f64>,
-    /// Box: its lowest corner.
+    /// Lowest corner of a clip box (implies the box).
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long = "clip-min", id = "clip_min", value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)
+    )]
     pub min: Option<[f64; 3]>,
-    /// Box: its highest corner.
+    /// Highest corner of a clip box (implies the box).
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long = "clip-max", id = "clip_max", value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)
+    )]
     pub max: Option<[f64; 3]>,
 }
 
 /// `[clip] kind`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum ClipKind {
     /// Only the part inside the sphere (center, radius) is drawn, as in SURFER.
@@ -197,37 +255,71 @@ pub enum ClipKind {
     None,
 }
 
+/// `[image]` (flags `--background`, `--mode`, …; the size is the command's `--size WxH`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct ImageSection {
     /// Default 512.
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub width: Option<u32>,
     /// Default 512.
+    #[cfg_attr(feature = "cli", arg(skip))]
     pub height: Option<u32>,
-    /// sRGB in [0, 1]; default white. With `background_top`, the colour of the bottom row.
+    /// Colour of pixels that miss the surface, sRGB in [0, 1] (default: 1,1,1, white); with
+    /// a background top, the bottom row's colour.
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "R,G,B", value_parser = parse_triple, allow_hyphen_values = true)
+    )]
     pub background: Option<[f64; 3]>,
-    /// A vertical gradient: the top row's colour, blended to `background` in linear light.
+    /// Top row's colour of a vertical background gradient down to the background, sRGB in
+    /// [0, 1], blended in linear light.
     #[serde(default, deserialize_with = "crate::triple::option")]
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "R,G,B", value_parser = parse_triple, allow_hyphen_values = true)
+    )]
     pub background_top: Option<[f64; 3]>,
-    /// What the image shows: "shaded" (default), "depth", "normals", "iterations", "flags".
+    /// What the image shows: the shaded surface (default), or depth, normals, iterations or
+    /// flags.
+    #[cfg_attr(feature = "cli", arg(long))]
     pub mode: Option<ViewMode>,
 }
 
+/// `[render]` (flags `--root-finder`, `--tolerance`, …).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct RenderSection {
+    /// How each ray's first root is found (default: knot insertion). The CPU fast path
+    /// searches by its own exact packet method whichever exact finder is named.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "FINDER"))]
     pub root_finder: Option<RootFinder>,
+    /// Root-finder tolerance in the frustum's w, 0 at the near plane and 1 at the far one
+    /// (default: 1e-9).
+    #[cfg_attr(
+        feature = "cli",
+        arg(long, value_name = "W", allow_negative_numbers = true)
+    )]
     pub tolerance: Option<f64>,
+    /// Most steps of the root search per ray; a ray that reaches it is counted as stopped at
+    /// the cap (default: 200).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub max_iterations: Option<u32>,
-    /// Steps of `root_finder = "sign_marching"`.
+    /// Steps of the sign-marching finder (default: 64).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "N"))]
     pub marching_steps: Option<u32>,
-    /// Precision of the GPU's roots (the CPU renderer is f64 throughout).
+    /// Precision of the GPU's roots: f32, or f32 polished in f64 (the default, where the
+    /// device has SHADER_F64).
+    #[cfg_attr(feature = "cli", arg(long, value_name = "PRECISION"))]
     pub gpu_precision: Option<GpuPrecision>,
 }
 
 /// `[render] gpu_precision`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum GpuPrecision {
     /// Roots in f32 only.

@@ -1,7 +1,8 @@
 // `search(ray, d)`: the smallest root of a ray polynomial on [ray.a, ray.b] by Mørken–Reimers
 // knot insertion (Math. Comp. 76, 2007; DESIGN §1.5), in f32, with the dials of `view`. Twin:
 // surfcast_core::roots::knot_insertion, which documents the method, the safe left and right
-// drops that keep the window within WINDOW entries, and the stopping rules mirrored here.
+// drops that keep the window within WINDOW entries, the restart on a piece when the window is
+// stuck, and the stopping rules mirrored here.
 
 #import shared/layout.wgsl
 #import shared/bernstein.wgsl
@@ -14,6 +15,24 @@ fn knot_average(t: ptr<function, array<f32, WINDOW_KNOTS>>, k: u32, d: u32) -> f
         sum += (*t)[j];
     }
     return sum / f32(d);
+}
+
+// The window := p on [lo, hi] ⊆ [a, b] (ray.c is p on [a, b]), knots lo and hi d + 1 times.
+fn restart_on(
+    ray: RayInput,
+    lo: f32,
+    hi: f32,
+    n0: u32,
+    c: ptr<function, array<f32, WINDOW>>,
+    t: ptr<function, array<f32, WINDOW_KNOTS>>,
+) {
+    var piece = ray.c;
+    restrict_to(&piece, n0, (lo - ray.a) / (ray.b - ray.a), (hi - ray.a) / (ray.b - ray.a));
+    for (var i = 0u; i < n0; i++) {
+        (*c)[i] = piece[i];
+        (*t)[i] = lo;
+        (*t)[n0 + i] = hi;
+    }
 }
 
 fn search(ray: RayInput, d: u32) -> RootOut {
@@ -35,9 +54,22 @@ fn search(ray: RayInput, d: u32) -> RootOut {
     var has_previous = false;
     var truncated = false;
     var iterations = 0u;
+    // The piece [a, hi] the window started from; [rest, b] is still to search (none if rest = b).
+    var hi = b;
+    var rest = b;
     loop {
         var k = first_sign_change(&c, n);
         if k == n {
+            if rest < b {
+                restart_on(ray, rest, b, n0, &c, &t);
+                n = n0;
+                hi = b;
+                rest = b;
+                has_previous = false;
+                truncated = false;
+                iterations++;
+                continue;
+            }
             return missed(iterations);
         }
         var x: f32;
@@ -52,8 +84,8 @@ fn search(ray: RayInput, d: u32) -> RootOut {
             && accept(ray.c, n0, a, b, x, view.tolerance) {
             return found(x, iterations, true);
         }
-        if (!truncated && k == n - 1u && c[k] == 0.0) || x >= b {
-            return found(b, iterations, true);
+        if (!truncated && k == n - 1u && c[k] == 0.0) || x >= hi {
+            return found(hi, iterations, true);
         }
         if iterations >= view.max_iterations {
             return found(x, iterations, false);
@@ -73,21 +105,32 @@ fn search(ray: RayInput, d: u32) -> RootOut {
             k = d;
         }
         // Safe right drop, when the window is full.
+        var stuck = false;
         if n >= 3u * (d + 1u) {
             let keep = k + d + 1u;
-            if keep > n {
+            stuck = keep > n;
+            for (var i = k; i < min(keep, n); i++) {
+                stuck = stuck || c[i] == 0.0 || (c[i] > 0.0) != (c[k] > 0.0);
+            }
+            if !stuck {
+                n = keep;
+                truncated = true;
+            }
+        }
+        if stuck || x >= t[n] {
+            // Restart on the piece [T_d, x], with [x, b] left to search.
+            let lo = t[d];
+            if lo >= x {
                 return found(x, iterations, false);
             }
-            for (var i = k; i < keep; i++) {
-                if c[i] == 0.0 || (c[i] > 0.0) != (c[k] > 0.0) {
-                    return found(x, iterations, false);
-                }
-            }
-            n = keep;
-            truncated = true;
-        }
-        if x >= t[n] {
-            return found(x, iterations, false);
+            restart_on(ray, lo, x, n0, &c, &t);
+            n = n0;
+            hi = x;
+            rest = x;
+            has_previous = false;
+            truncated = false;
+            iterations++;
+            continue;
         }
         // Boehm insertion of x: T_mu <= x < T_{mu+1}, mu below the right end block.
         var mu = d;

@@ -116,7 +116,7 @@ pub struct EffectsSection {
     #[serde(default, deserialize_with = "crate::triple::option")]
     #[cfg_attr(
         feature = "cli",
-        arg(long, value_name = "R,G,B", value_parser = crate::scene::parse_triple)
+        arg(long, value_name = "R,G,B", value_parser = crate::triple::parse_triple)
     )]
     pub singular_color: Option<[f64; 3]>,
     /// Antialias silhouettes and creases (default: off).
@@ -142,7 +142,7 @@ pub struct EffectsSection {
     #[serde(default, deserialize_with = "crate::triple::option")]
     #[cfg_attr(
         feature = "cli",
-        arg(long, value_name = "R,G,B", value_parser = crate::scene::parse_triple)
+        arg(long, value_name = "R,G,B", value_parser = crate::triple::parse_triple)
     )]
     pub fog_color: Option<[f64; 3]>,
     /// Fraction of the fog colour at the far plane (default: 0.7).

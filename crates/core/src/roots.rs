@@ -117,6 +117,8 @@ pub struct RootScratch {
     /// The sequence of estimates, recorded only when `record_trace` is set.
     pub trace: Vec<f64>,
     pub record_trace: bool,
+    /// Restarts of the last knot-insertion search on a piece (see [`knot_insertion`]).
+    pub restarts: u32,
 }
 
 /// Runs the finder chosen in `settings`.
@@ -199,8 +201,18 @@ fn first_polygon_zero(c: &[f64], tau: impl Fn(usize) -> f64) -> Option<(usize, f
 /// [T_d, T_{k+d+1}], so everything right of them goes. The finder tries this only when the
 /// window would outgrow [`window_capacity`] coefficients; together with the left drop it
 /// keeps the window within that capacity, which is what lets the GPU kernel hold it in fixed
-/// arrays. Neither drop changes the sequence of estimates. If the window is full and cannot
-/// be cut (sign changes crowd the zero), the search stops unconverged.
+/// arrays. Neither drop changes the sequence of estimates.
+///
+/// Restart: if the window is full and cannot be cut (sign changes crowd the zero, as when an
+/// estimate overshot far past it and the knots since pile up right of it), or after a right
+/// drop the estimate x leaves the window, the search starts again on the piece [T_d, x] from
+/// p's Bézier coefficients there (two de Casteljau triangles of the input), with [x, b] as
+/// the remainder. By the left drop's guarantee p has no zero on [a, T_d), so the smallest zero
+/// is the piece's, if it has one; a piece whose polygon has no sign change holds none (convex
+/// hull), and the search goes on with the remainder, as exact Bézier subdivision does. Each
+/// restart counts as an iteration. (Found by the planted-zero property test: zeros at 0.308
+/// and 0.377 behind a complex pair 0.1999 ± 1e-4 i; the first estimate on the remainder of
+/// the pair overshoots to 0.54, and the 3(d + 1) window fills before it comes back.)
 ///
 /// Stops when successive estimates differ by less than `tolerance` and the estimate passes
 /// the acceptance test (a sign change within `tolerance`, or |p| at rounding level), or at
@@ -227,9 +239,22 @@ pub fn knot_insertion(
     let mut previous: Option<f64> = None;
     let mut iterations = 0;
     let mut truncated = false;
+    // The piece [a, hi] the window started from, and the remainder [rest, b] still to search
+    // (none while rest = b).
+    let mut hi = b;
+    let mut rest = b;
     loop {
         let tau = |k: usize| knots[k + 1..=k + d].iter().sum::<f64>() * inv_d;
         let Some((k, x)) = first_polygon_zero(coeffs, tau) else {
+            if rest < b {
+                // No zero on the piece: on with the remainder.
+                (hi, previous, truncated) = (b, None, false);
+                restart_on(c, a, b, rest, b, coeffs, knots);
+                rest = b;
+                iterations += 1;
+                scratch.restarts += 1;
+                continue;
+            }
             return RootResult::miss(iterations);
         };
         if scratch.record_trace {
@@ -240,12 +265,9 @@ pub fn knot_insertion(
         {
             return found(x, iterations, true);
         }
-        // Until a right drop, the right end's knots are in place, so c_last = p(b).
-        if !truncated && k == coeffs.len() - 1 && coeffs[k] == 0.0 {
-            return found(b, iterations, true);
-        }
-        if x >= b {
-            return found(b, iterations, true);
+        // Until a right drop, the right end's knots are in place, so c_last = p(hi).
+        if (!truncated && k == coeffs.len() - 1 && coeffs[k] == 0.0) || x >= hi {
+            return found(hi, iterations, true);
         }
         if iterations >= settings.max_iterations {
             return found(x, iterations, false);
@@ -260,22 +282,33 @@ pub fn knot_insertion(
             k = d;
         }
         // Safe right drop, when the window is full.
+        let mut stuck = false;
         if coeffs.len() >= window_capacity(d) {
             let keep = k + d + 1;
             let run_shares_sign = keep <= coeffs.len()
                 && coeffs[k..keep]
                     .iter()
                     .all(|&v| (v > 0.0) == (coeffs[k] > 0.0) && v != 0.0);
-            if !run_shares_sign {
-                return found(x, iterations, false);
+            if run_shares_sign {
+                coeffs.truncate(keep);
+                knots.truncate(keep + d + 1);
+                truncated = true;
+            } else {
+                stuck = true;
             }
-            coeffs.truncate(keep);
-            knots.truncate(keep + d + 1);
-            truncated = true;
         }
         // After a right drop the spline is known on [T_d, T_n] only.
-        if x >= knots[coeffs.len()] {
-            return found(x, iterations, false);
+        if stuck || x >= knots[coeffs.len()] {
+            let lo = knots[d];
+            if lo >= x {
+                return found(x, iterations, false);
+            }
+            // Restart on the piece [lo, x], with [x, b] left to search.
+            (hi, rest, previous, truncated) = (x, x, None, false);
+            restart_on(c, a, b, lo, x, coeffs, knots);
+            iterations += 1;
+            scratch.restarts += 1;
+            continue;
         }
         // Boehm insertion of x: the largest μ with T_μ ≤ x, below the right end block.
         let n = coeffs.len();
@@ -297,6 +330,26 @@ pub fn knot_insertion(
     }
 }
 
+/// Sets the knot-insertion window to p on [lo, hi] ⊆ [a, b]: the Bézier coefficients there
+/// (p's coefficients `c` are on [a, b]) with knots lo and hi, each d + 1 times.
+fn restart_on(
+    c: &[f64],
+    a: f64,
+    b: f64,
+    lo: f64,
+    hi: f64,
+    coeffs: &mut Vec<f64>,
+    knots: &mut Vec<f64>,
+) {
+    let n = c.len();
+    coeffs.clear();
+    coeffs.extend_from_slice(c);
+    bernstein::restrict_in_place(coeffs, (lo - a) / (b - a), (hi - a) / (b - a));
+    knots.clear();
+    knots.extend(std::iter::repeat_n(lo, n));
+    knots.extend(std::iter::repeat_n(hi, n));
+}
+
 /// The most coefficients the knot-insertion window holds for degree d: 3(d + 1). A right
 /// drop leaves at most 2d + 1 (d + 1 up to the first sign change after a left drop, d right
 /// of it); the rest is room for the knots that overshoot to the right of the zero before the
@@ -310,6 +363,7 @@ pub const fn window_capacity(d: usize) -> usize {
 /// c_0 = 0 (the zero is the left end). Also clears the trace.
 fn start(c: &[f64], a: f64, scratch: &mut RootScratch) -> Option<RootResult> {
     scratch.trace.clear();
+    scratch.restarts = 0;
     if c.len() < 2 {
         return Some(RootResult::miss(0));
     }
@@ -939,6 +993,25 @@ pub(crate) mod tests {
         );
         for finder in RootFinder::EXACT {
             assert_root(finder, &c, 0.8350107835740282, 1e-10, "after two pairs");
+        }
+        // Found by the property test too: knot insertion overshoots past the zero at 0.308
+        // once it is past the pair 0.1999 ± 1e-4 i, its window fills, and it restarts.
+        let c = planted(
+            &[0.3769490508364802, 0.30787144721065896],
+            &[
+                (0.1952753179342908, 0.03327176327788897),
+                (0.1998896613694694, 1e-4),
+            ],
+            1.0,
+        );
+        for finder in RootFinder::EXACT {
+            assert_root(
+                finder,
+                &c,
+                0.30787144721065896,
+                1e-10,
+                "after a near-double pair",
+            );
         }
     }
 

@@ -418,6 +418,22 @@ fn search_knot_insertion(w: &mut String, d: u32) {
     )
     .ok();
 
+    // The restart's piece, as `restart_on` of shared/knot_insertion.wgsl (a struct, not an
+    // array, so that nothing is indexed).
+    let (c, _, _) = ray_scalars(d);
+    let fields: Vec<String> = (0..n0).map(|i| format!("r{i}: f32")).collect();
+    writeln!(w, "struct Piece {{\n    {},\n}}\n", fields.join(",\n    ")).ok();
+    writeln!(
+        w,
+        "fn piece_registers(a: f32, b: f32, lo: f32, hi: f32, {params}) -> Piece {{\n    \
+             let s_lo = (lo - a) / (b - a);\n    \
+             let s_hi = (hi - a) / (b - a);"
+    )
+    .ok();
+    declare_restricted(w, c.len(), "    ");
+    let piece = restriction(w, &c, "s_lo", "s_hi", "    ");
+    writeln!(w, "    return Piece({});\n}}\n", piece.join(", ")).ok();
+
     writeln!(
         w,
         "fn search_registers(a: f32, b: f32, {params}, tolerance: f32, max_iterations: u32) -> RootOut {{\n    \
@@ -440,11 +456,26 @@ fn search_knot_insertion(w: &mut String, d: u32) {
         };
         writeln!(w, "    var t{i} = {value};").ok();
     }
+    // The window starts on [a, b]; a restart (the step breaks out of the inner loop) sets it
+    // to p's piece [lo, hi], with [rest, b] left to search. The restart is outside the inner
+    // loop: inside it, as a branch of the step, it made the Barth sextic's fused pass 35%
+    // slower on lavapipe (58 → 80 ms at 512²).
     w.push_str(&format!(
-        "    var n = {n0}u;\n    var previous = 0.0;\n    var has_previous = false;\n    var truncated = false;\n    var iterations = 0u;\n    loop {{\n"
+        "    var n = {n0}u;\n    var previous = 0.0;\n    var has_previous = false;\n    var truncated = false;\n    var iterations = 0u;\n    var lo = a;\n    var hi = b;\n    var rest = b;\n    var restart = false;\n    loop {{\n        if restart {{\n            let piece = piece_registers(a, b, lo, hi, {args});\n"
+    ));
+    for i in 0..n0 {
+        writeln!(
+            w,
+            "            p{i} = piece.r{i};\n            t{i} = lo;\n            t{} = hi;",
+            n0 + i
+        )
+        .ok();
+    }
+    w.push_str(&format!(
+        "            n = {n0}u;\n            has_previous = false;\n            truncated = false;\n            iterations++;\n        }}\n        restart = true;\n        loop {{\n"
     ));
     knot_insertion_step(w, d, &args);
-    w.push_str("    }\n    return missed(iterations);\n}\n\n");
+    w.push_str("        }\n    }\n    return missed(iterations);\n}\n\n");
 }
 
 /// One step of knot insertion on the window's 3 (d + 1) coefficient slots and 4 (d + 1)
@@ -474,7 +505,10 @@ fn knot_insertion_step(w: &mut String, d: u32, args: &str) {
         .ok();
     }
     b.push_str("k = select(k, 0u, p0 == 0.0);\n");
-    b.push_str("if k == n {\n    return missed(iterations);\n}\n");
+    // A miss on a piece goes on with the remainder [rest, b], if any.
+    b.push_str(
+        "if k == n {\n    if rest < b {\n        lo = rest;\n        hi = b;\n        rest = b;\n        break;\n    }\n    return missed(iterations);\n}\n",
+    );
     // The safe left drop by k − d, one stage per bit.
     writeln!(b, "if k > {d}u {{\n    let drop = k - {d}u;").ok();
     let mut shift = 1;
@@ -514,7 +548,7 @@ fn knot_insertion_step(w: &mut String, d: u32, args: &str) {
         b,
         "var x: f32;\nif ck == 0.0 {{\n    x = tk;\n}} else {{\n    x = clamp(tk - ck * (tk - tm) / (ck - cm), tm, tk);\n}}\n\
          if has_previous && abs(x - previous) < tolerance && accept_registers(a, b, x, tolerance, {args}) {{\n    return found(x, iterations, true);\n}}\n\
-         if (!truncated && k == n - 1u && ck == 0.0) || x >= b {{\n    return found(b, iterations, true);\n}}\n\
+         if (!truncated && k == n - 1u && ck == 0.0) || x >= hi {{\n    return found(hi, iterations, true);\n}}\n\
          if iterations >= max_iterations {{\n    return found(x, iterations, false);\n}}\n\
          previous = x;\nhas_previous = true;"
     )
@@ -523,23 +557,28 @@ fn knot_insertion_step(w: &mut String, d: u32, args: &str) {
     // must not change sign after p_k.
     writeln!(
         b,
-        "if n >= {slots}u {{\n    let keep = k + {n0}u;\n    if keep > n {{\n        return found(x, iterations, false);\n    }}\n    var unsafe_drop = false;"
+        "var stuck = false;\nif n >= {slots}u {{\n    let keep = k + {n0}u;\n    stuck = keep > n;"
     )
     .ok();
     for i in 0..=2 * d {
         writeln!(
             b,
-            "    unsafe_drop = unsafe_drop || ({i}u >= k && {i}u < keep && (p{i} == 0.0 || (p{i} > 0.0) != (ck > 0.0)));"
+            "    stuck = stuck || ({i}u >= k && {i}u < keep && (p{i} == 0.0 || (p{i} > 0.0) != (ck > 0.0)));"
         )
         .ok();
     }
-    b.push_str("    if unsafe_drop {\n        return found(x, iterations, false);\n    }\n    n = keep;\n    truncated = true;\n}\n");
+    b.push_str("    if !stuck {\n        n = keep;\n        truncated = true;\n    }\n}\n");
     // x ≥ T_n: n ∈ [d + 1, slots].
     writeln!(b, "var tn = t{n0};").ok();
     for i in n0 + 1..=slots {
         writeln!(b, "tn = select(tn, t{i}, n == {i}u);").ok();
     }
-    b.push_str("if x >= tn {\n    return found(x, iterations, false);\n}\n");
+    // A stuck window restarts on the piece [T_d, x], [x, b] left to search.
+    writeln!(
+        b,
+        "if stuck || x >= tn {{\n    if t{d} >= x {{\n        return found(x, iterations, false);\n    }}\n    lo = t{d};\n    hi = x;\n    rest = x;\n    break;\n}}"
+    )
+    .ok();
     // μ: T_μ ≤ x < T_{μ+1}, below the right end block, found as the hand-written while loop.
     writeln!(b, "var mu = {d}u;\nvar below = true;").ok();
     for i in n0..slots {
@@ -798,7 +837,8 @@ pub fn knot_insertion_ops_per_step(d: u32) -> u64 {
                 || line.starts_with("if has_previous")
                 || line.starts_with("if (!truncated")
                 || line.starts_with("if iterations >=")
-                || line.starts_with("if x >= tn")
+                || line.starts_with("if stuck || x >= tn")
+                || line.starts_with("if !stuck")
                 || line.starts_with("if k == n");
             counted.push(here && !skip);
         }

@@ -547,6 +547,83 @@ fn roots_edge_cases_match_the_cpu_twin() {
     }
 }
 
+/// Knot insertion's restart on a piece (see `surfcast_core::roots::knot_insertion`): zeros at
+/// 0.308 and 0.377 behind a complex pair 0.1999 ± 1e-3 i, where the estimates past the pair
+/// overshoot and the window fills before they come back. (The core test's pair, ± 1e-4 i, is
+/// below f32's rounding level: in f32 its minimum passes as a double zero.) The CPU twin
+/// restarts on these f32 inputs; the generated and hand-written kernels give the same record
+/// bit for bit, and converge to the twin's root.
+#[test]
+fn knot_insertion_restarts_match_the_cpu_twin() {
+    let Some((generated, hand_written)) =
+        generated_and_hand_written("knot_insertion_restarts_match_the_cpu_twin")
+    else {
+        return;
+    };
+    // (t - 0.3079)(t - 0.3769)((t - 0.1953)^2 + 0.0333^2)((t - 0.1999)^2 + 1e-6), in
+    // Bernstein form on [0, 1].
+    let mut power = vec![1.0];
+    for factor in [
+        vec![-0.30787144721065896, 1.0],
+        vec![-0.3769490508364802, 1.0],
+        vec![
+            0.1952753179342908f64.powi(2) + 0.03327176327788897f64.powi(2),
+            -2.0 * 0.1952753179342908,
+            1.0,
+        ],
+        vec![
+            0.1998896613694694f64.powi(2) + 1e-6,
+            -2.0 * 0.1998896613694694,
+            1.0,
+        ],
+    ] {
+        let mut next = vec![0.0; power.len() + factor.len() - 1];
+        for (i, x) in power.iter().enumerate() {
+            for (j, y) in factor.iter().enumerate() {
+                next[i + j] += x * y;
+            }
+        }
+        power = next;
+    }
+    let planted: Vec<f32> = bernstein::from_power(&power)
+        .iter()
+        .map(|&x| x as f32)
+        .collect();
+    let s = scene("barth_sextic", 4, 2);
+    let (fr, form) = form_of(&s);
+    let mut coefficients = planted.clone();
+    coefficients.resize(8 * 7, 0.5);
+    let intervals = vec![[0.0f32, 1.0]; 8];
+    let settings = RootSettings {
+        finder: RootFinder::KnotInsertion,
+        tolerance: 1e-6,
+        max_iterations: 200,
+        ..Default::default()
+    };
+    let run = |r: &Renderer| {
+        r.roots(&s, &fr, &form, &settings, &coefficients, &intervals)
+            .expect("gpu pass")
+    };
+    let (ours, theirs) = (run(&generated), run(&hand_written));
+    assert_same_records(&ours[..1], &theirs[..1], "the restart case");
+    let c: Vec<f64> = planted.iter().map(|&x| f64::from(x)).collect();
+    let mut scratch = RootScratch::default();
+    let cpu = roots::smallest_root(&c, 0.0, 1.0, &settings, &mut scratch);
+    assert!(scratch.restarts > 0, "the twin does not restart: {cpu:?}");
+    let g = ours[0];
+    let x = cpu.root.expect("the twin finds the zero");
+    assert!(
+        cpu.converged && g.hit() && g.converged(),
+        "gpu {g:?}, cpu {cpu:?}"
+    );
+    assert!((x - 0.30787144721065896).abs() < 1e-5, "cpu {cpu:?}");
+    let bound = root_bound(&c, 0.0, 1.0, x, settings.tolerance);
+    assert!(
+        (f64::from(g.w) - x).abs() <= bound,
+        "gpu {g:?}, cpu {cpu:?}, bound {bound:e}"
+    );
+}
+
 /// Shading pass vs `render::shade_hit` at the CPU's own roots.
 ///
 /// Normals: ∇f in f32 from the monomials, at a point with relative error ~ε32 (the f32 view

@@ -42,7 +42,8 @@
 pub mod jsurf;
 pub(crate) mod overrides;
 
-pub use overrides::{SceneOverrides, parse_triple};
+pub use crate::triple::parse_triple;
+pub use overrides::SceneOverrides;
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -71,23 +71,6 @@ fn overlay<T: Serialize + DeserializeOwned>(base: &mut T, patch: &T) -> Result<(
     Ok(())
 }
 
-/// Parses "X,Y,Z" (a point, a direction or an sRGB colour): three finite numbers.
-pub fn parse_triple(s: &str) -> Result<[f64; 3], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let bad = || "expected three comma-separated numbers X,Y,Z".to_string();
-    let [x, y, z] = parts[..] else {
-        return Err(bad());
-    };
-    let mut out = [0.0; 3];
-    for (o, p) in out.iter_mut().zip([x, y, z]) {
-        *o = p.parse::<f64>().map_err(|_| bad())?;
-        if !o.is_finite() {
-            return Err(bad());
-        }
-    }
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,13 +118,5 @@ mod tests {
         o.clip.kind = Some(ClipKind::Sphere);
         o.apply(&mut d).expect("apply");
         assert_eq!((d.clip.min, d.clip.max), (None, None));
-    }
-
-    #[test]
-    fn triples_are_three_finite_numbers() {
-        assert_eq!(parse_triple(" 1, -2.5,3e2"), Ok([1.0, -2.5, 300.0]));
-        for bad in ["1,2", "1,2,3,4", "1,x,3", "1,inf,3", ""] {
-            assert!(parse_triple(bad).is_err(), "{bad}");
-        }
     }
 }

@@ -203,7 +203,7 @@ fn load(name: &str) -> anyhow::Result<(String, SceneDescription)> {
 
 /// Writes `bytes` to `path`, complete or not at all.
 fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    Ok(surfcast_core::frame::write_bytes_atomically(path, bytes)?)
+    Ok(surfcast_core::output::write_bytes_atomically(path, bytes)?)
 }
 
 fn median(mut xs: Vec<f64>) -> f64 {

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use surfcast_core::frame::ApngWriter;
+use surfcast_core::output::ApngWriter;
 use surfcast_core::output::StagedFile;
 use surfcast_core::scene::SceneDescription;
 use surfcast_core::shade::{Light, LightSpace};

@@ -50,7 +50,8 @@ pub use surfcast_gpu as gpu;
 /// The wgpu version surfcast is built against, for applications that share its device.
 pub use wgpu;
 
-pub use surfcast_core::frame::{OutputError, ViewMode};
+pub use surfcast_core::frame::ViewMode;
+pub use surfcast_core::output::OutputError;
 pub use surfcast_core::scene::{SceneDescription, SceneError};
 pub use surfcast_core::{
     Frame, PixelFlags, Polynomial, RootFinder, RootSettings, Scene, StageTiming, ViewError,

@@ -220,7 +220,7 @@ impl ViewerApp {
                 let _ = std::fs::create_dir_all(dir);
             }
             // Best effort: the session goes on if the state directory is not writable.
-            let _ = surfcast_core::frame::write_bytes_atomically(
+            let _ = surfcast_core::output::write_bytes_atomically(
                 path,
                 self.description.to_toml().as_bytes(),
             );
@@ -229,7 +229,7 @@ impl ViewerApp {
 
     /// Writes the scene as TOML to `path` (a temporary file renamed over it).
     pub fn save_scene(&mut self, path: &Path) -> Result<(), String> {
-        surfcast_core::frame::write_bytes_atomically(path, self.description.to_toml().as_bytes())
+        surfcast_core::output::write_bytes_atomically(path, self.description.to_toml().as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))
     }
 

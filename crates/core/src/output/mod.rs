@@ -6,6 +6,14 @@
 //! so creating it checks the target's directory before any work; the temporary files alive
 //! are listed in a registry, so that a signal handler (the CLI's, on SIGINT and SIGTERM) can
 //! remove them ([`remove_staged_files`]) before the process dies.
+//!
+//! The formats are submodules, each adding its writers to [`crate::Frame`]: `png` (PNG with
+//! text chunks, APNG) and `exr` (the AOVs).
+
+mod exr;
+mod png;
+
+pub use png::{ApngWriter, PNG_COMPRESSION};
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -170,6 +178,13 @@ pub fn write_atomically(
     staged.commit()
 }
 
+/// Writes `bytes` to `path` through a temporary file beside it (as `write_atomically`):
+/// the file is complete or untouched.
+pub fn write_bytes_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    use std::io::Write as _;
+    write_atomically(path, |out| out.write_all(bytes).map_err(|e| e.to_string()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -219,5 +234,88 @@ mod tests {
         assert!(e.to_string().contains("does not exist"), "{e}");
         let e = StagedFile::create(dir.path()).expect_err("a directory");
         assert!(e.to_string().contains("directory"), "{e}");
+    }
+}
+
+/// A frame's files: PNG and EXR round trips, and writes that fail leave the target as it was.
+#[cfg(test)]
+mod frame_files {
+    use super::*;
+    use crate::frame::{Frame, PixelFlags};
+
+    #[test]
+    fn png_and_exr_round_trip() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let mut f = Frame::new(3, 2, [10, 20, 30, 255]);
+        let i = f.index(1, 0);
+        f.depth[i] = 4.5;
+        f.normal[i] = [0.0, 0.6, 0.8];
+        f.iterations[i] = 7;
+        f.flags[i] = PixelFlags(PixelFlags::HIT | PixelFlags::BACK);
+        f.rgba[4 * i] = 200;
+        let png = dir.path().join("a.png");
+        let exr = dir.path().join("a.exr");
+        f.write_png(&png).expect("png");
+        f.write_exr(&exr).expect("exr");
+        let img = image::open(&png).expect("read png").to_rgba8();
+        assert_eq!(img.get_pixel(1, 0).0, [200, 20, 30, 255]);
+        assert_eq!(img.get_pixel(0, 1).0, [10, 20, 30, 255]);
+        let read = ::exr::prelude::read_all_flat_layers_from_file(&exr).expect("read exr");
+        let layer = &read.layer_data[0];
+        let get = |name: &str| -> Vec<f32> {
+            let ch = layer
+                .channel_data
+                .list
+                .iter()
+                .find(|c| c.name.to_string() == name)
+                .unwrap_or_else(|| panic!("channel {name}"));
+            ch.sample_data.values_as_f32().collect()
+        };
+        assert_eq!(get("Z")[1], 4.5);
+        assert_eq!(get("Z")[0], f32::INFINITY);
+        assert_eq!(get("N.z")[1], 0.8);
+        assert_eq!(get("iterations")[1], 7.0);
+        assert_eq!(get("hit")[1], 1.0);
+        assert_eq!(get("back")[1], 1.0);
+        assert_eq!(get("singular")[1], 0.0);
+        // No temporary files are left behind.
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .expect("list")
+            .map(|e| e.expect("entry").file_name())
+            .collect();
+        assert_eq!(names.len(), 2, "{names:?}");
+    }
+
+    #[test]
+    fn a_write_that_fails_halfway_keeps_the_old_file() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let target = dir.path().join("scene.toml");
+        std::fs::write(&target, "old").expect("write");
+        let e = write_atomically(&target, |out| {
+            use std::io::Write as _;
+            out.write_all(b"half a new fi").map_err(|e| e.to_string())?;
+            Err("the disk is full".into())
+        })
+        .expect_err("fails");
+        assert!(e.to_string().contains("the disk is full"), "{e}");
+        assert_eq!(std::fs::read_to_string(&target).expect("read"), "old");
+        // The temporary file is gone too.
+        assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 1);
+    }
+
+    #[test]
+    fn failed_write_leaves_target_untouched() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let f = Frame::new(2, 2, [0, 0, 0, 255]);
+        let missing = dir.path().join("no/such/dir/a.png");
+        let e = f.write_png(&missing).expect_err("missing directory");
+        assert!(e.to_string().starts_with("cannot write"), "{e}");
+        // A directory in the way of the target: the rename fails, the directory stays.
+        let blocker = dir.path().join("b.png");
+        std::fs::create_dir(&blocker).expect("mkdir");
+        std::fs::write(blocker.join("keep"), b"x").expect("write");
+        assert!(f.write_png(&blocker).is_err());
+        assert!(blocker.join("keep").exists());
+        assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 1);
     }
 }

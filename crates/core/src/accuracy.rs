@@ -422,59 +422,67 @@ pub fn f32_risk(form: &crate::vff::FrustumForm, frustum: &Frustum) -> F32Risk {
     ) else {
         return out;
     };
-    let mut scratch = roots::RootScratch::default();
     let settings = RootSettings {
         tolerance: 1e-12,
         ..RootSettings::default()
     };
-    for i in 0..RISK_GRID {
-        for j in 0..RISK_GRID {
-            let u = (f64::from(i) + 0.5) / f64::from(RISK_GRID);
-            let v = (f64::from(j) + 0.5) / f64::from(RISK_GRID);
-            let Some((a, b)) = frustum.clip_interval(u, v) else {
-                continue;
-            };
-            out.sampled_rays += 1;
-            let raw = ray::ray_coefficients_direct(form, u, v);
-            let scale = ray::ray_coefficients_direct(&size, u, v)
-                .into_iter()
-                .fold(0.0, f64::max);
-            let search = |c: &[f64], scratch: &mut roots::RootScratch| {
-                let mut c = c.to_vec();
-                ray::restrict_to_clip(&mut c, a, b);
-                roots::smallest_root(&c, a, b, &settings, scratch).root
-            };
-            let exact = search(&raw, &mut scratch);
-            let (mut hit, mut depth) = (false, false);
-            for pattern in 0..2u64 {
-                let perturbed: Vec<f64> = raw
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &c)| {
-                        let sign = if pattern == 0 {
-                            if k % 2 == 0 { 1.0 } else { -1.0 }
-                        } else {
-                            let h = (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 63;
-                            if h == 0 { 1.0 } else { -1.0 }
-                        };
-                        c + sign * F32_NOISE_ULPS * eps32 * (scale + c.abs())
-                    })
-                    .collect();
-                match (exact, search(&perturbed, &mut scratch)) {
-                    // Beyond the polish's reach the f32 root is a different root: as bad as
-                    // a wrong hit.
-                    (Some(x), Some(y)) if (x - y).abs() > crate::render::POLISH_RADIUS => {
-                        hit = true
-                    }
-                    (Some(x), Some(y)) => depth |= (x - y).abs() > F32_ROOT_SLACK,
-                    (None, None) => {}
-                    _ => hit = true,
-                }
+    // One ray of the grid: None outside the clip region, else (hit, depth) ambiguous.
+    let sample = |i: u32, j: u32, scratch: &mut roots::RootScratch| -> Option<(bool, bool)> {
+        let u = (f64::from(i) + 0.5) / f64::from(RISK_GRID);
+        let v = (f64::from(j) + 0.5) / f64::from(RISK_GRID);
+        let (a, b) = frustum.clip_interval(u, v)?;
+        let raw = ray::ray_coefficients_direct(form, u, v);
+        let scale = ray::ray_coefficients_direct(&size, u, v)
+            .into_iter()
+            .fold(0.0, f64::max);
+        let search = |c: &[f64], scratch: &mut roots::RootScratch| {
+            let mut c = c.to_vec();
+            ray::restrict_to_clip(&mut c, a, b);
+            roots::smallest_root(&c, a, b, &settings, scratch).root
+        };
+        let exact = search(&raw, scratch);
+        let (mut hit, mut depth) = (false, false);
+        for pattern in 0..2u64 {
+            let perturbed: Vec<f64> = raw
+                .iter()
+                .enumerate()
+                .map(|(k, &c)| {
+                    let sign = if pattern == 0 {
+                        if k % 2 == 0 { 1.0 } else { -1.0 }
+                    } else {
+                        let h = (k as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 63;
+                        if h == 0 { 1.0 } else { -1.0 }
+                    };
+                    c + sign * F32_NOISE_ULPS * eps32 * (scale + c.abs())
+                })
+                .collect();
+            match (exact, search(&perturbed, scratch)) {
+                // Beyond the polish's reach the f32 root is a different root: as bad as
+                // a wrong hit.
+                (Some(x), Some(y)) if (x - y).abs() > crate::render::POLISH_RADIUS => hit = true,
+                (Some(x), Some(y)) => depth |= (x - y).abs() > F32_ROOT_SLACK,
+                (None, None) => {}
+                _ => hit = true,
             }
-            out.hit_ambiguous += usize::from(hit);
-            out.depth_ambiguous += usize::from(depth);
         }
-    }
+        Some((hit, depth))
+    };
+    // The grid's columns in parallel (it runs before every frame of the fast path); the
+    // counts are sums, so the result does not depend on the split.
+    use rayon::prelude::*;
+    let (sampled, hits, depths) = (0..RISK_GRID)
+        .into_par_iter()
+        .map_init(roots::RootScratch::default, |scratch, i| {
+            (0..RISK_GRID)
+                .filter_map(|j| sample(i, j, scratch))
+                .fold((0, 0, 0), |(n, h, d), (hit, depth)| {
+                    (n + 1, h + usize::from(hit), d + usize::from(depth))
+                })
+        })
+        .reduce(|| (0, 0, 0), |x, y| (x.0 + y.0, x.1 + y.1, x.2 + y.2));
+    out.sampled_rays = sampled;
+    out.hit_ambiguous = hits;
+    out.depth_ambiguous = depths;
     out
 }
 

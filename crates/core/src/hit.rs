@@ -29,10 +29,23 @@ pub fn hit_geometry(
     v: f64,
     w: f64,
 ) -> (Vec3, Vec3, bool, Vec3) {
-    let d = frustum.direction(u, v);
-    let to_eye = (-d).try_normalize().unwrap_or(-frustum.fwd);
     let point = frustum.map(u, v, w);
     let (_, grad) = f.eval_with_gradient(point.to_array());
+    hit_geometry_from_gradient(frustum, u, v, point, grad)
+}
+
+/// [`hit_geometry`] with ∇f at the hit given (the fast path evaluates it for a row's hits at
+/// once): the hit point, its unit normal facing the eye, whether that is the back side, and
+/// the direction to the eye.
+pub fn hit_geometry_from_gradient(
+    frustum: &Frustum,
+    u: f64,
+    v: f64,
+    point: Vec3,
+    grad: [f64; 3],
+) -> (Vec3, Vec3, bool, Vec3) {
+    let d = frustum.direction(u, v);
+    let to_eye = (-d).try_normalize().unwrap_or(-frustum.fwd);
     let grad = Vec3::from_array(grad).try_normalize();
     let (normal, back) = match grad {
         Some(n) if n.dot(to_eye) >= 0.0 => (n, false),

@@ -27,6 +27,7 @@
 //! the ray loop), sign marching, degree above [`MAX_PACKET_DEGREE`] — are rendered by the f64
 //! reference renderer ([`render::render_cpu`]); [`FastFrame::path`] says which ran.
 
+mod gradient;
 pub mod lanes;
 pub mod search;
 
@@ -225,6 +226,9 @@ struct RowScratch {
     last_row: Option<usize>,
     roots_above: Vec<f64>,
     roots: RootScratch,
+    /// The row's hit points and ∇f there, in the order of the queue.
+    hit_points: Vec<[f64; 3]>,
+    gradients: Vec<[f64; 3]>,
 }
 
 /// Seconds spent per fused stage, summed over the rows (thread time).
@@ -577,15 +581,36 @@ fn render_row(
     }
     scratch.last_row = Some(r);
 
-    // 5. Shade.
+    // 5. Shade: ∇f at the row's hits a lane of hits at a time, then each hit.
     let t = Instant::now();
+    scratch.hit_points.clear();
+    for (&(p, _, _), &(w, _, _)) in scratch.pixels.iter().zip(&scratch.hits) {
+        if let Some(w) = w {
+            let point = frustum.map(frustum.u_of_column(p), v, w);
+            scratch.hit_points.push(point.to_array());
+        }
+    }
+    scratch.gradients.clear();
+    scratch.gradients.resize(scratch.hit_points.len(), [0.0; 3]);
+    dispatch(
+        level,
+        gradient::Gradients {
+            f: &scene.polynomial,
+            points: &scratch.hit_points,
+            out: &mut scratch.gradients,
+        },
+    );
+    let mut next_hit = 0;
     for (&(p, _, _), &(w, iterations, converged)) in scratch.pixels.iter().zip(&scratch.hits) {
         let p = p as usize;
         stats.add(iterations, w.is_some(), converged);
         out.iterations[p] = iterations;
         if let Some(w) = w {
             let u = frustum.u_of_column(p as u32);
-            let hit = shade_hit(scene, frustum, lights, bases, u, v, w);
+            let point = crate::vec3::Vec3::from_array(scratch.hit_points[next_hit]);
+            let grad = scratch.gradients[next_hit];
+            next_hit += 1;
+            let hit = shade_hit(scene, frustum, lights, bases, u, v, w, point, grad);
             out.depth[p] = hit.depth as f32;
             out.normal[p] = hit.normal.to_array().map(|x| x as f32);
             out.flags[p].0 |= PixelFlags::HIT | if hit.back { PixelFlags::BACK } else { 0 };
@@ -599,6 +624,7 @@ fn render_row(
 /// [`render::shade_hit`] with the materials' linear colours given (`bases`: front, back) and
 /// the 8-bit sRGB codes by table ([`shade::linear_to_srgb8`]): the same arithmetic, so the same
 /// bytes, without a power function per channel.
+#[allow(clippy::too_many_arguments)]
 fn shade_hit(
     scene: &Scene,
     frustum: &Frustum,
@@ -607,8 +633,11 @@ fn shade_hit(
     u: f64,
     v: f64,
     w: f64,
+    point: crate::vec3::Vec3,
+    grad: [f64; 3],
 ) -> ShadedHit {
-    let (point, normal, back, to_eye) = render::hit_geometry(&scene.polynomial, frustum, u, v, w);
+    let (point, normal, back, to_eye) =
+        crate::hit::hit_geometry_from_gradient(frustum, u, v, point, grad);
     let (material, base) = if back {
         (&scene.back, bases[1])
     } else {

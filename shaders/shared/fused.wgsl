@@ -1,5 +1,5 @@
 // Fused pass (RendererOptions::fused_roots): the ray coefficients, the clip restriction and
-// the search (`search(ray, d)`, imported by the kernel file with its finder) of one pixel in
+// the search (`search(ray, d)`, from the finder's file the kernel is compiled with) of one pixel in
 // one invocation, the ray polynomial kept in the invocation instead of crossing the coefficient
 // buffer three times. It writes what the three passes write and later passes read (the
 // restricted coefficients, the interval, the root record) with the same arithmetic; rays

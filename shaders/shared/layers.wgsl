@@ -1,7 +1,7 @@
 // Transparency pass: every surface layer along the ray inside its clip interval, blended with
 // its side's alpha. The first layer is the roots pass's hit; after layer w_k the restricted
 // polynomial is cut to [w_k + LAYER_GAP, b] and searched again by the scene's root finder
-// (`search`, imported by the kernel file), at most view.layers times. Layers are shaded like
+// (`search`, from the finder's file the kernel is compiled with), at most view.layers times. Layers are shaded like
 // opaque hits (shadows on the first only) and composited with "over" in linear light, front
 // to back with transmittance T (the same sum as back to front), stopping once T <
 // MIN_TRANSMITTANCE; what is left of T shows the row's background. Twin:

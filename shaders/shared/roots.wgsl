@@ -1,4 +1,8 @@
-// Bindings and the per-pixel driver shared by the root-finding kernels.
+// Roots pass: the smallest root of each ray polynomial on its clip interval, in f32, by the
+// scene's root finder (`search(ray, d)`, from the finder's file that the kernel is compiled
+// with: shaders::Kernel::Search).
+
+#import shared/layout.wgsl
 
 // The roots kernels' workgroup shape, set by the renderer (RendererOptions::roots_workgroup;
 // 8 × 8 measured fastest on lavapipe, see ARCHITECTURE.md).
@@ -26,7 +30,7 @@ fn load_ray(pixel: u32, n: u32) -> RayInput {
 }
 
 // The root record of the pixel of invocation `id`: rays outside the clip sphere are not
-// searched; the rest go to `search(ray, d)`, which the including kernel defines.
+// searched; the rest go to `search(ray, d)`, the finder's.
 fn solve_pixel(id: vec3<u32>) {
     if !in_tile(view, id) {
         return;
@@ -40,4 +44,9 @@ fn solve_pixel(id: vec3<u32>) {
         return;
     }
     roots[pixel] = search(load_ray(pixel, d + 1u), d);
+}
+
+@compute @workgroup_size(ROOTS_GROUP_X, ROOTS_GROUP_Y, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    solve_pixel(id);
 }

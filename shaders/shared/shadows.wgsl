@@ -3,7 +3,7 @@
 // t0 = view.shadow_bias off the surface, t1 where it leaves the clip region (the bounding
 // sphere without clipping) or reaches a point light — as a Bernstein polynomial on [0, 1] by
 // interpolation at the d + 1 Chebyshev nodes (Ω⁻¹ in `shadow_basis`, DESIGN §1.3 in one
-// dimension), searched by the scene's root finder (`search`, imported by the kernel file).
+// dimension), searched by the scene's root finder (`search`, from the finder's file the kernel is compiled with).
 // Writes bit i of the pixel's mask when light i is blocked. Twin:
 // surfcast_core::shadows::shadow_mask.
 

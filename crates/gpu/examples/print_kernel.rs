@@ -14,7 +14,7 @@ use surfcast_gpu::shaders::Kernel;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let name_of = |k: Kernel| k.file().trim_end_matches(".wgsl").to_owned();
+    let name_of = Kernel::name;
     let Some(name) = args.first() else {
         println!("usage: print_kernel KERNEL [DEGREE | GALLERY_SCENE]; kernels:");
         for k in Kernel::ALL {

@@ -70,7 +70,7 @@ pub fn roots(finder: RootFinder, d: u32) -> Option<String> {
 
 /// `search(ray, d)` of `finder` for degree `d` on the ray's coefficients in registers: what
 /// the shadows and transparency kernels import in place of the finder's hand-written search
-/// ([`replaced_file`]). `None` outside degrees 1–32.
+/// ([`crate::shaders::finder_file`]). `None` outside degrees 1–32.
 pub fn search_library(finder: RootFinder, d: u32) -> Option<String> {
     let mut w = search_functions(finder, d)?;
     let loads = (0..=d)
@@ -85,16 +85,6 @@ pub fn search_library(finder: RootFinder, d: u32) -> Option<String> {
     )
     .ok();
     Some(w)
-}
-
-/// The hand-written search that [`search_library`] replaces.
-pub fn replaced_file(finder: RootFinder) -> &'static str {
-    match finder {
-        RootFinder::KnotInsertion => "shared/knot_insertion.wgsl",
-        RootFinder::BezierSubdivision => "shared/bezier_subdivision.wgsl",
-        RootFinder::SignMarching => "shared/sign_marching.wgsl",
-        RootFinder::Hybrid => "shared/hybrid.wgsl",
-    }
 }
 
 /// `search_registers(a, b, c0, …, cd, tolerance, max_iterations) -> RootOut` of `finder`,
@@ -1051,15 +1041,16 @@ mod tests {
                 n + n * n + n + 1,
                 "degree {d}: fused indexes"
             );
+            use surfcast_core::RootFinder::{BezierSubdivision, KnotInsertion};
             for kernel in [
-                Kernel::RootsBezierSubdivision,
-                Kernel::RootsKnotInsertion,
-                Kernel::ShadowsKnotInsertion,
-                Kernel::ShadowsBezierSubdivision,
-                Kernel::LayersKnotInsertion,
-                Kernel::LayersBezierSubdivision,
+                Kernel::roots(BezierSubdivision),
+                Kernel::roots(KnotInsertion),
+                Kernel::shadows(KnotInsertion),
+                Kernel::shadows(BezierSubdivision),
+                Kernel::layers(KnotInsertion),
+                Kernel::layers(BezierSubdivision),
                 Kernel::Clip,
-                Kernel::FusedKnotInsertion,
+                Kernel::fused(KnotInsertion),
             ] {
                 let source = kernel.source_for_degree(d);
                 assert!(

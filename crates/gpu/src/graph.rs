@@ -235,7 +235,7 @@ pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<
     if fused {
         passes.truncate(1);
         passes.push(Pass::new(
-            Kernel::search(scene.render.finder, crate::shaders::SearchRole::Fused),
+            Kernel::fused(scene.render.finder),
             "ray coefficients, clip and the roots in one kernel",
             geometry.clone(),
         ));

@@ -30,7 +30,7 @@ use crate::GpuError;
 use crate::graph::{Pass, Resource};
 use crate::layout::{self, View};
 use crate::renderer::{Buffers, PassTimes, Renderer};
-use crate::shaders::Kernel;
+use crate::shaders::{Kernel, SearchRole};
 
 /// What one frame left on the GPU, for the next frame to reuse. Create one per view (a
 /// viewer window, an animation) and pass it to [`Renderer::render_reusing`].
@@ -195,12 +195,9 @@ impl Renderer {
         }
         state.snapshots.resize_with(plan.len(), || None);
         // Without a shadows pass nothing is blocked: the mask may hold an earlier frame's.
-        let shadows = plan.iter().any(|p| {
-            matches!(
-                p.kernel,
-                Kernel::ShadowsKnotInsertion | Kernel::ShadowsBezierSubdivision
-            )
-        });
+        let shadows = plan
+            .iter()
+            .any(|p| matches!(p.kernel, Kernel::Search(SearchRole::Shadows, _)));
         if !shadows && !after_shade(start) {
             encoder.clear_buffer(b.get(Resource::ShadowMask), 0, None);
         }

@@ -31,7 +31,7 @@ pub enum Dispatch {
 }
 
 /// The part of a frame a kernel's root search serves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum SearchRole {
     /// The first root of each pixel's ray.
     Roots,
@@ -43,19 +43,36 @@ pub enum SearchRole {
     Fused,
 }
 
-/// One kernel's entry in [`KERNELS`].
+impl SearchRole {
+    pub const ALL: [SearchRole; 4] = [
+        SearchRole::Roots,
+        SearchRole::Shadows,
+        SearchRole::Layers,
+        SearchRole::Fused,
+    ];
+}
+
+/// What a kernel is: its WGSL, pass, bindings and dispatch ([`KERNELS`], [`SEARCHES`]).
 #[derive(Clone, Copy, Debug)]
 pub struct KernelInfo {
-    pub kernel: Kernel,
-    /// The file under `shaders/` with its entry point `main`.
+    /// The file under `shaders/` with its entry point `main`: the kernel's own, or for a
+    /// search the role's file under `shared/`, compiled with the finder's ([`finder_file`]).
     pub file: &'static str,
     /// The pass name in timings.
     pub pass: &'static str,
     /// Group 0's bindings in binding order.
     pub bindings: &'static [(Resource, Access)],
     pub dispatch: Dispatch,
-    /// The root finder and role of the search it runs, if it runs one.
-    pub search: Option<(RootFinder, SearchRole)>,
+}
+
+/// The file of `finder`'s `search(ray, d)`, which each search role's file calls.
+pub fn finder_file(finder: RootFinder) -> &'static str {
+    match finder {
+        RootFinder::KnotInsertion => "shared/knot_insertion.wgsl",
+        RootFinder::BezierSubdivision => "shared/bezier_subdivision.wgsl",
+        RootFinder::Hybrid => "shared/hybrid.wgsl",
+        RootFinder::SignMarching => "shared/sign_marching.wgsl",
+    }
 }
 
 const ROOTS_BINDINGS: &[(Resource, Access)] = &[
@@ -96,335 +113,263 @@ const FUSED_BINDINGS: &[(Resource, Access)] = &[
     (R::Roots, ReadWrite),
 ];
 
-/// Every kernel, in the order of [`Kernel::ALL`]: the one table of what a kernel is (file,
-/// pass, bindings, dispatch, search). The renderer's pipelines, layouts, bind groups and
-/// dispatch sizes and the frame graph's reads and writes all come from it.
-pub const KERNELS: [KernelInfo; 30] = [
-    KernelInfo {
-        kernel: Kernel::ColumnCoefficients,
-        file: "column_coefficients.wgsl",
-        pass: "column_coefficients",
-        bindings: &[
-            (R::View, Uniform),
-            (R::FrustumForm, Read),
-            (R::ColumnBasis, Read),
-            (R::Columns, ReadWrite),
-        ],
-        dispatch: Dispatch::Columns,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::TileBounds,
-        file: "tile_bounds.wgsl",
-        pass: "tile_bounds",
-        bindings: &[
-            (R::View, Uniform),
-            (R::FrustumForm, Read),
-            (R::TileRanges, ReadWrite),
-        ],
-        dispatch: Dispatch::ScreenTiles,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::RayCoefficients,
-        file: "ray_coefficients.wgsl",
-        pass: "ray_coefficients",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Columns, Read),
-            (R::RowBasis, Read),
-            (R::RayCoefficients, ReadWrite),
-            (R::TileRanges, Read),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::Clip,
-        file: "clip.wgsl",
-        pass: "clip",
-        bindings: &[
-            (R::View, Uniform),
-            (R::RayCoefficients, ReadWrite),
-            (R::ClipIntervals, ReadWrite),
-            (R::TileRanges, Read),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::RootsKnotInsertion,
-        file: "roots_knot_insertion.wgsl",
-        pass: "roots",
-        bindings: ROOTS_BINDINGS,
-        dispatch: Dispatch::Roots,
-        search: Some((RootFinder::KnotInsertion, SearchRole::Roots)),
-    },
-    KernelInfo {
-        kernel: Kernel::RootsBezierSubdivision,
-        file: "roots_bezier_subdivision.wgsl",
-        pass: "roots",
-        bindings: ROOTS_BINDINGS,
-        dispatch: Dispatch::Roots,
-        search: Some((RootFinder::BezierSubdivision, SearchRole::Roots)),
-    },
-    KernelInfo {
-        kernel: Kernel::RootsHybrid,
-        file: "roots_hybrid.wgsl",
-        pass: "roots",
-        bindings: ROOTS_BINDINGS,
-        dispatch: Dispatch::Roots,
-        search: Some((RootFinder::Hybrid, SearchRole::Roots)),
-    },
-    KernelInfo {
-        kernel: Kernel::RootsSignMarching,
-        file: "roots_sign_marching.wgsl",
-        pass: "roots",
-        bindings: ROOTS_BINDINGS,
-        dispatch: Dispatch::Roots,
-        search: Some((RootFinder::SignMarching, SearchRole::Roots)),
-    },
-    KernelInfo {
-        kernel: Kernel::Polish,
-        file: "polish.wgsl",
-        pass: "polish",
-        bindings: &[
-            (R::View, Uniform),
-            (R::View64, Read),
-            (R::Terms, Read),
-            (R::Terms64, Read),
-            (R::ClipIntervals, Read),
-            (R::Roots, ReadWrite),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::ShadowsKnotInsertion,
-        file: "shadows_knot_insertion.wgsl",
-        pass: "shadows",
-        bindings: SHADOWS_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::KnotInsertion, SearchRole::Shadows)),
-    },
-    KernelInfo {
-        kernel: Kernel::ShadowsBezierSubdivision,
-        file: "shadows_bezier_subdivision.wgsl",
-        pass: "shadows",
-        bindings: SHADOWS_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::BezierSubdivision, SearchRole::Shadows)),
-    },
-    KernelInfo {
-        kernel: Kernel::ShadowsHybrid,
-        file: "shadows_hybrid.wgsl",
-        pass: "shadows",
-        bindings: SHADOWS_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::Hybrid, SearchRole::Shadows)),
-    },
-    KernelInfo {
-        kernel: Kernel::ShadowsSignMarching,
-        file: "shadows_sign_marching.wgsl",
-        pass: "shadows",
-        bindings: SHADOWS_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::SignMarching, SearchRole::Shadows)),
-    },
-    KernelInfo {
-        kernel: Kernel::Shade,
-        file: "shade.wgsl",
-        pass: "shade",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Shading, Uniform),
-            (R::Terms, Read),
-            (R::Roots, Read),
-            (R::ShadowMask, Read),
-            (R::Background, Read),
-            (R::Image, ReadWrite),
-            (R::Depth, ReadWrite),
-            (R::Normals, ReadWrite),
-            (R::Flags, ReadWrite),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::LayersKnotInsertion,
-        file: "layers_knot_insertion.wgsl",
-        pass: "transparency",
-        bindings: LAYERS_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::KnotInsertion, SearchRole::Layers)),
-    },
-    KernelInfo {
-        kernel: Kernel::LayersBezierSubdivision,
-        file: "layers_bezier_subdivision.wgsl",
-        pass: "transparency",
-        bindings: LAYERS_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::BezierSubdivision, SearchRole::Layers)),
-    },
-    KernelInfo {
-        kernel: Kernel::LayersHybrid,
-        file: "layers_hybrid.wgsl",
-        pass: "transparency",
-        bindings: LAYERS_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::Hybrid, SearchRole::Layers)),
-    },
-    KernelInfo {
-        kernel: Kernel::LayersSignMarching,
-        file: "layers_sign_marching.wgsl",
-        pass: "transparency",
-        bindings: LAYERS_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::SignMarching, SearchRole::Layers)),
-    },
-    KernelInfo {
-        kernel: Kernel::Singular,
-        file: "singular.wgsl",
-        pass: "singularities",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Terms, Read),
-            (R::RayCoefficients, Read),
-            (R::ClipIntervals, Read),
-            (R::Roots, Read),
-            (R::Image, ReadWrite),
-            (R::Flags, ReadWrite),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::Fog,
-        file: "fog.wgsl",
-        pass: "fog",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Depth, Read),
-            (R::Flags, Read),
-            (R::Image, ReadWrite),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::EdgeDetect,
-        file: "edges.wgsl",
-        pass: "edges",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Flags, Read),
-            (R::Normals, Read),
-            (R::EdgeCount, ReadWrite),
-            (R::EdgeList, ReadWrite),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::EdgeArgs,
-        file: "edge_args.wgsl",
-        pass: "edges",
-        bindings: &[(R::EdgeCount, Read), (R::EdgeDispatch, ReadWrite)],
-        dispatch: Dispatch::Single,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::Antialias,
-        file: "antialias.wgsl",
-        pass: "antialias",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Terms, Read),
-            (R::Depth, Read),
-            (R::Flags, Read),
-            (R::Image, Read),
-            (R::EdgeCount, Read),
-            (R::EdgeList, Read),
-            (R::BlendedEdges, ReadWrite),
-        ],
-        dispatch: Dispatch::Indirect,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::AntialiasResolve,
-        file: "antialias_resolve.wgsl",
-        pass: "antialias",
-        bindings: &[
-            (R::EdgeCount, Read),
-            (R::EdgeList, Read),
-            (R::BlendedEdges, Read),
-            (R::Image, ReadWrite),
-        ],
-        dispatch: Dispatch::Indirect,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::ViewMode,
-        file: "view_mode.wgsl",
-        pass: "view_mode",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Roots, Read),
-            (R::Depth, Read),
-            (R::Normals, Read),
-            (R::Flags, Read),
-            (R::Image, ReadWrite),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::FusedKnotInsertion,
-        file: "fused_knot_insertion.wgsl",
-        pass: "coefficients_clip_roots",
-        bindings: FUSED_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::KnotInsertion, SearchRole::Fused)),
-    },
-    KernelInfo {
-        kernel: Kernel::IterationStats,
-        file: "iteration_stats.wgsl",
-        pass: "iteration_stats",
-        bindings: &[
-            (R::View, Uniform),
-            (R::Roots, Read),
-            (R::IterationStats, ReadWrite),
-        ],
-        dispatch: Dispatch::Pixels,
-        search: None,
-    },
-    KernelInfo {
-        kernel: Kernel::FusedBezierSubdivision,
-        file: "fused_bezier_subdivision.wgsl",
-        pass: "coefficients_clip_roots",
-        bindings: FUSED_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::BezierSubdivision, SearchRole::Fused)),
-    },
-    KernelInfo {
-        kernel: Kernel::FusedHybrid,
-        file: "fused_hybrid.wgsl",
-        pass: "coefficients_clip_roots",
-        bindings: FUSED_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::Hybrid, SearchRole::Fused)),
-    },
-    KernelInfo {
-        kernel: Kernel::FusedSignMarching,
-        file: "fused_sign_marching.wgsl",
-        pass: "coefficients_clip_roots",
-        bindings: FUSED_BINDINGS,
-        dispatch: Dispatch::Pixels,
-        search: Some((RootFinder::SignMarching, SearchRole::Fused)),
-    },
+/// Every kernel with a file of its own, in the order of [`Kernel::ALL`]: with [`SEARCHES`] the
+/// one table of what a kernel is (file, pass, bindings, dispatch). The renderer's pipelines,
+/// layouts, bind groups and dispatch sizes and the frame graph's reads and writes all come
+/// from it.
+pub const KERNELS: [(Kernel, KernelInfo); 14] = [
+    (
+        Kernel::ColumnCoefficients,
+        KernelInfo {
+            file: "column_coefficients.wgsl",
+            pass: "column_coefficients",
+            bindings: &[
+                (R::View, Uniform),
+                (R::FrustumForm, Read),
+                (R::ColumnBasis, Read),
+                (R::Columns, ReadWrite),
+            ],
+            dispatch: Dispatch::Columns,
+        },
+    ),
+    (
+        Kernel::TileBounds,
+        KernelInfo {
+            file: "tile_bounds.wgsl",
+            pass: "tile_bounds",
+            bindings: &[
+                (R::View, Uniform),
+                (R::FrustumForm, Read),
+                (R::TileRanges, ReadWrite),
+            ],
+            dispatch: Dispatch::ScreenTiles,
+        },
+    ),
+    (
+        Kernel::RayCoefficients,
+        KernelInfo {
+            file: "ray_coefficients.wgsl",
+            pass: "ray_coefficients",
+            bindings: &[
+                (R::View, Uniform),
+                (R::Columns, Read),
+                (R::RowBasis, Read),
+                (R::RayCoefficients, ReadWrite),
+                (R::TileRanges, Read),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        Kernel::Clip,
+        KernelInfo {
+            file: "clip.wgsl",
+            pass: "clip",
+            bindings: &[
+                (R::View, Uniform),
+                (R::RayCoefficients, ReadWrite),
+                (R::ClipIntervals, ReadWrite),
+                (R::TileRanges, Read),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        Kernel::Polish,
+        KernelInfo {
+            file: "polish.wgsl",
+            pass: "polish",
+            bindings: &[
+                (R::View, Uniform),
+                (R::View64, Read),
+                (R::Terms, Read),
+                (R::Terms64, Read),
+                (R::ClipIntervals, Read),
+                (R::Roots, ReadWrite),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        Kernel::Shade,
+        KernelInfo {
+            file: "shade.wgsl",
+            pass: "shade",
+            bindings: &[
+                (R::View, Uniform),
+                (R::Shading, Uniform),
+                (R::Terms, Read),
+                (R::Roots, Read),
+                (R::ShadowMask, Read),
+                (R::Background, Read),
+                (R::Image, ReadWrite),
+                (R::Depth, ReadWrite),
+                (R::Normals, ReadWrite),
+                (R::Flags, ReadWrite),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        Kernel::Singular,
+        KernelInfo {
+            file: "singular.wgsl",
+            pass: "singularities",
+            bindings: &[
+                (R::View, Uniform),
+                (R::Terms, Read),
+                (R::RayCoefficients, Read),
+                (R::ClipIntervals, Read),
+                (R::Roots, Read),
+                (R::Image, ReadWrite),
+                (R::Flags, ReadWrite),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        Kernel::Fog,
+        KernelInfo {
+            file: "fog.wgsl",
+            pass: "fog",
+            bindings: &[
+                (R::View, Uniform),
+                (R::Depth, Read),
+                (R::Flags, Read),
+                (R::Image, ReadWrite),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        Kernel::EdgeDetect,
+        KernelInfo {
+            file: "edges.wgsl",
+            pass: "edges",
+            bindings: &[
+                (R::View, Uniform),
+                (R::Flags, Read),
+                (R::Normals, Read),
+                (R::EdgeCount, ReadWrite),
+                (R::EdgeList, ReadWrite),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        Kernel::EdgeArgs,
+        KernelInfo {
+            file: "edge_args.wgsl",
+            pass: "edges",
+            bindings: &[(R::EdgeCount, Read), (R::EdgeDispatch, ReadWrite)],
+            dispatch: Dispatch::Single,
+        },
+    ),
+    (
+        Kernel::Antialias,
+        KernelInfo {
+            file: "antialias.wgsl",
+            pass: "antialias",
+            bindings: &[
+                (R::View, Uniform),
+                (R::Terms, Read),
+                (R::Depth, Read),
+                (R::Flags, Read),
+                (R::Image, Read),
+                (R::EdgeCount, Read),
+                (R::EdgeList, Read),
+                (R::BlendedEdges, ReadWrite),
+            ],
+            dispatch: Dispatch::Indirect,
+        },
+    ),
+    (
+        Kernel::AntialiasResolve,
+        KernelInfo {
+            file: "antialias_resolve.wgsl",
+            pass: "antialias",
+            bindings: &[
+                (R::EdgeCount, Read),
+                (R::EdgeList, Read),
+                (R::BlendedEdges, Read),
+                (R::Image, ReadWrite),
+            ],
+            dispatch: Dispatch::Indirect,
+        },
+    ),
+    (
+        Kernel::ViewMode,
+        KernelInfo {
+            file: "view_mode.wgsl",
+            pass: "view_mode",
+            bindings: &[
+                (R::View, Uniform),
+                (R::Roots, Read),
+                (R::Depth, Read),
+                (R::Normals, Read),
+                (R::Flags, Read),
+                (R::Image, ReadWrite),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        Kernel::IterationStats,
+        KernelInfo {
+            file: "iteration_stats.wgsl",
+            pass: "iteration_stats",
+            bindings: &[
+                (R::View, Uniform),
+                (R::Roots, Read),
+                (R::IterationStats, ReadWrite),
+            ],
+            dispatch: Dispatch::Pixels,
+        },
+    ),
 ];
 
-/// One compute kernel: a file under `shaders/` with entry point `main`.
+/// The root-search kernels, one entry per role in the order of [`SearchRole::ALL`]: the role's
+/// file with every finder's search ([`Kernel::Search`]).
+pub const SEARCHES: [(SearchRole, KernelInfo); 4] = [
+    (
+        SearchRole::Roots,
+        KernelInfo {
+            file: "shared/roots.wgsl",
+            pass: "roots",
+            bindings: ROOTS_BINDINGS,
+            dispatch: Dispatch::Roots,
+        },
+    ),
+    (
+        SearchRole::Shadows,
+        KernelInfo {
+            file: "shared/shadows.wgsl",
+            pass: "shadows",
+            bindings: SHADOWS_BINDINGS,
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        SearchRole::Layers,
+        KernelInfo {
+            file: "shared/layers.wgsl",
+            pass: "transparency",
+            bindings: LAYERS_BINDINGS,
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+    (
+        SearchRole::Fused,
+        KernelInfo {
+            file: "shared/fused.wgsl",
+            pass: "coefficients_clip_roots",
+            bindings: FUSED_BINDINGS,
+            dispatch: Dispatch::Pixels,
+        },
+    ),
+];
+
+/// One compute kernel: a file under `shaders/` with entry point `main`, or a root search.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Kernel {
     ColumnCoefficients,
@@ -433,23 +378,9 @@ pub enum Kernel {
     TileBounds,
     RayCoefficients,
     Clip,
-    RootsKnotInsertion,
-    RootsBezierSubdivision,
-    RootsHybrid,
-    RootsSignMarching,
     /// Needs `SHADER_F64`.
     Polish,
-    /// Hard shadows, only when a light casts them, with the scene's root finder.
-    ShadowsKnotInsertion,
-    ShadowsBezierSubdivision,
-    ShadowsHybrid,
-    ShadowsSignMarching,
     Shade,
-    /// Transparency, only when the scene enables it, with the scene's root finder.
-    LayersKnotInsertion,
-    LayersBezierSubdivision,
-    LayersHybrid,
-    LayersSignMarching,
     /// Only when the scene enables singularities.
     Singular,
     /// Depth cueing, only when the scene enables fog.
@@ -462,79 +393,95 @@ pub enum Kernel {
     AntialiasResolve,
     /// Depth, normals, iterations or flags as the image, only when the scene asks for them.
     ViewMode,
-    /// Ray coefficients, clip and the finder's search in one kernel (`fused_roots`), instead
-    /// of the three passes.
-    FusedKnotInsertion,
     /// The root records' iteration statistics reduced on the GPU, only for frames drawn into
     /// a texture (whose records are not read back).
     IterationStats,
-    FusedBezierSubdivision,
-    FusedHybrid,
-    FusedSignMarching,
+    /// A root search with the scene's finder: each pixel's first root (the roots pass, or
+    /// fused with the ray coefficients and the clip as `fused_roots` has it), shadow rays
+    /// when a light casts shadows, further layers when the scene enables transparency.
+    Search(SearchRole, RootFinder),
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 30] = [
-        Kernel::ColumnCoefficients,
-        Kernel::TileBounds,
-        Kernel::RayCoefficients,
-        Kernel::Clip,
-        Kernel::RootsKnotInsertion,
-        Kernel::RootsBezierSubdivision,
-        Kernel::RootsHybrid,
-        Kernel::RootsSignMarching,
-        Kernel::Polish,
-        Kernel::ShadowsKnotInsertion,
-        Kernel::ShadowsBezierSubdivision,
-        Kernel::ShadowsHybrid,
-        Kernel::ShadowsSignMarching,
-        Kernel::Shade,
-        Kernel::LayersKnotInsertion,
-        Kernel::LayersBezierSubdivision,
-        Kernel::LayersHybrid,
-        Kernel::LayersSignMarching,
-        Kernel::Singular,
-        Kernel::Fog,
-        Kernel::EdgeDetect,
-        Kernel::EdgeArgs,
-        Kernel::Antialias,
-        Kernel::AntialiasResolve,
-        Kernel::ViewMode,
-        Kernel::FusedKnotInsertion,
-        Kernel::IterationStats,
-        Kernel::FusedBezierSubdivision,
-        Kernel::FusedHybrid,
-        Kernel::FusedSignMarching,
-    ];
+    /// Every kernel: those of [`KERNELS`], then every role's search with every finder.
+    pub const ALL: [Kernel; 30] = {
+        let mut all = [Kernel::ColumnCoefficients; 30];
+        let mut i = 0;
+        while i < KERNELS.len() {
+            all[i] = KERNELS[i].0;
+            i += 1;
+        }
+        let mut role = 0;
+        while role < SearchRole::ALL.len() {
+            let mut finder = 0;
+            while finder < RootFinder::ALL.len() {
+                all[i] = Kernel::Search(SearchRole::ALL[role], RootFinder::ALL[finder]);
+                i += 1;
+                finder += 1;
+            }
+            role += 1;
+        }
+        all
+    };
 
-    /// This kernel's entry in [`KERNELS`].
+    /// This kernel's entry in [`KERNELS`] or, for a search, its role's in [`SEARCHES`].
     pub fn info(self) -> &'static KernelInfo {
-        &KERNELS[self as usize]
+        let entry = match self {
+            Kernel::Search(role, _) => SEARCHES.iter().find(|(r, _)| *r == role).map(|(_, i)| i),
+            kernel => KERNELS.iter().find(|(k, _)| *k == kernel).map(|(_, i)| i),
+        };
+        // Every kernel has an entry (tested).
+        entry.unwrap_or_else(|| panic!("{self:?} is not in the kernel table"))
     }
 
-    /// The kernel of `finder`'s search in `role`.
-    pub fn search(finder: RootFinder, role: SearchRole) -> Kernel {
-        KERNELS
-            .iter()
-            .find(|k| k.search == Some((finder, role)))
-            .map(|k| k.kernel)
-            // Every finder has a kernel in every role (tested).
-            .unwrap_or_else(|| panic!("no {role:?} kernel for {finder:?}"))
+    /// The finder and role of the search this kernel runs, if it runs one.
+    pub fn search(self) -> Option<(RootFinder, SearchRole)> {
+        match self {
+            Kernel::Search(role, finder) => Some((finder, role)),
+            _ => None,
+        }
     }
 
     /// The roots kernel of a finder.
     pub fn roots(finder: RootFinder) -> Kernel {
-        Kernel::search(finder, SearchRole::Roots)
+        Kernel::Search(SearchRole::Roots, finder)
     }
 
     /// The shadows kernel of a finder.
     pub fn shadows(finder: RootFinder) -> Kernel {
-        Kernel::search(finder, SearchRole::Shadows)
+        Kernel::Search(SearchRole::Shadows, finder)
     }
 
     /// The transparency kernel of a finder.
     pub fn layers(finder: RootFinder) -> Kernel {
-        Kernel::search(finder, SearchRole::Layers)
+        Kernel::Search(SearchRole::Layers, finder)
+    }
+
+    /// The fused coefficients-clip-roots kernel of a finder.
+    pub fn fused(finder: RootFinder) -> Kernel {
+        Kernel::Search(SearchRole::Fused, finder)
+    }
+
+    /// The kernel's name in messages: its file's stem, or `ROLE_FINDER` for a search
+    /// (`roots_knot_insertion`).
+    pub fn name(self) -> String {
+        match self {
+            Kernel::Search(role, finder) => {
+                format!("{}_{}", format!("{role:?}").to_lowercase(), finder.name())
+            }
+            kernel => kernel.file().trim_end_matches(".wgsl").to_string(),
+        }
+    }
+
+    /// What the kernel's WGSL is before its imports are resolved: the import of its file
+    /// and, for a search, of the finder's.
+    fn imports(self) -> String {
+        match self {
+            Kernel::Search(_, finder) => {
+                format!("#import {}\n#import {}\n", self.file(), finder_file(finder))
+            }
+            kernel => format!("#import {}\n", kernel.file()),
+        }
     }
 
     /// Whether this is a roots kernel (its workgroup shape is the renderer's
@@ -569,9 +516,8 @@ impl Kernel {
     /// The kernel's WGSL with its imports resolved, for any degree up to MAX_DEGREE (read
     /// from the `View` uniform at run time).
     pub fn source(self) -> String {
-        let mut imported = Vec::new();
         let mut out = String::new();
-        expand(self.file(), &mut imported, &mut out);
+        expand_text(&self.imports(), &mut Vec::new(), &mut out);
         out
     }
 
@@ -606,7 +552,7 @@ impl Kernel {
         }
         let (rest, more) = match self.generated_source(degree) {
             Some((generated, more)) => (generated, more),
-            None => (format!("#import {}\n", self.file()), Vec::new()),
+            None => (self.imports(), Vec::new()),
         };
         text.push_str(&rest);
         replaced.extend(more);
@@ -617,7 +563,7 @@ impl Kernel {
     /// neither.
     fn term_files(self) -> Option<Vec<(&'static str, bool)>> {
         let mut imported = Vec::new();
-        expand(self.file(), &mut imported, &mut String::new());
+        expand_text(&self.imports(), &mut imported, &mut String::new());
         let files: Vec<(&'static str, bool)> = [
             ("shared/monomials.wgsl", false),
             ("shared/monomials64.wgsl", true),
@@ -676,7 +622,7 @@ impl Kernel {
         if !(1..=crate::layout::MAX_DEGREE).contains(&degree) {
             return None;
         }
-        match (self, self.info().search) {
+        match (self, self.search()) {
             (Kernel::Clip, _) => Some((crate::generated::clip(degree), Vec::new())),
             (_, Some((finder, SearchRole::Fused))) => {
                 crate::generated::fused(finder, degree).map(|text| (text, Vec::new()))
@@ -687,7 +633,7 @@ impl Kernel {
             (_, Some((finder, SearchRole::Shadows | SearchRole::Layers))) => {
                 let library = crate::generated::search_library(finder, degree)?;
                 let text = format!("{library}\n#import {}\n", self.file());
-                Some((text, vec![crate::generated::replaced_file(finder)]))
+                Some((text, vec![finder_file(finder)]))
             }
             (_, None) => None,
         }

@@ -104,9 +104,14 @@ fn source_table_holds_every_file_under_shaders() {
     let mut table: Vec<String> = shaders::files().map(str::to_owned).collect();
     table.sort();
     assert_eq!(on_disk, table);
-    // Each kernel file is one kernel; the rest are shared.
+    // Each kernel file is one kernel; the rest are shared (the searches' role files among
+    // them, compiled with each finder's).
     for kernel in Kernel::ALL {
-        assert!(!kernel.file().starts_with("shared/"));
+        assert_eq!(
+            kernel.file().starts_with("shared/"),
+            kernel.search().is_some(),
+            "{kernel:?}"
+        );
     }
 }
 
@@ -144,7 +149,7 @@ fn only_the_polishing_kernel_needs_f64() {
 
 #[test]
 fn imports_are_resolved_once() {
-    let source = Kernel::RootsKnotInsertion.source();
+    let source = Kernel::roots(surfcast_core::RootFinder::KnotInsertion).source();
     assert!(!source.contains("#import"));
     assert_eq!(source.matches("struct View {").count(), 1);
 }
@@ -253,7 +258,7 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
             Kernel::ColumnCoefficients,
             Kernel::RayCoefficients,
             Kernel::Clip,
-            Kernel::RootsKnotInsertion,
+            Kernel::roots(surfcast_core::RootFinder::KnotInsertion),
             Kernel::Polish,
             Kernel::Shade
         ]
@@ -287,17 +292,20 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
     lit.lights[0].shadows = true;
     lit.effects.transparency = true;
     let mut expected = base.clone();
-    expected.insert(5, Kernel::ShadowsKnotInsertion);
-    expected.push(Kernel::LayersKnotInsertion);
+    expected.insert(5, Kernel::shadows(surfcast_core::RootFinder::KnotInsertion));
+    expected.push(Kernel::layers(surfcast_core::RootFinder::KnotInsertion));
     assert_eq!(kernels(&lit), expected);
     lit.render.finder = surfcast_core::RootFinder::BezierSubdivision;
     let k = kernels(&lit);
     assert!(
-        k.contains(&Kernel::ShadowsBezierSubdivision)
-            && k.contains(&Kernel::LayersBezierSubdivision)
+        k.contains(&Kernel::shadows(
+            surfcast_core::RootFinder::BezierSubdivision
+        )) && k.contains(&Kernel::layers(
+            surfcast_core::RootFinder::BezierSubdivision
+        ))
     );
     scene.render.finder = surfcast_core::RootFinder::BezierSubdivision;
-    assert!(kernels(&scene).contains(&Kernel::RootsBezierSubdivision));
+    assert!(kernels(&scene).contains(&Kernel::roots(surfcast_core::RootFinder::BezierSubdivision)));
     for line in crate::graph::explain(&plan(&scene, true, true)) {
         assert!(
             line.contains(" reads ") && line.contains(" -> writes "),
@@ -306,18 +314,22 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
     }
 }
 
-/// The kernel table: one entry per kernel in the order of `Kernel::ALL` (which `info` indexes
-/// by discriminant), every finder with a kernel in every role, and each entry's dispatch
-/// shape the workgroup size naga reflects from its WGSL.
+/// The kernel table: one entry per kernel of its own file in the order of `Kernel::ALL`, one
+/// per search role, every kernel of `ALL` once (each finder in each role), and each entry's
+/// dispatch shape the workgroup size naga reflects from its WGSL.
 #[test]
 fn kernel_table_matches_the_kernels_and_their_workgroup_sizes() {
-    use crate::shaders::{Dispatch, KERNELS, SearchRole};
+    use crate::shaders::{Dispatch, KERNELS, SEARCHES, SearchRole};
+    let mut seen = std::collections::BTreeSet::new();
     for (i, kernel) in Kernel::ALL.into_iter().enumerate() {
-        assert_eq!(KERNELS[i].kernel, kernel, "entry {i}");
-        assert_eq!(
-            kernel as usize, i,
-            "{kernel:?}: ALL is in declaration order"
-        );
+        assert!(seen.insert(kernel), "{kernel:?} twice in ALL");
+        match kernel.search() {
+            None => assert_eq!(KERNELS[i].0, kernel, "entry {i}"),
+            Some((finder, role)) => {
+                assert_eq!(kernel, Kernel::Search(role, finder));
+                assert!(SEARCHES.iter().any(|(r, _)| *r == role), "{role:?}");
+            }
+        }
         let (module, _) = validate(kernel);
         let entry = module
             .entry_points
@@ -339,15 +351,11 @@ fn kernel_table_matches_the_kernels_and_their_workgroup_sizes() {
             ),
         }
     }
-    for finder in surfcast_core::RootFinder::ALL {
-        for role in [
-            SearchRole::Roots,
-            SearchRole::Shadows,
-            SearchRole::Layers,
-            SearchRole::Fused,
-        ] {
-            let kernel = Kernel::search(finder, role);
-            assert_eq!(kernel.info().search, Some((finder, role)));
-        }
+    assert_eq!(
+        seen.len(),
+        KERNELS.len() + SearchRole::ALL.len() * surfcast_core::RootFinder::ALL.len()
+    );
+    for (i, (role, _)) in SEARCHES.iter().enumerate() {
+        assert_eq!(*role, SearchRole::ALL[i]);
     }
 }

@@ -788,12 +788,8 @@ fn tiles_and_specialisation_do_not_change_the_frame() {
         },
     )
     .expect("shaders");
-    assert!(
-        fused_renderer
-            .plan(&s)
-            .iter()
-            .any(|p| p.kernel == surfcast_gpu::shaders::Kernel::FusedKnotInsertion)
-    );
+    assert!(fused_renderer.plan(&s).iter().any(|p| p.kernel
+        == surfcast_gpu::shaders::Kernel::fused(surfcast_core::RootFinder::KnotInsertion)));
     let fused = fused_renderer.render(&s).expect("render");
     assert_eq!(whole.rgba, fused.rgba, "fused");
     assert_eq!(whole.depth, fused.depth, "fused");

@@ -1,5 +1,0 @@
-// Shadows pass (shared/shadows.wgsl) with the hybrid root finder.
-
-#import shared/shadows.wgsl
-#import shared/hybrid.wgsl
-

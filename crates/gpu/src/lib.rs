@@ -20,6 +20,7 @@ mod context;
 pub mod generated;
 pub mod graph;
 pub mod layout;
+mod preprocess;
 mod present;
 mod quiet_wayland;
 mod renderer;

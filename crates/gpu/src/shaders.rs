@@ -1,9 +1,7 @@
-//! The kernel table ([`KERNELS`]: each kernel's file, pass, bindings, dispatch and search),
-//! the WGSL sources in `shaders/` (embedded by `build.rs`), and the `#import` preprocessor.
-//!
-//! A line `#import shared/NAME.wgsl` is replaced by that file (itself preprocessed), once per
-//! kernel: a second import of the same file is dropped, so shared files may import each
-//! other freely.
+//! The kernel table ([`KERNELS`] and [`SEARCHES`]: each kernel's file, pass, bindings and
+//! dispatch), the WGSL sources in `shaders/` (embedded by `build.rs`, which also validates
+//! every kernel with naga and reflects its workgroup size), and their assembly by the
+//! `#import` preprocessor (`preprocess.rs`).
 
 use surfcast_core::RootFinder;
 
@@ -11,22 +9,24 @@ use crate::graph::Access::{Read, ReadWrite, Uniform};
 use crate::graph::{Access, Resource, Resource as R};
 
 include!(concat!(env!("OUT_DIR"), "/sources.rs"));
+include!(concat!(env!("OUT_DIR"), "/reflected.rs"));
 
-/// How a kernel's invocations cover a tile (the workgroup sizes are in its WGSL; a test checks
-/// them against naga's reflection).
+/// How a kernel's invocations cover a tile (the workgroup sizes are in its WGSL, reflected by
+/// naga in `build.rs`: [`Kernel::workgroup_size`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dispatch {
-    /// One invocation per pixel, 8 × 8 workgroups.
+    /// One invocation per pixel.
     Pixels,
     /// One invocation per pixel, workgroups of `RendererOptions::roots_workgroup` (an override).
     Roots,
-    /// (d + 1)² invocations per image column, workgroups of 64 (the column pass).
+    /// (d + 1)² invocations per image column (the column pass).
     Columns,
-    /// One invocation per 8 × 8 screen tile, 8 × 8 workgroups (the tile bounds).
+    /// One invocation per 8 × 8 screen tile (the tile bounds).
     ScreenTiles,
     /// One invocation (the antialiasing dispatch sizes).
     Single,
-    /// Sized on the GPU from the edge count, workgroups of 64.
+    /// Sized on the GPU from the edge count (`edge_args.wgsl` writes the counts for its
+    /// workgroups of 64).
     Indirect,
 }
 
@@ -473,9 +473,23 @@ impl Kernel {
         }
     }
 
+    /// The workgroup size of the kernel's entry point, as naga reflected it when `build.rs`
+    /// validated the kernel; `None` where overrides set it (the roots kernels:
+    /// `RendererOptions::roots_workgroup`). The generated kernels declare the same sizes
+    /// (tested).
+    pub fn workgroup_size(self) -> Option<[u32; 3]> {
+        let imports = self.imports();
+        REFLECTED_WORKGROUPS
+            .iter()
+            .find(|(key, _)| *key == imports)
+            .map(|(_, size)| *size)
+            // build.rs validates every kernel of `ALL` (tested).
+            .unwrap_or_else(|| panic!("{self:?} was not validated by build.rs"))
+    }
+
     /// What the kernel's WGSL is before its imports are resolved: the import of its file
     /// and, for a search, of the finder's.
-    fn imports(self) -> String {
+    pub(crate) fn imports(self) -> String {
         match self {
             Kernel::Search(_, finder) => {
                 format!("#import {}\n#import {}\n", self.file(), finder_file(finder))
@@ -688,33 +702,21 @@ fn file(path: &str) -> &'static str {
         .unwrap_or_else(|| panic!("shader file {path} is not in the source table"))
 }
 
-fn expand(path: &str, imported: &mut Vec<String>, out: &mut String) {
-    imported.push(path.to_owned());
-    expand_text(file(path), imported, out);
-}
-
-/// `text` with its `#import` lines replaced (each file once, as [`expand`]).
+/// `text` with its `#import` lines replaced (each file once), from the embedded files.
 fn expand_text(text: &str, imported: &mut Vec<String>, out: &mut String) {
-    for line in text.lines() {
-        match line.trim().strip_prefix("#import ") {
-            Some(dep) => {
-                let dep = dep.trim();
-                if !imported.iter().any(|p| p == dep) {
-                    expand(dep, imported, out);
-                }
-            }
-            None => {
-                out.push_str(line);
-                out.push('\n');
-            }
-        }
-    }
+    crate::preprocess::expand_text(text, &file, imported, out);
 }
 
 /// The embedded WGSL of `path` (under `shaders/`), for kernels outside the frame graph (the
 /// roofline micro-benchmarks).
 pub(crate) fn wgsl(path: &str) -> &'static str {
     file(path)
+}
+
+/// The kernels `build.rs` validated, by their imports (for tests).
+#[cfg(test)]
+pub(crate) fn reflected_kernels() -> impl Iterator<Item = &'static str> {
+    REFLECTED_WORKGROUPS.iter().map(|(imports, _)| *imports)
 }
 
 /// The paths of all embedded files (for tests).

@@ -315,8 +315,10 @@ fn plan_adds_exactly_the_passes_of_enabled_effects() {
 }
 
 /// The kernel table: one entry per kernel of its own file in the order of `Kernel::ALL`, one
-/// per search role, every kernel of `ALL` once (each finder in each role), and each entry's
-/// dispatch shape the workgroup size naga reflects from its WGSL.
+/// per search role, every kernel of `ALL` once (each finder in each role); the kernels
+/// `build.rs` found and validated are exactly these, and the workgroup size it reflected is
+/// what each kernel declares, the per-degree and generated variants too (the roots kernels'
+/// is set by overrides).
 #[test]
 fn kernel_table_matches_the_kernels_and_their_workgroup_sizes() {
     use crate::shaders::{Dispatch, KERNELS, SEARCHES, SearchRole};
@@ -330,27 +332,34 @@ fn kernel_table_matches_the_kernels_and_their_workgroup_sizes() {
                 assert!(SEARCHES.iter().any(|(r, _)| *r == role), "{role:?}");
             }
         }
-        let (module, _) = validate(kernel);
-        let entry = module
-            .entry_points
-            .iter()
-            .find(|e| e.name == "main")
-            .expect("entry point main");
-        let expected = match kernel.info().dispatch {
-            Dispatch::Pixels | Dispatch::ScreenTiles => Some([8, 8, 1]),
-            Dispatch::Columns | Dispatch::Indirect => Some([64, 1, 1]),
-            Dispatch::Single => Some([1, 1, 1]),
-            // Set by overrides (ROOTS_GROUP_X, ROOTS_GROUP_Y).
-            Dispatch::Roots => None,
-        };
-        match expected {
-            Some(size) => assert_eq!(entry.workgroup_size, size, "{kernel:?}"),
-            None => assert!(
-                entry.workgroup_size_overrides.is_some(),
-                "{kernel:?}: the roots shape is an override"
-            ),
+        let reflected = kernel.workgroup_size();
+        assert_eq!(
+            reflected.is_none(),
+            kernel.info().dispatch == Dispatch::Roots,
+            "{kernel:?}: only the roots kernels' shape is an override"
+        );
+        for source in [
+            kernel.source(),
+            kernel.source_for_degree(6),
+            kernel.source_for_degree(12),
+        ] {
+            let (module, _) = validate_source(kernel, source);
+            let entry = module
+                .entry_points
+                .iter()
+                .find(|e| e.name == "main")
+                .expect("entry point main");
+            match reflected {
+                Some(size) => assert_eq!(entry.workgroup_size, size, "{kernel:?}"),
+                None => assert!(entry.workgroup_size_overrides.is_some(), "{kernel:?}"),
+            }
         }
     }
+    assert_eq!(
+        shaders::reflected_kernels().count(),
+        Kernel::ALL.len(),
+        "build.rs validated other kernels than Kernel::ALL"
+    );
     assert_eq!(
         seen.len(),
         KERNELS.len() + SearchRole::ALL.len() * surfcast_core::RootFinder::ALL.len()

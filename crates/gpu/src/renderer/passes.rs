@@ -7,20 +7,23 @@ impl Renderer {
     /// Workgroup counts of `kernel` for `view`'s tile.
     pub(super) fn workgroups(&self, kernel: Kernel, view: &View, degree: usize) -> (u32, u32) {
         let n = degree as u32 + 1;
+        // The reflected size of the kernel's workgroups, or the renderer's for the roots.
+        let [gx, gy, _] = kernel.workgroup_size().unwrap_or({
+            let [gx, gy] = self.options.roots_workgroup;
+            [gx, gy, 1]
+        });
         match kernel.info().dispatch {
-            Dispatch::Roots => {
-                let [gx, gy] = self.options.roots_workgroup;
-                (view.width.div_ceil(gx), view.tile_rows.div_ceil(gy))
-            }
-            Dispatch::Columns => ((n * n).div_ceil(64), view.width),
+            Dispatch::Columns => ((n * n).div_ceil(gx), view.width),
             Dispatch::Single | Dispatch::Indirect => (1, 1),
             Dispatch::ScreenTiles => {
                 let tile = surfcast_core::cull::TILE;
                 let last = view.row_offset + view.tile_rows - 1;
                 let down = last / tile - view.row_offset / tile + 1;
-                (view.width.div_ceil(tile).div_ceil(8), down.div_ceil(8))
+                (view.width.div_ceil(tile).div_ceil(gx), down.div_ceil(gy))
             }
-            Dispatch::Pixels => (view.width.div_ceil(8), view.tile_rows.div_ceil(8)),
+            Dispatch::Pixels | Dispatch::Roots => {
+                (view.width.div_ceil(gx), view.tile_rows.div_ceil(gy))
+            }
         }
     }
 

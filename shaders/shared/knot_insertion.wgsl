@@ -54,102 +54,107 @@ fn search(ray: RayInput, d: u32) -> RootOut {
     var has_previous = false;
     var truncated = false;
     var iterations = 0u;
-    // The piece [a, hi] the window started from; [rest, b] is still to search (none if rest = b).
+    // The window starts on [a, b]; a restart (the step breaks out of the inner loop) sets it
+    // to p on the piece [lo, hi], with [rest, b] still to search (none if rest = b).
+    var lo = a;
     var hi = b;
     var rest = b;
+    var restart = false;
     loop {
-        var k = first_sign_change(&c, n);
-        if k == n {
-            if rest < b {
-                restart_on(ray, rest, b, n0, &c, &t);
-                n = n0;
-                hi = b;
-                rest = b;
-                has_previous = false;
-                truncated = false;
-                iterations++;
-                continue;
-            }
-            return missed(iterations);
-        }
-        var x: f32;
-        if c[k] == 0.0 {
-            x = knot_average(&t, k, d);
-        } else {
-            let t0 = knot_average(&t, k - 1u, d);
-            let t1 = knot_average(&t, k, d);
-            x = clamp(t1 - c[k] * (t1 - t0) / (c[k] - c[k - 1u]), t0, t1);
-        }
-        if has_previous && abs(x - previous) < view.tolerance
-            && accept(ray.c, n0, a, b, x, view.tolerance) {
-            return found(x, iterations, true);
-        }
-        if (!truncated && k == n - 1u && c[k] == 0.0) || x >= hi {
-            return found(hi, iterations, true);
-        }
-        if iterations >= view.max_iterations {
-            return found(x, iterations, false);
-        }
-        previous = x;
-        has_previous = true;
-        // Safe left drop.
-        if k > d {
-            let drop = k - d;
-            for (var i = 0u; i + drop < n; i++) {
-                c[i] = c[i + drop];
-            }
-            for (var i = 0u; i + drop < n + d + 1u; i++) {
-                t[i] = t[i + drop];
-            }
-            n -= drop;
-            k = d;
-        }
-        // Safe right drop, when the window is full.
-        var stuck = false;
-        if n >= 3u * (d + 1u) {
-            let keep = k + d + 1u;
-            stuck = keep > n;
-            for (var i = k; i < min(keep, n); i++) {
-                stuck = stuck || c[i] == 0.0 || (c[i] > 0.0) != (c[k] > 0.0);
-            }
-            if !stuck {
-                n = keep;
-                truncated = true;
-            }
-        }
-        if stuck || x >= t[n] {
-            // Restart on the piece [T_d, x], with [x, b] left to search.
-            let lo = t[d];
-            if lo >= x {
-                return found(x, iterations, false);
-            }
-            restart_on(ray, lo, x, n0, &c, &t);
+        if restart {
+            restart_on(ray, lo, hi, n0, &c, &t);
             n = n0;
-            hi = x;
-            rest = x;
             has_previous = false;
             truncated = false;
             iterations++;
-            continue;
         }
-        // Boehm insertion of x: T_mu <= x < T_{mu+1}, mu below the right end block.
-        var mu = d;
-        while mu + 1u < n && t[mu + 1u] <= x {
-            mu++;
+        restart = true;
+        loop {
+            var k = first_sign_change(&c, n);
+            if k == n {
+                if rest < b {
+                    // No zero on the piece: on with the remainder.
+                    lo = rest;
+                    hi = b;
+                    rest = b;
+                    break;
+                }
+                return missed(iterations);
+            }
+            var x: f32;
+            if c[k] == 0.0 {
+                x = knot_average(&t, k, d);
+            } else {
+                let t0 = knot_average(&t, k - 1u, d);
+                let t1 = knot_average(&t, k, d);
+                x = clamp(t1 - c[k] * (t1 - t0) / (c[k] - c[k - 1u]), t0, t1);
+            }
+            if has_previous && abs(x - previous) < view.tolerance
+                && accept(ray.c, n0, a, b, x, view.tolerance) {
+                return found(x, iterations, true);
+            }
+            if (!truncated && k == n - 1u && c[k] == 0.0) || x >= hi {
+                return found(hi, iterations, true);
+            }
+            if iterations >= view.max_iterations {
+                return found(x, iterations, false);
+            }
+            previous = x;
+            has_previous = true;
+            // Safe left drop.
+            if k > d {
+                let drop = k - d;
+                for (var i = 0u; i + drop < n; i++) {
+                    c[i] = c[i + drop];
+                }
+                for (var i = 0u; i + drop < n + d + 1u; i++) {
+                    t[i] = t[i + drop];
+                }
+                n -= drop;
+                k = d;
+            }
+            // Safe right drop, when the window is full.
+            var stuck = false;
+            if n >= 3u * (d + 1u) {
+                let keep = k + d + 1u;
+                stuck = keep > n;
+                for (var i = k; i < min(keep, n); i++) {
+                    stuck = stuck || c[i] == 0.0 || (c[i] > 0.0) != (c[k] > 0.0);
+                }
+                if !stuck {
+                    n = keep;
+                    truncated = true;
+                }
+            }
+            if stuck || x >= t[n] {
+                // Restart on the piece [T_d, x], with [x, b] left to search.
+                if t[d] >= x {
+                    return found(x, iterations, false);
+                }
+                lo = t[d];
+                hi = x;
+                rest = x;
+                break;
+            }
+            // Boehm insertion of x: T_mu <= x < T_{mu+1}, mu below the right end block.
+            var mu = d;
+            while mu + 1u < n && t[mu + 1u] <= x {
+                mu++;
+            }
+            for (var j = n; j > mu; j--) {
+                c[j] = c[j - 1u];
+            }
+            for (var i = mu; i > mu - d; i--) {
+                let lambda = (x - t[i]) / (t[i + d] - t[i]);
+                c[i] = lambda * c[i] + (1.0 - lambda) * c[i - 1u];
+            }
+            for (var j = n + d; j > mu; j--) {
+                t[j + 1u] = t[j];
+            }
+            t[mu + 1u] = x;
+            n++;
+            iterations++;
         }
-        for (var j = n; j > mu; j--) {
-            c[j] = c[j - 1u];
-        }
-        for (var i = mu; i > mu - d; i--) {
-            let lambda = (x - t[i]) / (t[i + d] - t[i]);
-            c[i] = lambda * c[i] + (1.0 - lambda) * c[i - 1u];
-        }
-        for (var j = n + d; j > mu; j--) {
-            t[j + 1u] = t[j];
-        }
-        t[mu + 1u] = x;
-        n++;
-        iterations++;
     }
     return missed(iterations);
 }

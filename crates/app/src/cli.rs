@@ -163,10 +163,16 @@ pub(crate) struct Overrides {
     #[arg(long, value_name = "R,G,B", value_parser = parse_triple, help_heading = "Materials")]
     back_color: Option<[f64; 3]>,
     /// Every light casts hard shadows; `--no-shadows` turns them all off.
-    #[arg(long, overrides_with = "no_shadows", help_heading = "Lights")]
-    shadows: bool,
-    #[arg(long, hide = true)]
-    no_shadows: bool,
+    #[arg(
+        long,
+        num_args = 0..=1,
+        require_equals = true,
+        default_missing_value = "true",
+        value_name = "BOOL",
+        overrides_with = "shadows",
+        help_heading = "Lights"
+    )]
+    shadows: Option<bool>,
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -222,9 +228,10 @@ fn parse_param(s: &str) -> Result<(String, ParamValue), String> {
 /// The scene's on/off keys are flags with an optional value (`--fog`, `--fog=false`), derived
 /// from the scene's sections; clap has no `--no-` form, so `--no-NAME` becomes
 /// `--NAME=false` here for every such flag of the command, up to a `--`.
-fn negations_spelled_out(args: impl IntoIterator<Item = OsString>) -> Vec<OsString> {
-    use clap::CommandFactory as _;
-    let cli = Cli::command();
+fn negations_spelled_out(
+    cli: &clap::Command,
+    args: impl IntoIterator<Item = OsString>,
+) -> Vec<OsString> {
     let toggles: std::collections::BTreeSet<String> = cli
         .get_subcommands()
         .flat_map(|sub| sub.get_arguments())
@@ -261,8 +268,14 @@ fn is_toggle(arg: &clap::Arg) -> bool {
 
 /// Parses `args` and runs the command.
 pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
-    let args = negations_spelled_out(args);
-    let cli = match Cli::try_parse_from(&args) {
+    use clap::{CommandFactory as _, FromArgMatches as _};
+    // One command for the negations, the parse and the error's pointer to the help.
+    let mut command = Cli::command();
+    let args = negations_spelled_out(&command, args);
+    let parsed = command
+        .try_get_matches_from_mut(&args)
+        .and_then(|matches| Cli::from_arg_matches(&matches));
+    let cli = match parsed {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -277,8 +290,6 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
             let rendered = e.render().to_string();
             let first = rendered.lines().next().unwrap_or("error: bad arguments");
             // Point at the help that lists the flag: the subcommand's, where there is one.
-            use clap::CommandFactory as _;
-            let command = Cli::command();
             let sub = args.iter().skip(1).find_map(|a| {
                 let a = a.to_str()?;
                 command.find_subcommand(a).map(|s| s.get_name().to_string())
@@ -451,12 +462,12 @@ pub(crate) fn load_scene_parts(
         d.image.height = Some(h);
     }
     o.scene.apply(&mut d)?;
-    if o.shadows || o.no_shadows {
+    if let Some(on) = o.shadows {
         if d.lights.is_empty() {
             d.lights = surfcast_core::shade::Light::defaults();
         }
         for l in &mut d.lights {
-            l.shadows = o.shadows;
+            l.shadows = on;
         }
     }
     if let Some(c) = o.front_color {
@@ -845,10 +856,45 @@ mod tests {
         }
     }
 
+    /// An on/off flag given twice takes the last value, as before the flags were derived
+    /// (`--fog --no-fog` in a script that appends flags).
+    #[test]
+    fn the_last_of_an_on_off_flag_wins() {
+        use clap::FromArgMatches as _;
+        for (args, fog, shadows) in [
+            (
+                ["--fog", "--no-fog", "--no-shadows", "--shadows"],
+                false,
+                true,
+            ),
+            (
+                ["--no-fog", "--fog=true", "--shadows", "--shadows=false"],
+                true,
+                false,
+            ),
+        ] {
+            let mut command = super::Cli::command();
+            let argv = ["surfcast", "render", "--gallery", "torus"]
+                .into_iter()
+                .chain(args)
+                .map(std::ffi::OsString::from);
+            let argv = super::negations_spelled_out(&command, argv);
+            let matches = command.try_get_matches_from_mut(&argv).expect("parse");
+            let super::Command::Render(render) =
+                super::Cli::from_arg_matches(&matches).expect("cli").command
+            else {
+                panic!("not render");
+            };
+            assert_eq!(render.overrides.scene.effects.fog, Some(fog), "{args:?}");
+            assert_eq!(render.overrides.shadows, Some(shadows), "{args:?}");
+        }
+    }
+
     /// `--no-NAME` is `--NAME=false` for the on/off flags only, and not after `--`.
     #[test]
     fn negations_are_spelled_out_for_toggles_only() {
         let spelled = super::negations_spelled_out(
+            &super::Cli::command(),
             [
                 "surfcast",
                 "render",

@@ -93,8 +93,8 @@ pub fn frame_epsilon(effects: &Effects, frustum: &Frustum) -> f64 {
 }
 
 /// The `[effects]` section of a scene file. With the `cli` feature each key is also a flag
-/// of the `surfcast` command (an on/off key is `--fog`, `--fog=false` or `--no-fog`), with the
-/// doc comment as its help.
+/// of the `surfcast` command (an on/off key is `--fog`, `--fog=false` or `--no-fog`, the last
+/// one given winning), with the doc comment as its help.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
@@ -102,7 +102,7 @@ pub struct EffectsSection {
     /// Flag singular points and highlight them (default: off).
     #[cfg_attr(
         feature = "cli",
-        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL")
+        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL", overrides_with = "singularities")
     )]
     pub singularities: Option<bool>,
     /// ε_px of the singularity test, relative to the size of the view frustum form and per
@@ -122,7 +122,7 @@ pub struct EffectsSection {
     /// Antialias silhouettes and creases (default: off).
     #[cfg_attr(
         feature = "cli",
-        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL")
+        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL", overrides_with = "antialias")
     )]
     pub antialias: Option<bool>,
     /// Neighbouring hits whose unit normals have n1·n2 below this are a crease, for
@@ -135,7 +135,7 @@ pub struct EffectsSection {
     /// Depth cueing: hits fade towards the fog colour with depth (default: off).
     #[cfg_attr(
         feature = "cli",
-        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL")
+        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL", overrides_with = "fog")
     )]
     pub fog: Option<bool>,
     /// The colour hits fade towards with depth, sRGB in [0, 1] (default: the background).
@@ -154,7 +154,7 @@ pub struct EffectsSection {
     /// Blend every surface layer along each ray with its side's alpha (default: off).
     #[cfg_attr(
         feature = "cli",
-        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL")
+        arg(long, num_args = 0..=1, require_equals = true, default_missing_value = "true", value_name = "BOOL", overrides_with = "transparency")
     )]
     pub transparency: Option<bool>,
     /// Most surface layers blended per pixel with transparency (default: 8).

@@ -477,18 +477,26 @@ fn assert_same_records(ours: &[RootOut], theirs: &[RootOut], what: &str) {
 /// Cubic Bernstein polynomials on [0, 1] (the interval given to the kernel) that reach every
 /// exit of the searches: the right drop of the window (many iterations near a cluster), the
 /// iteration cap, a root at the left end and a miss.
+/// The Bernstein coefficients on [0, 1] of the product of `factors` (each in the power
+/// basis, constant term first).
+fn planted(factors: &[&[f64]]) -> Vec<f64> {
+    let mut power = vec![1.0];
+    for factor in factors {
+        let mut next = vec![0.0; power.len() + factor.len() - 1];
+        for (i, x) in power.iter().enumerate() {
+            for (j, y) in factor.iter().enumerate() {
+                next[i + j] += x * y;
+            }
+        }
+        power = next;
+    }
+    bernstein::from_power(&power)
+}
+
 fn planted_cubics() -> Vec<Vec<f64>> {
     let power = |roots: &[f64]| {
-        let mut a = vec![1.0];
-        for &z in roots {
-            let mut next = vec![0.0; a.len() + 1];
-            for (i, &x) in a.iter().enumerate() {
-                next[i] -= z * x;
-                next[i + 1] += x;
-            }
-            a = next;
-        }
-        bernstein::from_power(&a)
+        let factors: Vec<[f64; 2]> = roots.iter().map(|&z| [-z, 1.0]).collect();
+        planted(&factors.iter().map(|f| &f[..]).collect::<Vec<_>>())
     };
     vec![
         power(&[0.3, 0.31, 0.9]),    // a cluster
@@ -562,33 +570,21 @@ fn knot_insertion_restarts_match_the_cpu_twin() {
     };
     // (t - 0.3079)(t - 0.3769)((t - 0.1953)^2 + 0.0333^2)((t - 0.1999)^2 + 1e-6), in
     // Bernstein form on [0, 1].
-    let mut power = vec![1.0];
-    for factor in [
-        vec![-0.30787144721065896, 1.0],
-        vec![-0.3769490508364802, 1.0],
-        vec![
+    let product = planted(&[
+        &[-0.30787144721065896, 1.0],
+        &[-0.3769490508364802, 1.0],
+        &[
             0.1952753179342908f64.powi(2) + 0.03327176327788897f64.powi(2),
             -2.0 * 0.1952753179342908,
             1.0,
         ],
-        vec![
+        &[
             0.1998896613694694f64.powi(2) + 1e-6,
             -2.0 * 0.1998896613694694,
             1.0,
         ],
-    ] {
-        let mut next = vec![0.0; power.len() + factor.len() - 1];
-        for (i, x) in power.iter().enumerate() {
-            for (j, y) in factor.iter().enumerate() {
-                next[i + j] += x * y;
-            }
-        }
-        power = next;
-    }
-    let planted: Vec<f32> = bernstein::from_power(&power)
-        .iter()
-        .map(|&x| x as f32)
-        .collect();
+    ]);
+    let planted: Vec<f32> = product.iter().map(|&x| x as f32).collect();
     let s = scene("barth_sextic", 4, 2);
     let (fr, form) = form_of(&s);
     let mut coefficients = planted.clone();

@@ -209,18 +209,49 @@ pub fn to_rgba8(c: [f64; 3]) -> [u8; 4] {
     [q(c[0]), q(c[1]), q(c[2]), 255]
 }
 
-/// `to_rgba8(linear_to_srgb(c))` without the power function: each channel by binary search
-/// in the 255 linear-light values where the 8-bit sRGB code steps up (found once, by
-/// bisection on the same function), so the result is the same byte for byte (the test
-/// `srgb8_table_matches_the_transfer_function` checks it on a dense sample).
+/// `to_rgba8(linear_to_srgb(c))` without the power function: each channel's code is the
+/// number of the 255 linear-light values where the 8-bit sRGB code steps up (found once, to
+/// the last bit, on the same function) that are ≤ the channel. A table over 4096 even buckets
+/// of [0, 1] gives the count at the bucket's start, and at most two steps lie in a bucket (the
+/// steps are ≥ 1/(255·12.92) ≈ 3.0e-4 apart, a bucket 2.4e-4 wide), so a channel costs one
+/// lookup and a compare or two. The result is the same byte for byte (the test
+/// `srgb8_table_matches_the_transfer_function` checks it on a dense sample and at every step).
 pub fn linear_to_srgb8(c: [f64; 3]) -> [u8; 4] {
-    static STEPS: std::sync::OnceLock<[f64; 255]> = std::sync::OnceLock::new();
-    let steps = STEPS.get_or_init(|| {
+    let table = Srgb8Table::get();
+    [table.code(c[0]), table.code(c[1]), table.code(c[2]), 255]
+}
+
+/// The steps of [`linear_to_srgb8`] and the bucket index over them.
+struct Srgb8Table {
+    /// steps[j]: the smallest x with code(x) > j.
+    steps: [f64; 255],
+    /// bucket_start[b]: how many steps are ≤ b / BUCKETS.
+    bucket_start: [u8; Srgb8Table::BUCKETS],
+}
+
+impl Srgb8Table {
+    const BUCKETS: usize = 4096;
+
+    fn get() -> &'static Srgb8Table {
+        static TABLE: std::sync::OnceLock<Srgb8Table> = std::sync::OnceLock::new();
+        TABLE.get_or_init(Srgb8Table::new)
+    }
+
+    fn new() -> Srgb8Table {
         let code = |x: f64| to_rgba8(linear_to_srgb([x; 3]))[0];
         let mut steps = [0.0; 255];
         for (j, step) in steps.iter_mut().enumerate() {
-            // The smallest x with code(x) > j, to the last bit.
-            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            let above = |x: f64| code(x) > j as u8;
+            // Bisect to the last bit, from a bracket a few thousand ulps around the step's
+            // closed form (the linear value of the code boundary (j + ½)/255) when it holds,
+            // else from [0, 1].
+            let guess = srgb_to_linear([(j as f64 + 0.5) / 255.0; 3])[0];
+            let (near_lo, near_hi) = (guess * (1.0 - 1e-12), guess * (1.0 + 1e-12));
+            let (mut lo, mut hi) = if !above(near_lo) && above(near_hi) {
+                (near_lo, near_hi)
+            } else {
+                (0.0f64, 1.0f64)
+            };
             while next_up(lo) < hi {
                 let mid = 0.5 * (lo + hi);
                 let mid = if mid <= lo || mid >= hi {
@@ -228,7 +259,7 @@ pub fn linear_to_srgb8(c: [f64; 3]) -> [u8; 4] {
                 } else {
                     mid
                 };
-                if code(mid) > j as u8 {
+                if above(mid) {
                     hi = mid;
                 } else {
                     lo = mid;
@@ -236,16 +267,33 @@ pub fn linear_to_srgb8(c: [f64; 3]) -> [u8; 4] {
             }
             *step = hi;
         }
-        steps
-    });
-    let q = |x: f64| {
+        let mut bucket_start = [0u8; Srgb8Table::BUCKETS];
+        for (b, start) in bucket_start.iter_mut().enumerate() {
+            let x = b as f64 / Srgb8Table::BUCKETS as f64;
+            *start = steps.partition_point(|&s| s <= x) as u8;
+        }
+        Srgb8Table {
+            steps,
+            bucket_start,
+        }
+    }
+
+    #[inline]
+    fn code(&self, x: f64) -> u8 {
         // NaN clamps to 0 in `to_rgba8`'s cast; so it does here.
         if x.is_nan() || x <= 0.0 {
-            return 0u8;
+            return 0;
         }
-        steps.partition_point(|&s| s <= x) as u8
-    };
-    [q(c[0]), q(c[1]), q(c[2]), 255]
+        if x >= 1.0 {
+            return 255;
+        }
+        // x·4096 is exact, so the bucket's start is ≤ x and its count a lower bound.
+        let mut code = self.bucket_start[(x * Srgb8Table::BUCKETS as f64) as usize] as usize;
+        while code < 255 && self.steps[code] <= x {
+            code += 1;
+        }
+        code as u8
+    }
 }
 
 fn next_up(x: f64) -> f64 {

@@ -29,6 +29,7 @@
 
 mod gradient;
 pub mod lanes;
+mod polish;
 pub mod search;
 
 use std::time::Instant;
@@ -37,6 +38,7 @@ use rayon::prelude::*;
 
 pub use lanes::SimdLevel;
 use lanes::{LaneKernel, Real, dispatch};
+use polish::polish_rays;
 use search::{LaneResult, LaneStatus, search_packet};
 
 use crate::camera::{Frustum, ViewError};
@@ -218,6 +220,9 @@ struct RowScratch {
     hits: Vec<(Option<f64>, u32, bool)>,
     /// First split points of the queued rays.
     seed: Vec<f64>,
+    /// Hits to polish (queue index, packet answer, tolerance in s) and their answers.
+    to_polish: Vec<(usize, LaneResult, f64)>,
+    polished: Vec<Option<(f64, u32)>>,
     /// Rays to search again (indices into the queue), and their f64 queue.
     retry: Vec<usize>,
     retry_queue: Vec<f64>,
@@ -477,33 +482,41 @@ fn render_row(
     let t = Instant::now();
     scratch.hits.clear();
     scratch.retry.clear();
+    scratch.to_polish.clear();
     for (i, &(_, w0, w1)) in scratch.pixels.iter().enumerate() {
-        let c = &scratch.queue[i * n..(i + 1) * n];
         let res = scratch.results[i];
-        let span = w1 - w0;
-        let settled = match res.status {
-            LaneStatus::Miss => Some(None),
-            LaneStatus::Hit => {
-                let p = polish(c, res, scene.render.tolerance / span);
-                if p.is_none() {
-                    counts.polish_failed += 1;
-                }
-                p.map(|(s, steps)| Some((w0 + s * span, steps)))
-            }
+        scratch.hits.push((None, res.iterations, true));
+        match res.status {
+            LaneStatus::Miss => {}
+            LaneStatus::Hit => scratch
+                .to_polish
+                .push((i, res, scene.render.tolerance / (w1 - w0))),
             LaneStatus::Unsure | LaneStatus::Idle => {
                 counts.unsure += 1;
-                None
-            }
-        };
-        match settled {
-            Some(w) => scratch.hits.push((
-                w.map(|(w, _)| w),
-                res.iterations + w.map_or(0, |(_, steps)| steps),
-                true,
-            )),
-            None => {
                 scratch.retry.push(i);
-                scratch.hits.push((None, res.iterations, true));
+            }
+        }
+    }
+    scratch.polished.clear();
+    scratch.polished.resize(scratch.to_polish.len(), None);
+    polish_rays(
+        level,
+        n,
+        &scratch.queue,
+        &scratch.to_polish,
+        &mut scratch.polished,
+    );
+    for (&(i, _, _), &p) in scratch.to_polish.iter().zip(&scratch.polished) {
+        let (_, w0, w1) = scratch.pixels[i];
+        match p {
+            Some((s, steps)) => {
+                let hit = &mut scratch.hits[i];
+                hit.0 = Some(w0 + s * (w1 - w0));
+                hit.1 += steps;
+            }
+            None => {
+                counts.polish_failed += 1;
+                scratch.retry.push(i);
             }
         }
     }
@@ -543,22 +556,38 @@ fn render_row(
             &mut scratch.results,
         );
         let mut still = Vec::new();
+        scratch.to_polish.clear();
         for (&i, res) in scratch.retry.iter().zip(&scratch.results) {
             let (_, w0, w1) = scratch.pixels[i];
-            let span = w1 - w0;
-            let c = &scratch.queue[i * n..(i + 1) * n];
-            let hit = &mut scratch.hits[i];
-            hit.1 += res.iterations;
+            scratch.hits[i].1 += res.iterations;
             match res.status {
-                LaneStatus::Miss => hit.0 = None,
-                LaneStatus::Hit => match polish(c, *res, scene.render.tolerance / span) {
-                    Some((s, steps)) => {
-                        hit.0 = Some(w0 + s * span);
-                        hit.1 += steps;
-                    }
-                    None => still.push(i),
-                },
+                LaneStatus::Miss => scratch.hits[i].0 = None,
+                LaneStatus::Hit => {
+                    scratch
+                        .to_polish
+                        .push((i, *res, scene.render.tolerance / (w1 - w0)))
+                }
                 LaneStatus::Unsure | LaneStatus::Idle => still.push(i),
+            }
+        }
+        scratch.polished.clear();
+        scratch.polished.resize(scratch.to_polish.len(), None);
+        polish_rays(
+            level,
+            n,
+            &scratch.queue,
+            &scratch.to_polish,
+            &mut scratch.polished,
+        );
+        for (&(i, _, _), &p) in scratch.to_polish.iter().zip(&scratch.polished) {
+            let (_, w0, w1) = scratch.pixels[i];
+            match p {
+                Some((s, steps)) => {
+                    let hit = &mut scratch.hits[i];
+                    hit.0 = Some(w0 + s * (w1 - w0));
+                    hit.1 += steps;
+                }
+                None => still.push(i),
             }
         }
         scratch.retry = still;
@@ -723,130 +752,6 @@ fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
 fn search_tolerance(tolerance: f64, span: f64, f64_search: bool) -> f64 {
     let floor = if f64_search { 1e-12 } else { 1e-5 };
     (tolerance / span).max(floor)
-}
-
-/// p(s) = Σ a_k s^k (1 - s)^(d - k) for a_k = c_k C(d, k) (binomials folded in), by Horner
-/// in s / (1 - s) for s ≤ 1/2 and in (1 - s) / s above: O(d), and as accurate as de
-/// Casteljau's O(d²) on [0, 1] up to a factor of the degree.
-fn horner_bernstein(a: &[f64], s: f64) -> f64 {
-    let d = a.len() - 1;
-    if s <= 0.5 {
-        let r = s / (1.0 - s);
-        let mut acc = a[d];
-        for k in (0..d).rev() {
-            acc = acc * r + a[k];
-        }
-        acc * (1.0 - s).powi(d as i32)
-    } else {
-        let r = (1.0 - s) / s;
-        let mut acc = a[0];
-        for &x in &a[1..] {
-            acc = acc * r + x;
-        }
-        acc * s.powi(d as i32)
-    }
-}
-
-/// C(n, k) for n, k ≤ 16 (Pascal's triangle, exact in f64).
-const BINOMIALS: [[f64; MAX_PACKET_DEGREE + 1]; MAX_PACKET_DEGREE + 1] = {
-    let mut t = [[0.0; MAX_PACKET_DEGREE + 1]; MAX_PACKET_DEGREE + 1];
-    let mut n = 0;
-    while n <= MAX_PACKET_DEGREE {
-        t[n][0] = 1.0;
-        let mut k = 1;
-        while k <= n {
-            t[n][k] = t[n - 1][k - 1] + if k < n { t[n - 1][k] } else { 0.0 };
-            k += 1;
-        }
-        n += 1;
-    }
-    t
-};
-
-/// A ray polynomial and its derivative ready for [`horner_bernstein`].
-struct ScaledBernstein {
-    value: [f64; MAX_PACKET_DEGREE + 1],
-    slope: [f64; MAX_PACKET_DEGREE],
-    n: usize,
-}
-
-impl ScaledBernstein {
-    fn new(c: &[f64]) -> ScaledBernstein {
-        let n = c.len();
-        let d = n - 1;
-        let mut out = ScaledBernstein {
-            value: [0.0; MAX_PACKET_DEGREE + 1],
-            slope: [0.0; MAX_PACKET_DEGREE],
-            n,
-        };
-        for k in 0..n {
-            out.value[k] = c[k] * BINOMIALS[d][k];
-        }
-        // p' = d Σ (c_{k+1} - c_k) B_k^{d-1}.
-        for k in 0..d {
-            out.slope[k] = d as f64 * (c[k + 1] - c[k]) * BINOMIALS[d - 1][k];
-        }
-        out
-    }
-
-    fn eval(&self, s: f64) -> f64 {
-        horner_bernstein(&self.value[..self.n], s)
-    }
-
-    fn eval_with_derivative(&self, s: f64) -> (f64, f64) {
-        (self.eval(s), horner_bernstein(&self.slope[..self.n - 1], s))
-    }
-}
-
-/// Most steps of [`polish`].
-const POLISH_STEPS: u32 = 60;
-
-/// Refines the packet's estimate in f64: a bracket around it (left of it the search proved
-/// the ray empty) must show a sign change of the f64 polynomial; then Newton steps,
-/// bisection where one would leave the bracket, until a step or the bracket is below
-/// `tolerance` (in s). `None` when the bracket shows no sign change.
-fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64, u32)> {
-    let slack = 4.0 * res.radius + 64.0 * f64::from(f32::EPSILON);
-    let mut l = (res.x - slack)
-        .max(res.lo - 64.0 * f64::from(f32::EPSILON))
-        .max(0.0);
-    let mut h = (res.x + slack).min(1.0);
-    let p = ScaledBernstein::new(c);
-    let pl = p.eval(l);
-    if pl == 0.0 {
-        return Some((l, 0));
-    }
-    let ph = p.eval(h);
-    if ph == 0.0 && l == res.x {
-        return Some((h, 0));
-    }
-    if (pl > 0.0) == (ph > 0.0) && ph != 0.0 {
-        return None;
-    }
-    let left_positive = pl > 0.0;
-    let mut x = res.x.clamp(l, h);
-    for step in 1..=POLISH_STEPS {
-        let (value, slope) = p.eval_with_derivative(x);
-        if value == 0.0 {
-            return Some((x, step));
-        }
-        if (value > 0.0) == left_positive {
-            l = x;
-        } else {
-            h = x;
-        }
-        let newton = x - value / slope;
-        let next = if slope != 0.0 && newton > l && newton < h {
-            newton
-        } else {
-            0.5 * (l + h)
-        };
-        if (next - x).abs() < 0.5 * tolerance || h - l < tolerance {
-            return Some((next.clamp(l, h), step));
-        }
-        x = next;
-    }
-    Some((x, POLISH_STEPS))
 }
 
 /// c_k(p) = Σ_j basis_j · H_p[j][k] for every pixel p of a row.
@@ -1116,6 +1021,7 @@ pub fn search_rays(
 
 #[cfg(test)]
 mod tests {
+    use super::polish::polish;
     use super::*;
     use crate::gallery;
 

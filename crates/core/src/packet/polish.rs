@@ -1,0 +1,464 @@
+//! The f64 polish of the packet search's hits: safeguarded Newton on the ray's f64
+//! polynomial inside a bracket around the packet's estimate.
+//!
+//! [`polish`] is the one-ray version, kept as the reference the lanes are tested against;
+//! [`PolishRays`], what the frame runs, does it on L rays at once in f64 lanes
+//! (the ray's scaled Bernstein coefficients in lane arrays with constant indices, the degree a
+//! const parameter). Each lane does the one-ray version's operations in its order, none
+//! fused, with selects where that takes a branch, so a lane's answer is the same bits; the
+//! test `lane_polish_is_the_one_ray_polish` checks it at every instruction set.
+//!
+//! The power (1 - s)^d of the Horner form is [`pow_int`], the square-and-multiply of
+//! compiler-builtins' `__powidf2` written out, so that both versions take the same products
+//! whatever `powi` lowers to on a target.
+
+use super::MAX_PACKET_DEGREE;
+use super::lanes::{LaneKernel, SimdLevel, dispatch};
+use super::search::LaneResult;
+
+#[cfg(test)]
+/// a^n by square-and-multiply, the products of `__powidf2` in its order.
+#[inline(always)]
+fn pow_int(mut a: f64, mut n: u32) -> f64 {
+    let mut product = 1.0;
+    loop {
+        if n & 1 != 0 {
+            product *= a;
+        }
+        n >>= 1;
+        if n == 0 {
+            return product;
+        }
+        a *= a;
+    }
+}
+
+#[cfg(test)]
+/// p(s) = Σ a_k s^k (1 - s)^(d - k) for a_k = c_k C(d, k) (binomials folded in), by Horner
+/// in s / (1 - s) for s ≤ 1/2 and in (1 - s) / s above: O(d), and as accurate as de
+/// Casteljau's O(d²) on [0, 1] up to a factor of the degree.
+fn horner_bernstein(a: &[f64], s: f64) -> f64 {
+    let d = a.len() - 1;
+    if s <= 0.5 {
+        let r = s / (1.0 - s);
+        let mut acc = a[d];
+        for k in (0..d).rev() {
+            acc = acc * r + a[k];
+        }
+        acc * pow_int(1.0 - s, d as u32)
+    } else {
+        let r = (1.0 - s) / s;
+        let mut acc = a[0];
+        for &x in &a[1..] {
+            acc = acc * r + x;
+        }
+        acc * pow_int(s, d as u32)
+    }
+}
+
+/// C(n, k) for n, k ≤ 16 (Pascal's triangle, exact in f64).
+const BINOMIALS: [[f64; MAX_PACKET_DEGREE + 1]; MAX_PACKET_DEGREE + 1] = {
+    let mut t = [[0.0; MAX_PACKET_DEGREE + 1]; MAX_PACKET_DEGREE + 1];
+    let mut n = 0;
+    while n <= MAX_PACKET_DEGREE {
+        t[n][0] = 1.0;
+        let mut k = 1;
+        while k <= n {
+            t[n][k] = t[n - 1][k - 1] + if k < n { t[n - 1][k] } else { 0.0 };
+            k += 1;
+        }
+        n += 1;
+    }
+    t
+};
+
+#[cfg(test)]
+/// A ray polynomial and its derivative ready for [`horner_bernstein`].
+struct ScaledBernstein {
+    value: [f64; MAX_PACKET_DEGREE + 1],
+    slope: [f64; MAX_PACKET_DEGREE],
+    n: usize,
+}
+
+#[cfg(test)]
+impl ScaledBernstein {
+    fn new(c: &[f64]) -> ScaledBernstein {
+        let n = c.len();
+        let d = n - 1;
+        let mut out = ScaledBernstein {
+            value: [0.0; MAX_PACKET_DEGREE + 1],
+            slope: [0.0; MAX_PACKET_DEGREE],
+            n,
+        };
+        for k in 0..n {
+            out.value[k] = c[k] * BINOMIALS[d][k];
+        }
+        // p' = d Σ (c_{k+1} - c_k) B_k^{d-1}.
+        for k in 0..d {
+            out.slope[k] = d as f64 * (c[k + 1] - c[k]) * BINOMIALS[d - 1][k];
+        }
+        out
+    }
+
+    fn eval(&self, s: f64) -> f64 {
+        horner_bernstein(&self.value[..self.n], s)
+    }
+
+    fn eval_with_derivative(&self, s: f64) -> (f64, f64) {
+        (self.eval(s), horner_bernstein(&self.slope[..self.n - 1], s))
+    }
+}
+
+/// Most steps of [`polish`].
+const POLISH_STEPS: u32 = 60;
+
+#[cfg(test)]
+/// Refines the packet's estimate in f64: a bracket around it (left of it the search proved
+/// the ray empty) must show a sign change of the f64 polynomial; then Newton steps,
+/// bisection where one would leave the bracket, until a step or the bracket is below
+/// `tolerance` (in s). `None` when the bracket shows no sign change.
+pub(super) fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64, u32)> {
+    let slack = 4.0 * res.radius + 64.0 * f64::from(f32::EPSILON);
+    let mut l = (res.x - slack)
+        .max(res.lo - 64.0 * f64::from(f32::EPSILON))
+        .max(0.0);
+    let mut h = (res.x + slack).min(1.0);
+    let p = ScaledBernstein::new(c);
+    let pl = p.eval(l);
+    if pl == 0.0 {
+        return Some((l, 0));
+    }
+    let ph = p.eval(h);
+    if ph == 0.0 && l == res.x {
+        return Some((h, 0));
+    }
+    if (pl > 0.0) == (ph > 0.0) && ph != 0.0 {
+        return None;
+    }
+    let left_positive = pl > 0.0;
+    let mut x = res.x.clamp(l, h);
+    for step in 1..=POLISH_STEPS {
+        let (value, slope) = p.eval_with_derivative(x);
+        if value == 0.0 {
+            return Some((x, step));
+        }
+        if (value > 0.0) == left_positive {
+            l = x;
+        } else {
+            h = x;
+        }
+        let newton = x - value / slope;
+        let next = if slope != 0.0 && newton > l && newton < h {
+            newton
+        } else {
+            0.5 * (l + h)
+        };
+        if (next - x).abs() < 0.5 * tolerance || h - l < tolerance {
+            return Some((next.clamp(l, h), step));
+        }
+        x = next;
+    }
+    Some((x, POLISH_STEPS))
+}
+
+/// Hits to polish: the queued ray's index (its coefficients at `index · N` of the queue),
+/// the packet's answer and the tolerance in s; each answer goes to `out` in order, as
+/// [`polish`] gives it.
+pub(super) struct PolishRays<'a, const N: usize> {
+    pub queue: &'a [f64],
+    pub hits: &'a [(usize, LaneResult, f64)],
+    pub out: &'a mut [Option<(f64, u32)>],
+}
+
+impl<const N: usize> LaneKernel for PolishRays<'_, N> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
+        polish_lanes::<N, L64>(self);
+    }
+}
+
+/// Runs [`PolishRays`] for rays of `n` coefficients at `level`.
+pub(super) fn polish_rays(
+    level: SimdLevel,
+    n: usize,
+    queue: &[f64],
+    hits: &[(usize, LaneResult, f64)],
+    out: &mut [Option<(f64, u32)>],
+) {
+    macro_rules! by_degree {
+        ($($n:literal)*) => {
+            match n {
+                $($n => dispatch(level, PolishRays::<$n> { queue, hits, out }),)*
+                _ => unreachable!("degree checked by not_covered"),
+            }
+        };
+    }
+    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
+}
+
+/// `if c { a } else { b }` per lane, written as a select.
+#[inline(always)]
+fn pick(c: bool, a: f64, b: f64) -> f64 {
+    if c { a } else { b }
+}
+
+/// `x.clamp(lo, hi)` without its assertion (a finished lane's bracket may be anything).
+#[inline(always)]
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    pick(x < lo, lo, pick(x > hi, hi, x))
+}
+
+/// [`horner_bernstein`] per lane, on the scaled coefficients `a` (a slice of a length known
+/// where this inlines, so the loops unroll).
+#[inline(always)]
+fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
+    let d = a.len() - 1;
+    let mut low = [false; L];
+    let mut r = [0.0; L];
+    let mut base = [0.0; L];
+    let mut acc = [0.0; L];
+    for l in 0..L {
+        low[l] = s[l] <= 0.5;
+        let one_minus = 1.0 - s[l];
+        base[l] = pick(low[l], one_minus, s[l]);
+        r[l] = pick(low[l], s[l], one_minus) / base[l];
+        acc[l] = pick(low[l], a[d][l], a[0][l]);
+    }
+    for k in 1..=d {
+        for l in 0..L {
+            acc[l] = acc[l] * r[l] + pick(low[l], a[d - k][l], a[k][l]);
+        }
+    }
+    // pow_int(base, d) per lane.
+    let mut product = [1.0; L];
+    let mut n = d;
+    loop {
+        if n & 1 != 0 {
+            for l in 0..L {
+                product[l] *= base[l];
+            }
+        }
+        n >>= 1;
+        if n == 0 {
+            break;
+        }
+        for l in 0..L {
+            base[l] *= base[l];
+        }
+    }
+    for l in 0..L {
+        acc[l] *= product[l];
+    }
+    acc
+}
+
+#[inline(always)]
+fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
+    // The slope's d coefficients live in the first d rows of an N-row array, so that one
+    // const parameter sizes both.
+    let d = N - 1;
+    let f32_eps = f64::from(f32::EPSILON);
+    for (hits, out) in k.hits.chunks(L).zip(k.out.chunks_mut(L)) {
+        let count = hits.len();
+        let mut value = [[0.0f64; L]; N];
+        let mut slope = [[0.0f64; L]; N];
+        let mut x0 = [0.0; L];
+        let mut lo = [0.0; L];
+        let mut hi = [0.0; L];
+        let mut tolerance = [0.0; L];
+        for l in 0..L {
+            // Padding lanes repeat the first hit, so that they compute on sane numbers.
+            let (ray, res, tol) = hits[if l < count { l } else { 0 }];
+            let c = &k.queue[ray * N..ray * N + N];
+            for j in 0..N {
+                value[j][l] = c[j] * BINOMIALS[d][j];
+            }
+            for j in 0..d {
+                slope[j][l] = d as f64 * (c[j + 1] - c[j]) * BINOMIALS[d - 1][j];
+            }
+            let slack = 4.0 * res.radius + 64.0 * f32_eps;
+            lo[l] = (res.x - slack).max(res.lo - 64.0 * f32_eps).max(0.0);
+            hi[l] = (res.x + slack).min(1.0);
+            x0[l] = res.x;
+            tolerance[l] = tol;
+        }
+        let pl = horner_lanes::<L>(&value, &lo);
+        let ph = horner_lanes::<L>(&value, &hi);
+        let mut done = [false; L];
+        let mut answer = [None; L];
+        let mut left_positive = [false; L];
+        let mut x = [0.0; L];
+        for l in 0..L {
+            if pl[l] == 0.0 {
+                answer[l] = Some((lo[l], 0));
+                done[l] = true;
+            } else if ph[l] == 0.0 && lo[l] == x0[l] {
+                answer[l] = Some((hi[l], 0));
+                done[l] = true;
+            } else if (pl[l] > 0.0) == (ph[l] > 0.0) && ph[l] != 0.0 {
+                done[l] = true;
+            }
+            left_positive[l] = pl[l] > 0.0;
+            x[l] = clamp(x0[l], lo[l], hi[l]);
+        }
+        for step in 1..=POLISH_STEPS {
+            if done[..count].iter().all(|&d| d) {
+                break;
+            }
+            let v = horner_lanes::<L>(&value, &x);
+            let sl = horner_lanes::<L>(&slope[..d], &x);
+            let mut next = [0.0; L];
+            for l in 0..L {
+                let zero = v[l] == 0.0;
+                let left = (v[l] > 0.0) == left_positive[l];
+                lo[l] = pick(left, x[l], lo[l]);
+                hi[l] = pick(left, hi[l], x[l]);
+                let newton = x[l] - v[l] / sl[l];
+                next[l] = pick(
+                    sl[l] != 0.0 && newton > lo[l] && newton < hi[l],
+                    newton,
+                    0.5 * (lo[l] + hi[l]),
+                );
+                let settled =
+                    (next[l] - x[l]).abs() < 0.5 * tolerance[l] || hi[l] - lo[l] < tolerance[l];
+                if !done[l] && zero {
+                    answer[l] = Some((x[l], step));
+                    done[l] = true;
+                } else if !done[l] && settled {
+                    answer[l] = Some((clamp(next[l], lo[l], hi[l]), step));
+                    done[l] = true;
+                }
+                x[l] = next[l];
+            }
+        }
+        for l in 0..count {
+            out[l] = if done[l] {
+                answer[l]
+            } else {
+                Some((x[l], POLISH_STEPS))
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::search::LaneStatus;
+    use super::*;
+
+    /// Random rays with zeros planted in [0, 1], packet answers near those zeros (on either
+    /// side, with various radii and left bounds, some a bracket without a sign change),
+    /// polished one ray at a time and in lanes at every instruction set this CPU has: the
+    /// same answers to the bit, steps included.
+    #[test]
+    fn lane_polish_is_the_one_ray_polish() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut outcomes = [0usize; 3];
+        for n in 2..=MAX_PACKET_DEGREE + 1 {
+            let d = n - 1;
+            let mut queue = Vec::new();
+            let mut hits = Vec::new();
+            for ray in 0..61 {
+                // p(s) = Π (s - z_i) · (1 + s²)^(…) in power form, to Bernstein by
+                // c_k = Σ_{i ≤ k} C(k, i) / C(d, i) a_i.
+                let zeros: Vec<f64> = (0..d.min(3)).map(|_| uniform()).collect();
+                let mut power = vec![0.0; n];
+                power[0] = 1.0;
+                let mut degree = 0;
+                let times = |power: &mut Vec<f64>, r: f64, q: f64, degree: &mut usize| {
+                    // multiply by (s² + r s + q) or, for q = NaN, by (s - r)
+                    let linear = q.is_nan();
+                    let add = if linear { 1 } else { 2 };
+                    for k in (0..=*degree + add).rev() {
+                        let mut v = 0.0;
+                        if linear {
+                            if k >= 1 {
+                                v += power[k - 1];
+                            }
+                            if k <= *degree {
+                                v -= r * power[k];
+                            }
+                        } else {
+                            if k >= 2 {
+                                v += power[k - 2];
+                            }
+                            if k >= 1 && k - 1 <= *degree {
+                                v += r * power[k - 1];
+                            }
+                            if k <= *degree {
+                                v += q * power[k];
+                            }
+                        }
+                        power[k] = v;
+                    }
+                    *degree += add;
+                };
+                for &z in &zeros {
+                    times(&mut power, z, f64::NAN, &mut degree);
+                }
+                while degree + 2 <= d {
+                    times(&mut power, uniform() - 0.5, 0.3 + uniform(), &mut degree);
+                }
+                if degree < d {
+                    times(&mut power, -2.0 - uniform(), f64::NAN, &mut degree);
+                }
+                let c: Vec<f64> = (0..n)
+                    .map(|k| {
+                        (0..=k)
+                            .map(|i| BINOMIALS[k][i] / BINOMIALS[d][i] * power[i])
+                            .sum::<f64>()
+                    })
+                    .collect();
+                let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                queue.extend(c.iter().map(|x| x / scale));
+                let z = zeros.iter().copied().fold(1.0, f64::min);
+                let offset = (uniform() - 0.5) * [1e-7, 1e-5, 1e-3, 0.05][ray % 4];
+                let x = (z + offset).clamp(0.0, 1.0);
+                let res = LaneResult {
+                    status: LaneStatus::Hit,
+                    x,
+                    lo: if ray % 3 == 0 {
+                        0.0
+                    } else {
+                        (x - 1e-4).max(0.0)
+                    },
+                    radius: [0.0, 1e-6, 1e-4][ray % 3],
+                    iterations: 0,
+                };
+                hits.push((ray, res, [1e-9, 1e-12, 1e-5][ray % 3]));
+            }
+            let one_ray: Vec<_> = hits
+                .iter()
+                .map(|&(ray, res, tol)| polish(&queue[ray * n..(ray + 1) * n], res, tol))
+                .collect();
+            for p in &one_ray {
+                outcomes[match p {
+                    None => 0,
+                    Some((_, 0)) => 1,
+                    Some(_) => 2,
+                }] += 1;
+            }
+            for level in SimdLevel::available() {
+                let mut lanes = vec![None; hits.len()];
+                polish_rays(level, n, &queue, &hits, &mut lanes);
+                for (i, (a, b)) in one_ray.iter().zip(&lanes).enumerate() {
+                    let same = match (a, b) {
+                        (None, None) => true,
+                        (Some((x, s)), Some((y, t))) => x.to_bits() == y.to_bits() && s == t,
+                        _ => false,
+                    };
+                    assert!(same, "degree {d}, hit {i}, {level:?}: {a:?} against {b:?}");
+                }
+            }
+        }
+        // Every kind of answer was exercised: no bracket, and Newton steps.
+        assert!(outcomes[0] > 0 && outcomes[2] > 0, "{outcomes:?}");
+    }
+}

@@ -255,10 +255,12 @@ impl Renderer {
                 let fast = surfcast_core::render_fast_with(scene, options)?;
                 let c = &fast.counts;
                 log::info!(
-                    "cpu fast path: {} rays searched, {} queued, {} unsure and {} unbracketed \
-                     searched again in f64 ({} by the reference finder)",
+                    "cpu fast path: {} rays searched, {} queued, {} with a doubtful piece \
+                     proved empty in f64, {} unsure and {} unbracketed searched again in f64 \
+                     ({} by the reference finder)",
                     c.searched,
                     c.queued,
+                    c.doubts_proved,
                     c.unsure,
                     c.polish_failed,
                     c.reference

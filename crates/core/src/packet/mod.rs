@@ -92,6 +92,9 @@ pub struct PacketCounts {
     pub queued: u64,
     /// Rays the packet search was unsure of, searched again in f64.
     pub unsure: u64,
+    /// Rays whose f32 search passed over a piece it could not prove empty, and whose
+    /// piece f64 then proved empty (those it could not are counted in `unsure`).
+    pub doubts_proved: u64,
     /// Hits whose f64 bracket showed no sign change, searched again in f64.
     pub polish_failed: u64,
     /// Of the rays searched again, those the f64 reference finder settled (the rest: f64
@@ -104,6 +107,7 @@ impl PacketCounts {
         self.searched += o.searched;
         self.queued += o.queued;
         self.unsure += o.unsure;
+        self.doubts_proved += o.doubts_proved;
         self.polish_failed += o.polish_failed;
         self.reference += o.reference;
     }
@@ -220,6 +224,10 @@ struct RowScratch {
     hits: Vec<(Option<f64>, u32, bool)>,
     /// First split points of the queued rays.
     seed: Vec<f64>,
+    /// Pieces of queued rays to prove empty in f64 (queue index, interval in s), and whether
+    /// they were.
+    doubtful: Vec<(usize, f64, f64)>,
+    proved: Vec<bool>,
     /// Hits to polish (queue index, packet answer, tolerance in s) and their answers.
     to_polish: Vec<(usize, LaneResult, f64)>,
     polished: Vec<Option<(f64, u32)>>,
@@ -483,10 +491,18 @@ fn render_row(
     scratch.hits.clear();
     scratch.retry.clear();
     scratch.to_polish.clear();
+    scratch.doubtful.clear();
     for (i, &(_, w0, w1)) in scratch.pixels.iter().enumerate() {
         let res = scratch.results[i];
         scratch.hits.push((None, res.iterations, true));
+        let doubtful = !res.doubt.is_nan();
         match res.status {
+            LaneStatus::Miss if doubtful => scratch.doubtful.push((i, res.doubt, 1.0)),
+            LaneStatus::Hit if doubtful => {
+                scratch
+                    .doubtful
+                    .push((i, res.doubt, polish::bracket(&res).0));
+            }
             LaneStatus::Miss => {}
             LaneStatus::Hit => scratch
                 .to_polish
@@ -494,6 +510,33 @@ fn render_row(
             LaneStatus::Unsure | LaneStatus::Idle => {
                 counts.unsure += 1;
                 scratch.retry.push(i);
+            }
+        }
+    }
+    // A lane that passed over a piece it could not prove empty in f32 keeps its answer
+    // where f64 proves the piece and everything up to the answer empty; else its ray is
+    // searched again in f64 from where the doubt began.
+    scratch.proved.clear();
+    scratch.proved.resize(scratch.doubtful.len(), false);
+    prove_empty(
+        level,
+        n,
+        &scratch.queue,
+        &scratch.doubtful,
+        &mut scratch.proved,
+    );
+    for (&(i, _, _), &proved) in scratch.doubtful.iter().zip(&scratch.proved) {
+        let res = scratch.results[i];
+        if !proved {
+            counts.unsure += 1;
+            scratch.retry.push(i);
+        } else {
+            counts.doubts_proved += 1;
+            if res.status == LaneStatus::Hit {
+                let (_, w0, w1) = scratch.pixels[i];
+                scratch
+                    .to_polish
+                    .push((i, res, scene.render.tolerance / (w1 - w0)));
             }
         }
     }
@@ -540,9 +583,12 @@ fn render_row(
         // The f64 search makes its first split where the f32 lane's last piece began: left
         // of it the f32 search found nothing, and any split point keeps a search exact.
         scratch.seed.clear();
-        scratch
-            .seed
-            .extend(scratch.retry.iter().map(|&i| scratch.results[i].lo));
+        scratch.seed.extend(
+            scratch
+                .retry
+                .iter()
+                .map(|&i| scratch.results[i].proved_empty_below()),
+        );
         scratch.results.clear();
         scratch.results.resize(count, LaneResult::default());
         search_queue(
@@ -844,28 +890,9 @@ fn restrict_lanes<const N: usize, const L: usize, const FMA: bool>(q: RestrictQu
             for k in 0..N {
                 c[k][l] = q.queue[(start + l) * N + k];
             }
-            left_first[l] = b >= 1.0 - a;
-            first[l] = if left_first[l] { b } else { a };
-            second[l] = if left_first[l] {
-                a / b
-            } else {
-                (b - a) / (1.0 - a)
-            };
+            (first[l], second[l], left_first[l]) = restriction(a, b);
         }
-        let (l1, r1) = search::subdivide::<f64, N, L, FMA>(c, &first);
-        for k in 0..N {
-            for l in 0..L {
-                c[k][l] = if left_first[l] { l1[k][l] } else { r1[k][l] };
-            }
-        }
-        let (l2, r2) = search::subdivide::<f64, N, L, FMA>(c, &second);
-        let mut scale = [0.0f64; L];
-        for k in 0..N {
-            for l in 0..L {
-                c[k][l] = if left_first[l] { r2[k][l] } else { l2[k][l] };
-                scale[l] = scale[l].max(c[k][l].abs());
-            }
-        }
+        let (c, scale) = restricted::<N, L, FMA>(c, &first, &second, &left_first);
         let signed = search::one_signed::<f64, N, L>(&c);
         for l in 0..count {
             let ray = start + l;
@@ -884,6 +911,117 @@ fn restrict_lanes<const N: usize, const L: usize, const FMA: bool>(q: RestrictQu
         }
         start += count;
     }
+}
+
+/// Each lane's coefficients restricted by two de Casteljau subdivisions (`first`, then
+/// `second`, taking the left then right halves where `left_first`, else right then left),
+/// and the largest |c_k| of each.
+#[inline(always)]
+fn restricted<const N: usize, const L: usize, const FMA: bool>(
+    mut c: [[f64; L]; N],
+    first: &[f64; L],
+    second: &[f64; L],
+    left_first: &[bool; L],
+) -> ([[f64; L]; N], [f64; L]) {
+    let (l1, r1) = search::subdivide::<f64, N, L, FMA>(c, first);
+    for k in 0..N {
+        for l in 0..L {
+            c[k][l] = if left_first[l] { l1[k][l] } else { r1[k][l] };
+        }
+    }
+    let (l2, r2) = search::subdivide::<f64, N, L, FMA>(c, second);
+    let mut scale = [0.0f64; L];
+    for k in 0..N {
+        for l in 0..L {
+            c[k][l] = if left_first[l] { r2[k][l] } else { l2[k][l] };
+            scale[l] = scale[l].max(c[k][l].abs());
+        }
+    }
+    (c, scale)
+}
+
+/// The two subdivision parameters that restrict [0, 1] to [a, b] (see
+/// [`bernstein::restrict_in_place`]): the side cut first is the one that leaves the second
+/// parameter's denominator at least 1/2.
+#[inline(always)]
+fn restriction(a: f64, b: f64) -> (f64, f64, bool) {
+    let left_first = b >= 1.0 - a;
+    if left_first {
+        (b, a / b, true)
+    } else {
+        (a, (b - a) / (1.0 - a), false)
+    }
+}
+
+/// Proves pieces of queued rays empty in f64: for each (ray, a, b), whether the ray's
+/// polynomial restricted to [a, b] (widened by a few ulps) has coefficients of one sign by
+/// more than the two triangles' rounding bound (2 · 2N ε on coefficients of magnitude ≤ 1):
+/// then it has no zero there (convex hull). An empty interval (b ≤ a) is trivially empty.
+struct ProveEmpty<'a, const N: usize> {
+    queue: &'a [f64],
+    pieces: &'a [(usize, f64, f64)],
+    out: &'a mut [bool],
+}
+
+impl<const N: usize> LaneKernel for ProveEmpty<'_, N> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
+        prove_empty_lanes::<N, L64, FMA>(self);
+    }
+}
+
+#[inline(always)]
+fn prove_empty_lanes<const N: usize, const L: usize, const FMA: bool>(k: ProveEmpty<'_, N>) {
+    let bound = (4 * N) as f64 * f64::EPSILON;
+    let widen = 8.0 * f64::EPSILON;
+    for (pieces, out) in k.pieces.chunks(L).zip(k.out.chunks_mut(L)) {
+        let mut c = [[0.0f64; L]; N];
+        let mut first = [0.5; L];
+        let mut second = [0.5; L];
+        let mut left_first = [true; L];
+        let mut trivial = [true; L];
+        for (l, &(ray, a, b)) in pieces.iter().enumerate() {
+            for j in 0..N {
+                c[j][l] = k.queue[ray * N + j];
+            }
+            let (a, b) = ((a - widen).max(0.0), (b + widen).min(1.0));
+            trivial[l] = b <= a || b.is_nan() || a.is_nan();
+            if !trivial[l] {
+                (first[l], second[l], left_first[l]) = restriction(a, b);
+            }
+        }
+        let (c, _) = restricted::<N, L, FMA>(c, &first, &second, &left_first);
+        let mut above = [true; L];
+        let mut below = [true; L];
+        for row in &c {
+            for l in 0..L {
+                above[l] &= row[l] > bound;
+                below[l] &= row[l] < -bound;
+            }
+        }
+        for l in 0..pieces.len() {
+            out[l] = trivial[l] || above[l] || below[l];
+        }
+    }
+}
+
+fn prove_empty(
+    level: SimdLevel,
+    n: usize,
+    queue: &[f64],
+    pieces: &[(usize, f64, f64)],
+    out: &mut [bool],
+) {
+    macro_rules! by_degree {
+        ($($n:literal)*) => {
+            match n {
+                $($n => dispatch(level, ProveEmpty::<$n> { queue, pieces, out }),)*
+                _ => unreachable!("degree checked by not_covered"),
+            }
+        };
+    }
+    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
 }
 
 fn restrict_queue(
@@ -948,7 +1086,15 @@ fn run_queue<T: Real, const N: usize, const L: usize, const FMA: bool>(q: Search
             }
         }
         let mut out = [LaneResult::default(); L];
-        search_packet::<T, N, L, FMA>(&c, live, tol, seed, q.max_iterations, &mut out);
+        search_packet::<T, N, L, FMA>(
+            &c,
+            live,
+            tol,
+            seed,
+            q.max_iterations,
+            !q.f64_search,
+            &mut out,
+        );
         q.out[start..start + count].copy_from_slice(&out[..count]);
         start += count;
     }
@@ -1195,6 +1341,18 @@ mod tests {
         };
         let reference =
             || roots::smallest_root(&c, 0.0, 1.0, &settings, &mut RootScratch::default()).root;
+        // A doubtful piece as the frame settles it: proved empty in f64, or the reference.
+        if !res.doubt.is_nan() && matches!(res.status, LaneStatus::Miss | LaneStatus::Hit) {
+            let to = match res.status {
+                LaneStatus::Hit => polish::bracket(&res).0,
+                _ => 1.0,
+            };
+            let mut proved = [false];
+            prove_empty(level, n, &c, &[(0, res.doubt, to)], &mut proved);
+            if !proved[0] {
+                return reference();
+            }
+        }
         match res.status {
             LaneStatus::Miss => None,
             LaneStatus::Hit => polish(&c, res, tolerance).map_or_else(reference, |(x, _)| Some(x)),

@@ -118,11 +118,7 @@ const POLISH_STEPS: u32 = 60;
 /// bisection where one would leave the bracket, until a step or the bracket is below
 /// `tolerance` (in s). `None` when the bracket shows no sign change.
 pub(super) fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64, u32)> {
-    let slack = 4.0 * res.radius + 64.0 * f64::from(f32::EPSILON);
-    let mut l = (res.x - slack)
-        .max(res.lo - 64.0 * f64::from(f32::EPSILON))
-        .max(0.0);
-    let mut h = (res.x + slack).min(1.0);
+    let (mut l, mut h) = bracket(&res);
     let p = ScaledBernstein::new(c);
     let pl = p.eval(l);
     if pl == 0.0 {
@@ -159,6 +155,15 @@ pub(super) fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64,
         x = next;
     }
     Some((x, POLISH_STEPS))
+}
+
+/// The polish's bracket around a packet answer: its radius and a margin of f32 rounding on
+/// either side, no further left than `lo` (left of it the search proved the ray empty).
+pub(super) fn bracket(res: &LaneResult) -> (f64, f64) {
+    let margin = 64.0 * f64::from(f32::EPSILON);
+    let slack = 4.0 * res.radius + margin;
+    let l = (res.x - slack).max(res.lo - margin).max(0.0);
+    (l, (res.x + slack).min(1.0))
 }
 
 /// Hits to polish: the queued ray's index (its coefficients at `index · N` of the queue),
@@ -258,7 +263,6 @@ fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
     // The slope's d coefficients live in the first d rows of an N-row array, so that one
     // const parameter sizes both.
     let d = N - 1;
-    let f32_eps = f64::from(f32::EPSILON);
     for (hits, out) in k.hits.chunks(L).zip(k.out.chunks_mut(L)) {
         let count = hits.len();
         let mut value = [[0.0f64; L]; N];
@@ -277,9 +281,7 @@ fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
             for j in 0..d {
                 slope[j][l] = d as f64 * (c[j + 1] - c[j]) * BINOMIALS[d - 1][j];
             }
-            let slack = 4.0 * res.radius + 64.0 * f32_eps;
-            lo[l] = (res.x - slack).max(res.lo - 64.0 * f32_eps).max(0.0);
-            hi[l] = (res.x + slack).min(1.0);
+            (lo[l], hi[l]) = bracket(&res);
             x0[l] = res.x;
             tolerance[l] = tol;
         }
@@ -430,6 +432,7 @@ mod tests {
                         (x - 1e-4).max(0.0)
                     },
                     radius: [0.0, 1e-6, 1e-4][ray % 3],
+                    doubt: f64::NAN,
                     iterations: 0,
                 };
                 hits.push((ray, res, [1e-9, 1e-12, 1e-5][ray % 3]));

@@ -35,15 +35,43 @@ pub enum LaneStatus {
 }
 
 /// One lane's answer, in the ray's local parameter s ∈ [0, 1].
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct LaneResult {
     pub status: LaneStatus,
     pub x: f64,
-    /// Everything left of `lo` proved empty.
+    /// Everything left of `lo` proved empty, except `[doubt, lo]` where `doubt` is a number.
     pub lo: f64,
+    /// Where the search first declared a piece empty that rounding could not rule out
+    /// (NaN for nowhere): with `defer_doubt`, the lane goes on as if it were empty and the
+    /// caller must prove [doubt, x] free of zeros in f64 before it takes the answer.
+    pub doubt: f64,
     /// How far the zero may be from `x`: the last step, at least the tolerance.
     pub radius: f64,
     pub iterations: u32,
+}
+
+impl Default for LaneResult {
+    fn default() -> LaneResult {
+        LaneResult {
+            status: LaneStatus::Idle,
+            x: 0.0,
+            lo: 0.0,
+            doubt: f64::NAN,
+            radius: 0.0,
+            iterations: 0,
+        }
+    }
+}
+
+impl LaneResult {
+    /// Everything left of this proved empty: `lo`, or `doubt` where the search had one.
+    pub fn proved_empty_below(&self) -> f64 {
+        if self.doubt.is_nan() {
+            self.lo
+        } else {
+            self.doubt.min(self.lo)
+        }
+    }
 }
 
 #[inline(always)]
@@ -113,6 +141,13 @@ pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N
 /// Searches the L rays of `c` (coefficient k of lane l at `c[k][l]`, normalised, on [0, 1])
 /// for their smallest zeros; `live` marks the lanes that hold rays, `tolerance` is per lane
 /// (in s). Every lane's answer goes to `out`.
+///
+/// `defer_doubt`: a left half that keeps one sign, but not by more than the rounding bound,
+/// is passed over and its start kept in [`LaneResult::doubt`] instead of ending the lane as
+/// [`LaneStatus::Unsure`]. Near a simple zero the pieces the search passes over are that
+/// small in f32 (about a fifth of the Barth sextic's rays ended so), and proving one piece
+/// empty in f64 costs two de Casteljau triangles where searching the ray again in f64 costs
+/// the whole search.
 #[inline(always)]
 pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     c: &[[T; L]; N],
@@ -120,6 +155,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     tolerance: [T; L],
     seed: [T; L],
     max_iterations: u32,
+    defer_doubt: bool,
     out: &mut [LaneResult; L],
 ) {
     // Status codes in the float type, so that every lane array has one width.
@@ -148,6 +184,9 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     let mut status = [T::from_f64(IDLE); L];
     let mut x_out = [T::ZERO; L];
     let mut radius = [T::ZERO; L];
+    let mut doubt = [T::from_f64(f64::NAN); L];
+    let mut doubted = [zero_mask; L];
+    let defer = m::<T>(defer_doubt);
     // A seed in (0, 1) (a neighbour's root) is the first split point instead of the
     // polygon's first zero: any split point keeps the search exact, a good one saves steps.
     let mut seeded = [zero_mask; L];
@@ -301,8 +340,11 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         let mut keep_left = [zero_mask; L];
         let mut take_right = [zero_mask; L];
         for l in 0..L {
-            let unsure_left =
-                split[l] & left_signed[l] & m::<T>(left_min[l] <= error[l] + step_error);
+            let doubtful = split[l] & left_signed[l] & m::<T>(left_min[l] <= error[l] + step_error);
+            let deferred = doubtful & defer;
+            doubt[l] = pick(deferred & !doubted[l], lo[l], doubt[l]);
+            doubted[l] = doubted[l] | deferred;
+            let unsure_left = doubtful & !defer;
             keep_left[l] = split[l] & !left_signed[l];
             take_right[l] = restart[l] | (split[l] & left_signed[l] & !unsure_left);
             status[l] = pick(unsure_left, unsure_code, status[l]);
@@ -350,6 +392,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             },
             x: x_out[l].to_f64(),
             lo: lo[l].to_f64(),
+            doubt: doubt[l].to_f64(),
             radius: radius[l].to_f64(),
             iterations: iterations[l].to_f64() as u32,
         };

@@ -74,7 +74,7 @@ pub(crate) enum Backend {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub(crate) enum CpuPrecision {
-    /// f32 where the view's f32 risk estimate allows, else f64.
+    /// The default: f32 (as exact as f64 by its rounding guards, and faster).
     Auto,
     /// f32 packets of 8 rays (AVX2); rays they cannot settle are searched again in f64.
     F32,
@@ -116,8 +116,8 @@ struct RenderArgs {
     /// one output line says which and why).
     #[arg(long, value_enum, default_value = "auto")]
     backend: Backend,
-    /// Float type of the CPU fast path's root search (`auto`: f32 where the view's f32 risk
-    /// estimate allows, else f64; every hit is polished in f64).
+    /// Float type of the CPU fast path's root search (`auto`: f32, whose rounding guards
+    /// send what it cannot settle to f64; every hit is polished in f64).
     #[arg(long, value_enum, default_value = "auto")]
     cpu_precision: CpuPrecision,
     /// Print the passes the frame runs (what each reads and writes, and why) before rendering.

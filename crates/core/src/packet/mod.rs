@@ -11,12 +11,14 @@
 //!    restricted to [w0, w1] (de Casteljau, f64) share one sign; the rest are normalised to
 //!    max |c_k| = 1 and queued;
 //! 3. search: the queue in packets of L rays ([`search::search_packet`], exact Bézier
-//!    subdivision with the restart on the remainder), in f32 where the frame's
-//!    [`crate::accuracy::f32_risk`] allows and in f64 where it does not;
-//! 4. polish: each hit refined in f64 on the f64 coefficients by safeguarded Newton within a
-//!    bracket around the packet's estimate, which must show a sign change of the f64
-//!    polynomial; a ray without one, or one the packet search was unsure of, is searched
-//!    again by the f64 reference finder ([`crate::roots::smallest_root`]);
+//!    subdivision with the restart on the remainder), in f32 unless f64 is asked for;
+//! 4. polish: a piece the f32 search passed over without proving it empty is proved empty
+//!    in f64 ([`LaneResult::doubt`](search::LaneResult::doubt)); each hit is refined in f64
+//!    on the f64 coefficients by safeguarded Newton within a bracket around the packet's
+//!    estimate, which must show a sign change of the f64 polynomial ([`polish`], in lanes);
+//!    a ray without one, or one the packet search was unsure of or whose doubt f64 could
+//!    not lift, is searched again in f64 packets and then by the f64 reference finder
+//!    ([`crate::roots::smallest_root`]);
 //! 5. shade: the reference's [`render::shade_hit`] (∇f, two-sided Blinn-Phong).
 //!
 //! No per-pixel buffer outlives its row. The roots agree with the f64 reference renderer's
@@ -41,6 +43,7 @@ use lanes::{LaneKernel, Real, dispatch};
 use polish::polish_rays;
 use search::{LaneResult, LaneStatus, search_packet};
 
+use crate::bernstein;
 use crate::camera::{Frustum, ViewError};
 use crate::frame::{Frame, IterationStats, PixelFlags, StageTiming};
 use crate::render::{self, ShadedHit};
@@ -49,7 +52,6 @@ use crate::scene::Scene;
 use crate::shade::Material;
 use crate::shade::{self, ResolvedLight};
 use crate::vff::FrustumForm;
-use crate::{accuracy, bernstein};
 
 /// The highest degree with a specialised packet kernel; above it the reference renders.
 pub const MAX_PACKET_DEGREE: usize = 16;
@@ -57,9 +59,14 @@ pub const MAX_PACKET_DEGREE: usize = 16;
 /// The float type of the packet search.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Precision {
-    /// f32 where [`accuracy::f32_risk`] says f32 is safe for the view, else f64. (Taking f32
-    /// everywhere, faster on every gallery surface, broke the hard case of two spheres 1e-4
-    /// apart: f32 packets returned the far side's root there, depth error 0.65 of the range.)
+    /// The search the path takes by default: f32. Its rounding guards (an emptiness decision
+    /// must clear the rounding bound, else the lane is unsure or its piece is proved empty
+    /// in f64) make it as exact as the f64 search, and it measured faster on every gallery
+    /// surface, the Barth decic and the Sarti dodecic included (48 against 56 ms and 53
+    /// against 64 ms a 512² frame), where `accuracy::f32_risk`, which models the GPU's f32
+    /// coefficient passes, used to send the frame to f64 packets; that estimate (1–3 ms a
+    /// frame) is no longer run here. (Before the go-right guard, f32 everywhere broke the
+    /// hard case of two spheres 1e-4 apart: depth error 0.65 of the range.)
     #[default]
     Auto,
     F32,
@@ -177,15 +184,7 @@ pub fn render_fast_with(scene: &Scene, options: &FastOptions) -> Result<FastFram
     let f64_search = match options.precision {
         Precision::F32 => false,
         Precision::F64 => true,
-        Precision::Auto => {
-            let t = Instant::now();
-            let risky = accuracy::f32_risk(&form, &frustum).needs_f64(true);
-            timings.push(StageTiming {
-                stage: "f32_risk",
-                seconds: t.elapsed().as_secs_f64(),
-            });
-            risky
-        }
+        Precision::Auto => false,
     };
     let level = options.level.unwrap_or_else(SimdLevel::detected);
     let (mut frame, counts) = render_rows(scene, &frustum, &form, f64_search, level);
@@ -497,11 +496,8 @@ fn render_row(
         scratch.hits.push((None, res.iterations, true));
         let doubtful = !res.doubt.is_nan();
         match res.status {
-            LaneStatus::Miss if doubtful => scratch.doubtful.push((i, res.doubt, 1.0)),
-            LaneStatus::Hit if doubtful => {
-                scratch
-                    .doubtful
-                    .push((i, res.doubt, polish::bracket(&res).0));
+            LaneStatus::Miss | LaneStatus::Hit if doubtful => {
+                scratch.doubtful.push((i, res.doubt, doubt_span_end(&res)));
             }
             LaneStatus::Miss => {}
             LaneStatus::Hit => scratch
@@ -513,9 +509,9 @@ fn render_row(
             }
         }
     }
-    // A lane that passed over a piece it could not prove empty in f32 keeps its answer
-    // where f64 proves the piece and everything up to the answer empty; else its ray is
-    // searched again in f64 from where the doubt began.
+    // A lane that passed over pieces it could not prove empty in f32 keeps its answer where
+    // f64 proves their span empty; else its ray is searched again in f64 from where the
+    // doubt began.
     scratch.proved.clear();
     scratch.proved.resize(scratch.doubtful.len(), false);
     prove_empty(
@@ -953,6 +949,18 @@ fn restriction(a: f64, b: f64) -> (f64, f64, bool) {
     }
 }
 
+/// Where the span f64 must prove empty for a lane with a doubt ends: the end of its doubtful
+/// pieces, but for a hit no further than the polish's bracket, which starts a margin of f32
+/// rounding left of the estimate. (A doubtful piece ends where the f32 polygon of the piece
+/// right of it had its first sign change, so next to the zero, which f64 may well place a
+/// hair to its left: proving the span up to there failed on 7k of the Barth sextic's rays.)
+fn doubt_span_end(res: &LaneResult) -> f64 {
+    match res.status {
+        LaneStatus::Hit => res.doubt_end.min(polish::bracket(res).0),
+        _ => res.doubt_end,
+    }
+}
+
 /// Proves pieces of queued rays empty in f64: for each (ray, a, b), whether the ray's
 /// polynomial restricted to [a, b] (widened by a few ulps) has coefficients of one sign by
 /// more than the two triangles' rounding bound (2 · 2N ε on coefficients of magnitude ≤ 1):
@@ -1222,6 +1230,59 @@ mod tests {
     /// f64 reference renderer but for grazing pixels (≤ 0.5%, the hard-case catalogue's CPU
     /// bound), and the same depth to 1e-6 of the depth range on pixels both hit (the
     /// reference's tolerance 1e-9 in w plus f32 storage, 6e-8, with margin).
+    /// f64 proves a piece empty only where it is: a ray with zeros at 0.3 and 0.3001 (a dip
+    /// f32 cannot see) has its pieces left of 0.3 proved empty, and none that holds a zero.
+    #[test]
+    fn proofs_of_emptiness_refuse_pieces_with_a_zero() {
+        // (s - 0.3)(s - 0.3001)(s + 1) in power form, to Bernstein, normalised.
+        let power = {
+            let (a, b) = (0.3, 0.3001);
+            let quad = [a * b, -(a + b), 1.0];
+            [quad[0], quad[0] + quad[1], quad[1] + quad[2], quad[2]]
+        };
+        let c = bernstein::from_power(&power);
+        let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let c: Vec<f64> = c.iter().map(|x| x / scale).collect();
+        let pieces = [
+            (0, 0.0, 0.29),
+            (0, 0.2999, 0.29999),
+            (0, 0.31, 1.0),
+            (0, 0.29, 0.30005),
+            (0, 0.30005, 0.31),
+            (0, 0.0, 1.0),
+            (0, 0.5, 0.5),
+        ];
+        for level in SimdLevel::available() {
+            let mut proved = [false; 7];
+            prove_empty(level, 4, &c, &pieces, &mut proved);
+            assert_eq!(
+                proved,
+                [true, true, true, false, false, false, true],
+                "{level:?}"
+            );
+        }
+    }
+
+    /// The f32 search's doubts are exercised on the gallery, and lifted in f64 for most
+    /// rays: the Barth sextic at 128² passes over doubtful pieces on many rays and searches
+    /// few again (the frames themselves are checked against the reference below).
+    #[test]
+    fn doubts_are_proved_in_f64() {
+        let scene = small("barth_sextic", 128);
+        let fast = render_fast_with(
+            &scene,
+            &FastOptions {
+                precision: Precision::F32,
+                level: None,
+            },
+        )
+        .expect("fast");
+        let c = fast.counts;
+        println!("{c:?}");
+        assert!(c.doubts_proved > c.queued / 20, "{c:?}");
+        assert!(c.unsure < c.doubts_proved / 10, "{c:?}");
+    }
+
     #[test]
     fn packet_frames_match_the_reference() {
         for name in gallery::names() {
@@ -1343,12 +1404,14 @@ mod tests {
             || roots::smallest_root(&c, 0.0, 1.0, &settings, &mut RootScratch::default()).root;
         // A doubtful piece as the frame settles it: proved empty in f64, or the reference.
         if !res.doubt.is_nan() && matches!(res.status, LaneStatus::Miss | LaneStatus::Hit) {
-            let to = match res.status {
-                LaneStatus::Hit => polish::bracket(&res).0,
-                _ => 1.0,
-            };
             let mut proved = [false];
-            prove_empty(level, n, &c, &[(0, res.doubt, to)], &mut proved);
+            prove_empty(
+                level,
+                n,
+                &c,
+                &[(0, res.doubt, doubt_span_end(&res))],
+                &mut proved,
+            );
             if !proved[0] {
                 return reference();
             }

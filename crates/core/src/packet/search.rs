@@ -39,12 +39,15 @@ pub enum LaneStatus {
 pub struct LaneResult {
     pub status: LaneStatus,
     pub x: f64,
-    /// Everything left of `lo` proved empty, except `[doubt, lo]` where `doubt` is a number.
+    /// Everything left of `lo` proved empty, except `[doubt, doubt_end]` where `doubt` is a
+    /// number.
     pub lo: f64,
-    /// Where the search first declared a piece empty that rounding could not rule out
-    /// (NaN for nowhere): with `defer_doubt`, the lane goes on as if it were empty and the
-    /// caller must prove [doubt, x] free of zeros in f64 before it takes the answer.
+    /// The pieces the search declared empty although rounding could not rule a zero out lie
+    /// in [doubt, doubt_end] (NaN for none): with `defer_doubt` the lane goes on as if they
+    /// were empty, and the caller must prove that interval free of zeros in f64 before it
+    /// takes the answer. (Every other piece it passed over it proved empty.)
     pub doubt: f64,
+    pub doubt_end: f64,
     /// How far the zero may be from `x`: the last step, at least the tolerance.
     pub radius: f64,
     pub iterations: u32,
@@ -57,6 +60,7 @@ impl Default for LaneResult {
             x: 0.0,
             lo: 0.0,
             doubt: f64::NAN,
+            doubt_end: f64::NAN,
             radius: 0.0,
             iterations: 0,
         }
@@ -142,9 +146,10 @@ pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N
 /// for their smallest zeros; `live` marks the lanes that hold rays, `tolerance` is per lane
 /// (in s). Every lane's answer goes to `out`.
 ///
-/// `defer_doubt`: a left half that keeps one sign, but not by more than the rounding bound,
-/// is passed over and its start kept in [`LaneResult::doubt`] instead of ending the lane as
-/// [`LaneStatus::Unsure`]. Near a simple zero the pieces the search passes over are that
+/// `defer_doubt`: a piece without a sign change of its polygon, or a left half that keeps
+/// one sign, but either not by more than the rounding bound, is passed over as empty and
+/// its span joins [`LaneResult::doubt`]..[`LaneResult::doubt_end`] instead of ending the
+/// lane as [`LaneStatus::Unsure`]. Near a simple zero the pieces the search passes over are that
 /// small in f32 (about a fifth of the Barth sextic's rays ended so), and proving one piece
 /// empty in f64 costs two de Casteljau triangles where searching the ray again in f64 costs
 /// the whole search.
@@ -185,6 +190,8 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     let mut x_out = [T::ZERO; L];
     let mut radius = [T::ZERO; L];
     let mut doubt = [T::from_f64(f64::NAN); L];
+    let mut doubt_end = [T::from_f64(f64::NAN); L];
+    let mut deferred = [zero_mask; L];
     let mut doubted = [zero_mask; L];
     let defer = m::<T>(defer_doubt);
     // A seed in (0, 1) (a neighbour's root) is the first split point instead of the
@@ -271,7 +278,13 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
                 & !seeding;
             let capped = m::<T>(iterations[l] >= cap);
             let empty = !found[l];
-            let unsure_empty = empty & m::<T>(min_abs[l] <= error[l]);
+            let doubtful_empty = empty & m::<T>(min_abs[l] <= error[l]);
+            // Deferred, a doubtful empty piece [lo, hi] counts as empty and joins the doubt.
+            let deferred_empty = active & doubtful_empty & defer;
+            doubt[l] = pick(deferred_empty & !doubted[l], lo[l], doubt[l]);
+            doubted[l] = doubted[l] | deferred_empty;
+            doubt_end[l] = pick(deferred_empty, hi[l], doubt_end[l]);
+            let unsure_empty = doubtful_empty & !defer;
             let miss = empty & !unsure_empty & m::<T>(hi[l] >= T::ONE);
             let go_on = empty & !unsure_empty & !miss;
             let zero_left = found[l] & m::<T>(k_sel[l] == T::ZERO);
@@ -341,9 +354,9 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         let mut take_right = [zero_mask; L];
         for l in 0..L {
             let doubtful = split[l] & left_signed[l] & m::<T>(left_min[l] <= error[l] + step_error);
-            let deferred = doubtful & defer;
-            doubt[l] = pick(deferred & !doubted[l], lo[l], doubt[l]);
-            doubted[l] = doubted[l] | deferred;
+            deferred[l] = doubtful & defer;
+            doubt[l] = pick(deferred[l] & !doubted[l], lo[l], doubt[l]);
+            doubted[l] = doubted[l] | deferred[l];
             let unsure_left = doubtful & !defer;
             keep_left[l] = split[l] & !left_signed[l];
             take_right[l] = restart[l] | (split[l] & left_signed[l] & !unsure_left);
@@ -363,6 +376,8 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         }
         for l in 0..L {
             let split_at = T::fma::<FMA>(width[l], t[l], lo[l]);
+            // A deferred left half is [lo, split_at].
+            doubt_end[l] = pick(deferred[l], split_at, doubt_end[l]);
             let new_lo = pick(restart[l], t[l], split_at);
             lo[l] = pick(take_right[l], new_lo, lo[l]);
             hi[l] = pick(restart[l], T::ONE, pick(keep_left[l], split_at, hi[l]));
@@ -393,6 +408,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             x: x_out[l].to_f64(),
             lo: lo[l].to_f64(),
             doubt: doubt[l].to_f64(),
+            doubt_end: doubt_end[l].to_f64(),
             radius: radius[l].to_f64(),
             iterations: iterations[l].to_f64() as u32,
         };

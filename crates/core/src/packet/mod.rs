@@ -2,10 +2,10 @@
 //! of rays with their coefficients in SIMD registers.
 //!
 //! Per frame: the view frustum form G (f64, as everywhere) and the column pass
-//! H_p\[j\]\[k\] = Σ_i g_ijk B_i(u_p), stored with the column index fastest. Then, per image
-//! row (rayon over rows):
-//! 1. coefficients: c_k(p) = Σ_j B_j(v) H_p\[j\]\[k\] for the whole row at once, (d + 1)²
-//!    vector multiply-adds over the row's pixels (f64);
+//! H_p\[j\]\[k\] = Σ_i g_ijk B_i(u_p), stored with the column index fastest. Then, per band
+//! of [`BAND`] image rows (rayon over bands), and per row of the band:
+//! 1. coefficients: c_k(p) = Σ_j B_j(v) H_p\[j\]\[k\] for the band's rows at once, (d + 1)²
+//!    vector multiply-adds per pixel (f64), H read once per band;
 //! 2. clip interval [w0, w1] per pixel; a ray whose coefficients on [0, 1] share one sign
 //!    misses (convex hull), for one pass over d + 1 values; so does one whose coefficients
 //!    restricted to [w0, w1] (de Casteljau, f64) share one sign; the rest are normalised to
@@ -252,6 +252,20 @@ struct StageClock {
     shade: f64,
 }
 
+impl StageClock {
+    fn add(&mut self, o: &StageClock) {
+        self.coefficients += o.coefficients;
+        self.search += o.search;
+        self.polish += o.polish;
+        self.shade += o.shade;
+    }
+}
+
+/// Rows per band: a band's coefficients are computed together, so that the column table is
+/// read once a band rather than once a row (at degree 12 it is 0.7 MB, and reading it per
+/// row made the coefficients memory-bound).
+const BAND: usize = 8;
+
 fn render_rows(
     scene: &Scene,
     frustum: &Frustum,
@@ -298,14 +312,66 @@ fn render_rows(
             flags,
         })
         .collect();
+    let mut bands: Vec<Vec<RowOut>> = Vec::new();
+    let mut rows = rows.into_iter().peekable();
+    while rows.peek().is_some() {
+        bands.push(rows.by_ref().take(BAND).collect());
+    }
     let fused = Instant::now();
-    let (stats, counts, clock) = rows
+    let (stats, counts, clock) = bands
         .into_par_iter()
         .enumerate()
-        .map_init(RowScratch::default, |scratch, (r, out)| {
-            render_row(
-                scene, frustum, &lights, &bases, &columns, n, r, f64_search, level, scratch, out,
-            )
+        .map_init(RowScratch::default, |scratch, (b, outs)| {
+            let r0 = b * BAND;
+            // 1. The band's coefficients, its rows at once.
+            let t = Instant::now();
+            let mut basis = [[0.0; BAND]; MAX_PACKET_DEGREE + 1];
+            let mut row_basis = [0.0; MAX_PACKET_DEGREE + 1];
+            for i in 0..outs.len() {
+                bernstein::basis_into(frustum.v_of_row((r0 + i) as u32), &mut row_basis[..n]);
+                for j in 0..n {
+                    basis[j][i] = row_basis[j];
+                }
+            }
+            scratch.coeffs.clear();
+            scratch.coeffs.resize(BAND * n * width, 0.0);
+            dispatch(
+                level,
+                BandCoefficients {
+                    columns: &columns,
+                    basis: &basis[..n],
+                    n,
+                    width,
+                    out: &mut scratch.coeffs,
+                },
+            );
+            let mut total = (
+                IterationStats::default(),
+                PacketCounts::default(),
+                StageClock {
+                    coefficients: t.elapsed().as_secs_f64(),
+                    ..StageClock::default()
+                },
+            );
+            for (i, out) in outs.into_iter().enumerate() {
+                let (s, c, k) = render_row(
+                    scene,
+                    frustum,
+                    &lights,
+                    &bases,
+                    n,
+                    r0 + i,
+                    i,
+                    f64_search,
+                    level,
+                    scratch,
+                    out,
+                );
+                total.0.merge(&s);
+                total.1.merge(&c);
+                total.2.add(&k);
+            }
+            total
         })
         .reduce(
             || {
@@ -318,10 +384,7 @@ fn render_rows(
             |(mut s, mut c, mut k), (s2, c2, k2)| {
                 s.merge(&s2);
                 c.merge(&c2);
-                k.coefficients += k2.coefficients;
-                k.search += k2.search;
-                k.polish += k2.polish;
-                k.shade += k2.shade;
+                k.add(&k2);
                 (s, c, k)
             },
         );
@@ -358,9 +421,9 @@ fn render_row(
     frustum: &Frustum,
     lights: &[ResolvedLight],
     bases: &[[f64; 3]; 2],
-    columns: &[f64],
     n: usize,
     r: usize,
+    row_in_band: usize,
     f64_search: bool,
     level: SimdLevel,
     scratch: &mut RowScratch,
@@ -379,23 +442,9 @@ fn render_row(
     }
     let v = frustum.v_of_row(row);
 
-    // 1. The row's coefficients.
+    // 1. The row's coefficients, computed with its band's.
     let t = Instant::now();
-    let mut bv = [0.0; crate::poly::MAX_DEGREE as usize + 1];
-    bernstein::basis_into(v, &mut bv[..n]);
-    scratch.coeffs.clear();
-    scratch.coeffs.resize(n * width, 0.0);
-    dispatch(
-        level,
-        RowCoefficients {
-            columns,
-            basis: &bv[..n],
-            n,
-            width,
-            out: &mut scratch.coeffs,
-        },
-    );
-
+    let row_coeffs = row_in_band * n * width;
     // 2. Clip; a ray whose coefficients on [0, 1] share one sign misses; the others are
     // restricted to their clip interval in packets, and those still of one sign miss too.
     scratch.pixels.clear();
@@ -407,9 +456,9 @@ fn render_row(
             continue;
         }
         counts.searched += 1;
-        let first = scratch.coeffs[p];
+        let first = scratch.coeffs[row_coeffs + p];
         let one_signed = (1..n).all(|k| {
-            let x = scratch.coeffs[k * width + p];
+            let x = scratch.coeffs[row_coeffs + k * width + p];
             (x > 0.0 && first > 0.0) || (x < 0.0 && first < 0.0)
         });
         if one_signed && first != 0.0 {
@@ -419,7 +468,7 @@ fn render_row(
         scratch.pixels.push((p as u32, w0, w1));
         scratch
             .queue
-            .extend((0..n).map(|k| scratch.coeffs[k * width + p]));
+            .extend((0..n).map(|k| scratch.coeffs[row_coeffs + k * width + p]));
     }
     scratch.tolerance.clear();
     scratch.tolerance.resize(scratch.pixels.len(), 0.0);
@@ -764,6 +813,7 @@ fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
     let s2 = (2.0 * k.v - 1.0) * f.ty;
     let oc = f.eye - f.clip.center;
     let c = oc.dot(oc) - f.clip.radius * f.clip.radius;
+    let span = f.z_far - f.z_near;
     let mut p0 = 0;
     while p0 < width {
         let count = L.min(width - p0);
@@ -778,9 +828,22 @@ fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
             let dz = f.fwd.z + f.right.z * s1 + f.up.z * s2;
             let a = dx * dx + dy * dy + dz * dz;
             let half_b = dx * oc.x + dy * oc.y + dz * oc.z;
-            let interval =
-                crate::camera::sphere_span(a, half_b, c).and_then(|(z0, z1)| f.w_interval(z0, z1));
-            (w0[l], w1[l]) = interval.unwrap_or((f64::NAN, f64::NAN));
+            // `sphere_span` then `w_interval`, the same operations without a branch (so that
+            // the lanes are vector code): (-sq) / a is -(sq / a) to the bit, so its two cases
+            // choose their operands before one division each.
+            let disc = half_b * half_b - a * c;
+            let crosses = !(disc <= 0.0) && a != 0.0;
+            let sq = disc.sqrt();
+            let q = -(half_b + half_b.signum() * sq);
+            let touching = q == 0.0;
+            let z0 = if touching { -sq } else { q } / a;
+            let z1 = if touching { sq } else { c } / if touching { a } else { q };
+            let (near, far) = (z0.min(z1), z0.max(z1));
+            let a0 = ((near - f.z_near) / span).max(0.0);
+            let a1 = ((far - f.z_near) / span).min(1.0);
+            let inside = crosses && a0 < a1;
+            w0[l] = if inside { a0 } else { f64::NAN };
+            w1[l] = if inside { a1 } else { f64::NAN };
         }
         for l in 0..count {
             k.out[p0 + l] = (w0[l], w1[l]);
@@ -796,58 +859,76 @@ fn search_tolerance(tolerance: f64, span: f64, f64_search: bool) -> f64 {
     (tolerance / span).max(floor)
 }
 
-/// c_k(p) = Σ_j basis_j · H_p[j][k] for every pixel p of a row.
-struct RowCoefficients<'a> {
+/// c_k(p) for every pixel p of BAND rows: for row r, Σ_j basis\[j\]\[r\] · H_p\[j\]\[k\] at
+/// `(r n + k) W + p` of `out`. `basis[j]` holds B_j(v) of the band's rows (zero past the
+/// band's end, whose output is unused). Blocks of 4 pixels accumulate all the band's rows in registers
+/// over j, so each H value is read once per band; every sum is the same fused chain over j
+/// from zero as one row alone would take, so the same bits.
+struct BandCoefficients<'a> {
     columns: &'a [f64],
-    basis: &'a [f64],
+    basis: &'a [[f64; BAND]],
     n: usize,
     width: usize,
     out: &'a mut [f64],
 }
 
-impl LaneKernel for RowCoefficients<'_> {
+impl LaneKernel for BandCoefficients<'_> {
     type Output = ();
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
-        // Blocks of 8 pixels accumulate in registers over j; H is read once per row.
-        const BLOCK: usize = 8;
+        const BLOCK: usize = 4;
         let (n, w) = (self.n, self.width);
         for k in 0..n {
             let mut p = 0;
             while p < w {
+                // A short last block computes on zeros past the row's end and stores only
+                // its pixels.
                 let len = BLOCK.min(w - p);
-                let mut acc = [0.0f64; BLOCK];
-                if len == BLOCK {
-                    // Fixed-size blocks, so that loads and the store are vector moves (a
-                    // `copy_from_slice` of a run-time length was a memcpy call per block,
-                    // 5% of a frame).
-                    for j in 0..n {
-                        let b = self.basis[j];
-                        let at = (j * n + k) * w + p;
-                        let h: &[f64; BLOCK] = self.columns[at..at + BLOCK]
+                let mut acc = [[0.0f64; BLOCK]; BAND];
+                for (j, b) in self.basis.iter().enumerate() {
+                    let at = (j * n + k) * w + p;
+                    let mut h = [0.0f64; BLOCK];
+                    if len == BLOCK {
+                        // A fixed-size copy is a vector load; one of a run-time length is a
+                        // memcpy call.
+                        h = block(&self.columns[at..]);
+                    } else {
+                        h[..len].copy_from_slice(&self.columns[at..at + len]);
+                    }
+                    for (acc, &b) in acc.iter_mut().zip(b) {
+                        fma_block::<FMA>(b, &h, acc);
+                    }
+                }
+                for (r, acc) in acc.iter().enumerate() {
+                    let at = (r * n + k) * w + p;
+                    if len == BLOCK {
+                        let out: &mut [f64; BLOCK] = (&mut self.out[at..at + BLOCK])
                             .try_into()
                             .unwrap_or_else(|_| unreachable!("a block of {BLOCK}"));
-                        for l in 0..BLOCK {
-                            acc[l] = f64::fma::<FMA>(b, h[l], acc[l]);
-                        }
+                        *out = *acc;
+                    } else {
+                        self.out[at..at + len].copy_from_slice(&acc[..len]);
                     }
-                    let out: &mut [f64; BLOCK] = (&mut self.out[k * w + p..k * w + p + BLOCK])
-                        .try_into()
-                        .unwrap_or_else(|_| unreachable!("a block of {BLOCK}"));
-                    *out = acc;
-                } else {
-                    for j in 0..n {
-                        let b = self.basis[j];
-                        let h = &self.columns[(j * n + k) * w + p..(j * n + k) * w + p + len];
-                        for l in 0..len {
-                            acc[l] = f64::fma::<FMA>(b, h[l], acc[l]);
-                        }
-                    }
-                    self.out[k * w + p..k * w + p + len].copy_from_slice(&acc[..len]);
                 }
                 p += len;
             }
         }
+    }
+}
+
+/// The first four values of `x`.
+#[inline(always)]
+fn block(x: &[f64]) -> [f64; 4] {
+    x[..4]
+        .try_into()
+        .unwrap_or_else(|_| unreachable!("a block of 4"))
+}
+
+/// acc += b · h, four lanes (one vector register of f64 on AVX2).
+#[inline(always)]
+fn fma_block<const FMA: bool>(b: f64, h: &[f64; 4], acc: &mut [f64; 4]) {
+    for l in 0..4 {
+        acc[l] = f64::fma::<FMA>(b, h[l], acc[l]);
     }
 }
 

@@ -832,7 +832,7 @@ fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
             // the lanes are vector code): (-sq) / a is -(sq / a) to the bit, so its two cases
             // choose their operands before one division each.
             let disc = half_b * half_b - a * c;
-            let crosses = !(disc <= 0.0) && a != 0.0;
+            let crosses = (disc > 0.0 || disc.is_nan()) && a != 0.0;
             let sq = disc.sqrt();
             let q = -(half_b + half_b.signum() * sq);
             let touching = q == 0.0;

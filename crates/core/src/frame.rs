@@ -194,6 +194,27 @@ impl Frame {
         }
     }
 
+    /// A frame whose buffers are allocated zeroed and not touched, for a renderer that writes
+    /// every pixel's colour and depth itself, row by row on its threads: the pages are then
+    /// first touched (faulted in) in parallel rather than here, one thread. (At 512² the
+    /// frame is 6 MB; filling it in [`Frame::new`] took about a millisecond of one core.)
+    pub(crate) fn unfilled(width: u32, height: u32) -> Frame {
+        let n = width as usize * height as usize;
+        Frame {
+            width,
+            height,
+            rgba: vec![0; 4 * n],
+            depth: vec![0.0; n],
+            normal: vec![[0.0; 3]; n],
+            iterations: vec![0; n],
+            flags: vec![PixelFlags::default(); n],
+            timings: Vec::new(),
+            stats: IterationStats::default(),
+            edge_pixels: 0,
+            remedy: None,
+        }
+    }
+
     pub fn pixel_count(&self) -> usize {
         self.width as usize * self.height as usize
     }

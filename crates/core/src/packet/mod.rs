@@ -275,11 +275,8 @@ fn render_rows(
 ) -> (Frame, PacketCounts) {
     let width = frustum.width as usize;
     let n = form.degree() + 1;
-    let mut frame = Frame::new(
-        frustum.width,
-        frustum.height,
-        shade::to_rgba8(scene.background),
-    );
+    // Each row writes its own background and depth (`render_row`).
+    let mut frame = Frame::unfilled(frustum.width, frustum.height);
     let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
     let bases = [&scene.front, &scene.back].map(|m: &Material| shade::srgb_to_linear(m.color));
 
@@ -434,12 +431,11 @@ fn render_row(
     let mut counts = PacketCounts::default();
     let mut clock = StageClock::default();
     let row = r as u32;
-    if scene.background_top.is_some() {
-        let c = scene.background_rgba8(row);
-        for px in out.rgba.chunks_mut(4) {
-            px.copy_from_slice(&c);
-        }
+    let background = scene.background_rgba8(row);
+    for px in out.rgba.chunks_mut(4) {
+        px.copy_from_slice(&background);
     }
+    out.depth.fill(f32::INFINITY);
     let v = frustum.v_of_row(row);
 
     // 1. The row's coefficients, computed with its band's.

@@ -110,17 +110,25 @@ pub fn subdivide<T: Real, const N: usize, const L: usize, const FMA: bool>(
 ) -> ([[T; L]; N], [[T; L]; N]) {
     let mut left = b;
     let mut right = b;
-    for r in 1..N {
-        for i in 0..N - r {
-            for l in 0..L {
-                b[i][l] = lerp::<T, FMA>(b[i][l], b[i + 1][l], t[l]);
+    // The levels written out (up to the largest packet degree), so that every loop has a
+    // constant trip count and LLVM unrolls the triangle: with `for r in 1..N` it kept the
+    // loops, and the coefficients in stack memory indexed at run time.
+    macro_rules! levels {
+        ($($r:literal)*) => {$(
+            if $r < N {
+                for i in 0..N - $r {
+                    for l in 0..L {
+                        b[i][l] = lerp::<T, FMA>(b[i][l], b[i + 1][l], t[l]);
+                    }
+                }
+                for l in 0..L {
+                    left[$r][l] = b[0][l];
+                    right[N - 1 - $r][l] = b[N - 1 - $r][l];
+                }
             }
-        }
-        for l in 0..L {
-            left[r][l] = b[0][l];
-            right[N - 1 - r][l] = b[N - 1 - r][l];
-        }
+        )*};
     }
+    levels!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
     (left, right)
 }
 

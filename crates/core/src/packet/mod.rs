@@ -442,60 +442,36 @@ fn render_row(
     let t = Instant::now();
     let row_coeffs = row_in_band * n * width;
     // 2. Clip; a ray whose coefficients on [0, 1] share one sign misses; the others are
-    // restricted to their clip interval in packets, and those still of one sign miss too.
+    // restricted to their clip interval in packets, and those still of one sign miss too;
+    // the rest are queued.
+    clip_row(level, frustum, v, &mut scratch.intervals);
     scratch.pixels.clear();
     scratch.queue.clear();
-    clip_row(level, frustum, v, &mut scratch.intervals);
-    for p in 0..width {
-        let (w0, w1) = scratch.intervals[p];
-        if w0.is_nan() {
-            continue;
-        }
-        counts.searched += 1;
-        let first = scratch.coeffs[row_coeffs + p];
-        let one_signed = (1..n).all(|k| {
-            let x = scratch.coeffs[row_coeffs + k * width + p];
-            (x > 0.0 && first > 0.0) || (x < 0.0 && first < 0.0)
-        });
-        if one_signed && first != 0.0 {
-            stats.add(0, false, true);
-            continue;
-        }
-        scratch.pixels.push((p as u32, w0, w1));
-        scratch
-            .queue
-            .extend((0..n).map(|k| scratch.coeffs[row_coeffs + k * width + p]));
-    }
     scratch.tolerance.clear();
-    scratch.tolerance.resize(scratch.pixels.len(), 0.0);
-    restrict_queue(
+    let (searched, misses) = queue_row(
         level,
         n,
-        &scratch.pixels,
-        &mut scratch.queue,
-        &mut scratch.tolerance,
+        QueueRow {
+            coeffs: &scratch.coeffs[row_coeffs..row_coeffs + n * width],
+            intervals: &scratch.intervals,
+            pixels: &mut scratch.pixels,
+            queue: &mut scratch.queue,
+            usable: &mut scratch.tolerance,
+        },
     );
-    // Compact: keep the rays that still change sign (marked by a zero tolerance).
-    let mut kept = 0;
-    for i in 0..scratch.pixels.len() {
-        let keep = scratch.tolerance[i];
-        if keep == 1.0 {
-            stats.add(0, false, true);
-            continue;
-        }
-        let (_, w0, w1) = scratch.pixels[i];
-        scratch.pixels[kept] = scratch.pixels[i];
-        scratch.queue.copy_within(i * n..(i + 1) * n, kept * n);
-        scratch.tolerance[kept] = if keep.is_nan() {
+    counts.searched += searched;
+    for _ in 0..misses {
+        stats.add(0, false, true);
+    }
+    // A ray whose restricted coefficients are all zero or not finite is the reference's to
+    // settle (a NaN tolerance).
+    for (tolerance, &(_, w0, w1)) in scratch.tolerance.iter_mut().zip(&scratch.pixels) {
+        *tolerance = if tolerance.is_nan() {
             f64::NAN
         } else {
             search_tolerance(scene.render.tolerance, w1 - w0, f64_search)
         };
-        kept += 1;
     }
-    scratch.pixels.truncate(kept);
-    scratch.queue.truncate(kept * n);
-    scratch.tolerance.truncate(kept);
     counts.queued += scratch.pixels.len() as u64;
     clock.coefficients += t.elapsed().as_secs_f64();
 
@@ -506,7 +482,8 @@ fn render_row(
         .results
         .resize(scratch.pixels.len(), LaneResult::default());
     // Seeds: the root of the same column in the row above, where this thread rendered it.
-    let above = scratch.last_row.is_some_and(|last| last + 1 == r);
+    // Only within a band, so that the frame does not depend on which thread took which band.
+    let above = row_in_band > 0 && scratch.last_row.is_some_and(|last| last + 1 == r);
     scratch.seed.clear();
     for &(p, w0, w1) in &scratch.pixels {
         let w = if above {
@@ -928,62 +905,118 @@ fn fma_block<const FMA: bool>(b: f64, h: &[f64; 4], acc: &mut [f64; 4]) {
     }
 }
 
-/// Restricts each queued ray's coefficients (on [0, 1]) to its clip interval [w0, w1] in
-/// place, as [`bernstein::restrict_in_place`] does (two de Casteljau subdivisions, the
-/// second's parameter a ratio of at least 1/2 in the denominator), normalises them to
-/// max |c_k| = 1, and marks each ray in `mark`: 1 when the restricted coefficients share one
-/// sign (a miss), NaN when they are all zero or not finite (for the reference to settle),
-/// else 0.
-struct RestrictQueue<'a, const N: usize> {
-    pixels: &'a [(u32, f64, f64)],
-    queue: &'a mut [f64],
-    mark: &'a mut [f64],
+/// Clips, culls and queues one row, L pixels at a time in f64 lanes, straight from the
+/// row's coefficients (c_k(p) at k·W + p, so a lane block is one vector load per k). A pixel
+/// outside the clip region is skipped; one whose coefficients on [0, 1] share one sign
+/// misses (convex hull); the others are restricted to their clip interval [w0, w1] as
+/// [`bernstein::restrict_in_place`] does (two de Casteljau subdivisions, the second's
+/// parameter a ratio of at least 1/2 in the denominator), and miss if those share one sign;
+/// the rest are normalised to max |c_k| = 1 and appended to `pixels` and `queue`, with 0 in
+/// `usable`, or NaN where the coefficients are all zero or not finite (for the reference to
+/// settle). Returns how many pixels were in the clip region, and how many of them missed.
+struct QueueRow<'a> {
+    coeffs: &'a [f64],
+    intervals: &'a [(f64, f64)],
+    pixels: &'a mut Vec<(u32, f64, f64)>,
+    queue: &'a mut Vec<f64>,
+    usable: &'a mut Vec<f64>,
 }
 
-impl<const N: usize> LaneKernel for RestrictQueue<'_, N> {
-    type Output = ();
+struct QueueRowOf<'a, const N: usize>(QueueRow<'a>);
+
+impl<const N: usize> LaneKernel for QueueRowOf<'_, N> {
+    type Output = (u64, u64);
     #[inline(always)]
-    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
-        restrict_lanes::<N, L64, FMA>(self);
+    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) -> (u64, u64) {
+        queue_lanes::<N, L64, FMA>(self.0)
     }
 }
 
 #[inline(always)]
-fn restrict_lanes<const N: usize, const L: usize, const FMA: bool>(q: RestrictQueue<'_, N>) {
-    let rays = q.pixels.len();
-    let mut start = 0;
-    while start < rays {
-        let count = L.min(rays - start);
+fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>) -> (u64, u64) {
+    let width = q.intervals.len();
+    let (mut searched, mut misses) = (0u64, 0u64);
+    let mut p0 = 0;
+    while p0 < width {
+        let count = L.min(width - p0);
+        let mut inside = [false; L];
+        for l in 0..count {
+            inside[l] = !q.intervals[p0 + l].0.is_nan();
+        }
+        p0 += count;
+        let p0 = p0 - count;
+        if !inside.iter().any(|&x| x) {
+            continue;
+        }
         let mut c = [[0.0f64; L]; N];
-        let mut first = [0.0f64; L];
+        for (k, ck) in c.iter_mut().enumerate() {
+            let row = &q.coeffs[k * width + p0..k * width + p0 + count];
+            if count == L {
+                // A fixed-size copy is a vector load; one of a run-time length a memcpy.
+                *ck = row
+                    .try_into()
+                    .unwrap_or_else(|_| unreachable!("a block of {L}"));
+            } else {
+                ck[..count].copy_from_slice(row);
+            }
+        }
+        // One sign on [0, 1], the first coefficient not zero: a miss before restriction.
+        let mut candidate = [false; L];
+        for l in 0..L {
+            let first = c[0][l];
+            let mut signed = first != 0.0;
+            for ck in &c[1..] {
+                let x = ck[l];
+                signed &= (x > 0.0 && first > 0.0) || (x < 0.0 && first < 0.0);
+            }
+            candidate[l] = inside[l] && !signed;
+            searched += u64::from(inside[l]);
+            misses += u64::from(inside[l] && signed);
+        }
+        if !candidate.iter().any(|&x| x) {
+            continue;
+        }
+        // Lanes that are not candidates restrict to [0, 1], harmlessly.
+        let mut first = [1.0f64; L];
         let mut second = [0.0f64; L];
         let mut left_first = [true; L];
         for l in 0..count {
-            let (_, a, b) = q.pixels[start + l];
-            for k in 0..N {
-                c[k][l] = q.queue[(start + l) * N + k];
+            if candidate[l] {
+                let (a, b) = q.intervals[p0 + l];
+                (first[l], second[l], left_first[l]) = restriction(a, b);
             }
-            (first[l], second[l], left_first[l]) = restriction(a, b);
         }
         let (c, scale) = restricted::<N, L, FMA>(c, &first, &second, &left_first);
         let signed = search::one_signed::<f64, N, L>(&c);
         for l in 0..count {
-            let ray = start + l;
+            if !candidate[l] {
+                continue;
+            }
+            if signed[l] != 0 {
+                misses += 1;
+                continue;
+            }
             let usable = scale[l].is_finite() && scale[l] > 0.0;
             let inv = if usable { 1.0 / scale[l] } else { 1.0 };
-            for k in 0..N {
-                q.queue[ray * N + k] = c[k][l] * inv;
-            }
-            q.mark[ray] = if signed[l] != 0 {
-                1.0
-            } else if usable {
-                0.0
-            } else {
-                f64::NAN
-            };
+            let (a, b) = q.intervals[p0 + l];
+            q.pixels.push(((p0 + l) as u32, a, b));
+            q.queue.extend(c.iter().map(|ck| ck[l] * inv));
+            q.usable.push(if usable { 0.0 } else { f64::NAN });
         }
-        start += count;
     }
+    (searched, misses)
+}
+
+fn queue_row(level: SimdLevel, n: usize, q: QueueRow<'_>) -> (u64, u64) {
+    macro_rules! by_degree {
+        ($($n:literal)*) => {
+            match n {
+                $($n => dispatch(level, QueueRowOf::<$n>(q)),)*
+                _ => unreachable!("degree checked by not_covered"),
+            }
+        };
+    }
+    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
 }
 
 /// Each lane's coefficients restricted by two de Casteljau subdivisions (`first`, then
@@ -1102,24 +1135,6 @@ fn prove_empty(
         ($($n:literal)*) => {
             match n {
                 $($n => dispatch(level, ProveEmpty::<$n> { queue, pieces, out }),)*
-                _ => unreachable!("degree checked by not_covered"),
-            }
-        };
-    }
-    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
-}
-
-fn restrict_queue(
-    level: SimdLevel,
-    n: usize,
-    pixels: &[(u32, f64, f64)],
-    queue: &mut [f64],
-    mark: &mut [f64],
-) {
-    macro_rules! by_degree {
-        ($($n:literal)*) => {
-            match n {
-                $($n => dispatch(level, RestrictQueue::<$n> { pixels, queue, mark }),)*
                 _ => unreachable!("degree checked by not_covered"),
             }
         };
@@ -1338,6 +1353,28 @@ mod tests {
                 "{level:?}"
             );
         }
+    }
+
+    /// A frame does not depend on how rayon spreads its bands over threads: one thread and
+    /// three give the same depth and iteration count at every pixel (the first split point
+    /// comes from the row above only within a band).
+    #[test]
+    fn frames_do_not_depend_on_the_threads() {
+        let scene = small("barth_sextic", 96);
+        let on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool")
+                .install(|| render_fast(&scene).expect("fast"))
+        };
+        let (one, three) = (on(1), on(3));
+        let differs = (0..one.depth.len()).find(|&i| {
+            one.depth[i].to_bits() != three.depth[i].to_bits()
+                || one.iterations[i] != three.iterations[i]
+                || one.rgba[4 * i..4 * i + 4] != three.rgba[4 * i..4 * i + 4]
+        });
+        assert_eq!(differs, None, "first pixel that differs");
     }
 
     /// The f32 search's doubts are exercised on the gallery, and lifted in f64 for most

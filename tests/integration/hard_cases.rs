@@ -466,7 +466,7 @@ fn hard_cases_stay_within_their_bounds() {
                 case.cpu,
             );
         }
-        // The CPU fast path (packets, f32 or f64 search by the view's risk, f64 polish)
+        // The CPU fast path (packets, f32 search by default, f64 proofs and polish)
         // within the same bounds as the reference.
         let (fast, fast_ms) = timed(|| surfcast_core::render_fast(s).expect("fast"));
         check_clean(name, "cpu fast", &fast, &reference, cap);

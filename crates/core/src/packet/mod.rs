@@ -29,6 +29,23 @@
 //! the ray loop), sign marching, degree above [`MAX_PACKET_DEGREE`] — are rendered by the f64
 //! reference renderer ([`render::render_cpu`]); [`FastFrame::path`] says which ran.
 
+/// `dispatch(level, kernel)` with `$N` a const of the value `n` (2..=17, the packet
+/// kernels' N = d + 1), so that `$kernel` can name `Kernel::<$N>`: one match arm per degree.
+macro_rules! dispatch_by_degree {
+    ($level:expr, $n:expr, $N:ident => $kernel:expr) => {
+        dispatch_by_degree!(@arms $level, $n, $N, $kernel; 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
+    };
+    (@arms $level:expr, $n:expr, $N:ident, $kernel:expr; $($k:literal)*) => {
+        match $n {
+            $($k => {
+                const $N: usize = $k;
+                $crate::packet::lanes::dispatch($level, $kernel)
+            })*
+            _ => unreachable!("degree checked by not_covered"),
+        }
+    };
+}
+
 mod gradient;
 pub mod lanes;
 mod polish;
@@ -241,6 +258,33 @@ struct RowScratch {
     /// The row's hit points and ∇f there, in the order of the queue.
     hit_points: Vec<[f64; 3]>,
     gradients: Vec<[f64; 3]>,
+}
+
+impl RowScratch {
+    /// Polishes `to_polish` in f64 lanes: each root, in w, and the polish's steps go to the
+    /// ray's entry of `hits`; a ray whose bracket shows no sign change is appended to `retry`.
+    /// Returns how many were.
+    fn polish_hits(&mut self, level: SimdLevel, n: usize) -> u64 {
+        self.polished.clear();
+        self.polished.resize(self.to_polish.len(), None);
+        polish_rays(level, n, &self.queue, &self.to_polish, &mut self.polished);
+        let mut failed = 0;
+        for (&(i, _, _), &p) in self.to_polish.iter().zip(&self.polished) {
+            match p {
+                Some((s, steps)) => {
+                    let (_, w0, w1) = self.pixels[i];
+                    let hit = &mut self.hits[i];
+                    hit.0 = Some(w0 + s * (w1 - w0));
+                    hit.1 += steps;
+                }
+                None => {
+                    self.retry.push(i);
+                    failed += 1;
+                }
+            }
+        }
+        failed
+    }
 }
 
 /// Seconds spent per fused stage, summed over the rows (thread time).
@@ -558,29 +602,7 @@ fn render_row(
             }
         }
     }
-    scratch.polished.clear();
-    scratch.polished.resize(scratch.to_polish.len(), None);
-    polish_rays(
-        level,
-        n,
-        &scratch.queue,
-        &scratch.to_polish,
-        &mut scratch.polished,
-    );
-    for (&(i, _, _), &p) in scratch.to_polish.iter().zip(&scratch.polished) {
-        let (_, w0, w1) = scratch.pixels[i];
-        match p {
-            Some((s, steps)) => {
-                let hit = &mut scratch.hits[i];
-                hit.0 = Some(w0 + s * (w1 - w0));
-                hit.1 += steps;
-            }
-            None => {
-                counts.polish_failed += 1;
-                scratch.retry.push(i);
-            }
-        }
-    }
+    counts.polish_failed += scratch.polish_hits(level, n);
     if !f64_search && !scratch.retry.is_empty() {
         scratch.retry_queue.clear();
         scratch.retry_tolerance.clear();
@@ -634,27 +656,8 @@ fn render_row(
                 LaneStatus::Unsure | LaneStatus::Idle => still.push(i),
             }
         }
-        scratch.polished.clear();
-        scratch.polished.resize(scratch.to_polish.len(), None);
-        polish_rays(
-            level,
-            n,
-            &scratch.queue,
-            &scratch.to_polish,
-            &mut scratch.polished,
-        );
-        for (&(i, _, _), &p) in scratch.to_polish.iter().zip(&scratch.polished) {
-            let (_, w0, w1) = scratch.pixels[i];
-            match p {
-                Some((s, steps)) => {
-                    let hit = &mut scratch.hits[i];
-                    hit.0 = Some(w0 + s * (w1 - w0));
-                    hit.1 += steps;
-                }
-                None => still.push(i),
-            }
-        }
         scratch.retry = still;
+        scratch.polish_hits(level, n);
     }
     for &i in &scratch.retry {
         // The reference's search, as `render_cpu` runs it on this ray.
@@ -1008,15 +1011,7 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
 }
 
 fn queue_row(level: SimdLevel, n: usize, q: QueueRow<'_>) -> (u64, u64) {
-    macro_rules! by_degree {
-        ($($n:literal)*) => {
-            match n {
-                $($n => dispatch(level, QueueRowOf::<$n>(q)),)*
-                _ => unreachable!("degree checked by not_covered"),
-            }
-        };
-    }
-    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
+    dispatch_by_degree!(level, n, N => QueueRowOf::<N>(q))
 }
 
 /// Each lane's coefficients restricted by two de Casteljau subdivisions (`first`, then
@@ -1131,15 +1126,7 @@ fn prove_empty(
     pieces: &[(usize, f64, f64)],
     out: &mut [bool],
 ) {
-    macro_rules! by_degree {
-        ($($n:literal)*) => {
-            match n {
-                $($n => dispatch(level, ProveEmpty::<$n> { queue, pieces, out }),)*
-                _ => unreachable!("degree checked by not_covered"),
-            }
-        };
-    }
-    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
+    dispatch_by_degree!(level, n, N => ProveEmpty::<N> { queue, pieces, out })
 }
 
 /// The packet search over a queue of rays of N coefficients.
@@ -1212,22 +1199,14 @@ fn search_queue(
     max_iterations: u32,
     out: &mut [LaneResult],
 ) {
-    macro_rules! by_degree {
-        ($($n:literal)*) => {
-            match n {
-                $($n => dispatch(level, SearchQueue::<$n> {
-                    f64_search,
-                    queue,
-                    tolerance,
-                    seed,
-                    max_iterations,
-                    out,
-                }),)*
-                _ => unreachable!("degree checked by not_covered"),
-            }
-        };
-    }
-    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
+    dispatch_by_degree!(level, n, N => SearchQueue::<N> {
+        f64_search,
+        queue,
+        tolerance,
+        seed,
+        max_iterations,
+        out,
+    })
 }
 
 /// Runs the packet search alone on rays given as coefficient vectors on [0, 1] (each of

@@ -13,7 +13,7 @@
 //! whatever `powi` lowers to on a target.
 
 use super::MAX_PACKET_DEGREE;
-use super::lanes::{LaneKernel, SimdLevel, dispatch};
+use super::lanes::{LaneKernel, SimdLevel};
 use super::search::LaneResult;
 
 #[cfg(test)]
@@ -191,15 +191,7 @@ pub(super) fn polish_rays(
     hits: &[(usize, LaneResult, f64)],
     out: &mut [Option<(f64, u32)>],
 ) {
-    macro_rules! by_degree {
-        ($($n:literal)*) => {
-            match n {
-                $($n => dispatch(level, PolishRays::<$n> { queue, hits, out }),)*
-                _ => unreachable!("degree checked by not_covered"),
-            }
-        };
-    }
-    by_degree!(2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17)
+    dispatch_by_degree!(level, n, N => PolishRays::<N> { queue, hits, out })
 }
 
 /// `if c { a } else { b }` per lane, written as a select.

@@ -3,7 +3,7 @@
 //!
 //! Per frame: the view frustum form G (f64, as everywhere) and the column pass
 //! H_p\[j\]\[k\] = Σ_i g_ijk B_i(u_p), stored with the column index fastest. Then, per band
-//! of [`BAND`] image rows (rayon over bands), and per row of the band:
+//! of `BAND` (8) image rows (rayon over bands), and per row of the band:
 //! 1. coefficients: c_k(p) = Σ_j B_j(v) H_p\[j\]\[k\] for the band's rows at once, (d + 1)²
 //!    vector multiply-adds per pixel (f64), H read once per band;
 //! 2. clip interval [w0, w1] per pixel; a ray whose coefficients on [0, 1] share one sign
@@ -15,11 +15,12 @@
 //! 4. polish: a piece the f32 search passed over without proving it empty is proved empty
 //!    in f64 ([`LaneResult::doubt`](search::LaneResult::doubt)); each hit is refined in f64
 //!    on the f64 coefficients by safeguarded Newton within a bracket around the packet's
-//!    estimate, which must show a sign change of the f64 polynomial ([`polish`], in lanes);
+//!    estimate, which must show a sign change of the f64 polynomial (`polish.rs`, in lanes);
 //!    a ray without one, or one the packet search was unsure of or whose doubt f64 could
 //!    not lift, is searched again in f64 packets and then by the f64 reference finder
 //!    ([`crate::roots::smallest_root`]);
-//! 5. shade: the reference's [`render::shade_hit`] (∇f, two-sided Blinn-Phong).
+//! 5. shade: the reference's [`render::shade_hit`] (∇f, two-sided Blinn-Phong), a lane of hits
+//!    at a time (`gradient.rs`, `shading.rs`), the same bits.
 //!
 //! No per-pixel buffer outlives its row. The roots agree with the f64 reference renderer's
 //! to its tolerance (both converge to the smallest zero where the ray polynomial changes
@@ -50,6 +51,7 @@ mod gradient;
 pub mod lanes;
 mod polish;
 pub mod search;
+mod shading;
 
 use std::time::Instant;
 
@@ -255,9 +257,12 @@ struct RowScratch {
     last_row: Option<usize>,
     roots_above: Vec<f64>,
     roots: RootScratch,
-    /// The row's hit points and ∇f there, in the order of the queue.
+    /// The row's hits in the order of the queue: column, w, point, ∇f there, and shaded.
+    hit_columns: Vec<u32>,
+    hit_w: Vec<f64>,
     hit_points: Vec<[f64; 3]>,
     gradients: Vec<[f64; 3]>,
+    shaded: Vec<ShadedHit>,
 }
 
 impl RowScratch {
@@ -677,13 +682,17 @@ fn render_row(
     }
     scratch.last_row = Some(r);
 
-    // 5. Shade: ∇f at the row's hits a lane of hits at a time, then each hit.
+    // 5. Shade: ∇f at the row's hits and their colours, a lane of hits at a time.
     let t = Instant::now();
     scratch.hit_points.clear();
+    scratch.hit_columns.clear();
+    scratch.hit_w.clear();
     for (&(p, _, _), &(w, _, _)) in scratch.pixels.iter().zip(&scratch.hits) {
         if let Some(w) = w {
             let point = frustum.map(frustum.u_of_column(p), v, w);
             scratch.hit_points.push(point.to_array());
+            scratch.hit_columns.push(p);
+            scratch.hit_w.push(w);
         }
     }
     scratch.gradients.clear();
@@ -696,17 +705,30 @@ fn render_row(
             out: &mut scratch.gradients,
         },
     );
+    scratch.shaded.clear();
+    scratch.shaded.resize(scratch.hit_points.len(), NO_HIT);
+    dispatch(
+        level,
+        shading::ShadeHits {
+            frustum,
+            lights,
+            materials: [(&scene.front, bases[0]), (&scene.back, bases[1])],
+            v,
+            columns: &scratch.hit_columns,
+            w: &scratch.hit_w,
+            points: &scratch.hit_points,
+            gradients: &scratch.gradients,
+            out: &mut scratch.shaded,
+        },
+    );
     let mut next_hit = 0;
     for (&(p, _, _), &(w, iterations, converged)) in scratch.pixels.iter().zip(&scratch.hits) {
         let p = p as usize;
         stats.add(iterations, w.is_some(), converged);
         out.iterations[p] = iterations;
-        if let Some(w) = w {
-            let u = frustum.u_of_column(p as u32);
-            let point = crate::vec3::Vec3::from_array(scratch.hit_points[next_hit]);
-            let grad = scratch.gradients[next_hit];
+        if w.is_some() {
+            let hit = scratch.shaded[next_hit];
             next_hit += 1;
-            let hit = shade_hit(scene, frustum, lights, bases, u, v, w, point, grad);
             out.depth[p] = hit.depth as f32;
             out.normal[p] = hit.normal.to_array().map(|x| x as f32);
             out.flags[p].0 |= PixelFlags::HIT | if hit.back { PixelFlags::BACK } else { 0 };
@@ -717,9 +739,18 @@ fn render_row(
     (stats, counts, clock)
 }
 
+/// A placeholder for [`RowScratch::shaded`] entries before the shading writes them.
+const NO_HIT: ShadedHit = ShadedHit {
+    depth: f64::INFINITY,
+    normal: crate::vec3::Vec3::ZERO,
+    back: false,
+    rgba: [0; 4],
+};
+
 /// [`render::shade_hit`] with the materials' linear colours given (`bases`: front, back) and
 /// the 8-bit sRGB codes by table ([`shade::linear_to_srgb8`]): the same arithmetic, so the same
 /// bytes, without a power function per channel.
+#[cfg(test)]
 #[allow(clippy::too_many_arguments)]
 fn shade_hit(
     scene: &Scene,

@@ -132,7 +132,7 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
         let mut is_back = [false; L];
         let mut normal = n;
         for l in 0..L {
-            is_back[l] = grad_ok[l] && !(facing[l] >= 0.0);
+            is_back[l] = grad_ok[l] && (facing[l] < 0.0 || facing[l].is_nan());
             for a in 0..3 {
                 normal.0[a][l] = if !grad_ok[l] {
                     to_eye.0[a][l]
@@ -165,7 +165,7 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
             let ndh = normal.dot(&h);
             for l in 0..L {
                 // `continue` in the one-hit version: no point-light direction, or n·l ≤ 0.
-                let lit = l_ok[l] && !(ndl[l] <= 0.0);
+                let lit = l_ok[l] && (ndl[l] > 0.0 || ndl[l].is_nan());
                 let m = side(l);
                 let spec = m.specular * ndh[l].max(0.0).powf(m.shininess);
                 for c in 0..3 {

@@ -178,20 +178,12 @@ pub struct Remedy {
 impl Frame {
     /// A frame of `width` × `height` background pixels.
     pub fn new(width: u32, height: u32, background: [u8; 4]) -> Frame {
-        let n = width as usize * height as usize;
-        Frame {
-            width,
-            height,
-            rgba: background.repeat(n),
-            depth: vec![f32::INFINITY; n],
-            normal: vec![[0.0; 3]; n],
-            iterations: vec![0; n],
-            flags: vec![PixelFlags::default(); n],
-            timings: Vec::new(),
-            stats: IterationStats::default(),
-            edge_pixels: 0,
-            remedy: None,
+        let mut frame = Frame::unfilled(width, height);
+        for px in frame.rgba.chunks_mut(4) {
+            px.copy_from_slice(&background);
         }
+        frame.depth.fill(f32::INFINITY);
+        frame
     }
 
     /// A frame whose buffers are allocated zeroed and not touched, for a renderer that writes

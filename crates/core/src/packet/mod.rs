@@ -229,7 +229,7 @@ struct RowOut<'a> {
 /// Per-thread scratch: the row's coefficients and its queue.
 #[derive(Default)]
 struct RowScratch {
-    /// c_k of pixel p at k·W + p.
+    /// The band's coefficients: c_k of pixel p in the band's row r at (r n + k)·W + p.
     coeffs: Vec<f64>,
     /// Each pixel's clip interval, (NaN, NaN) for none.
     intervals: Vec<(f64, f64)>,
@@ -302,7 +302,7 @@ struct StageClock {
 }
 
 impl StageClock {
-    fn add(&mut self, o: &StageClock) {
+    fn merge(&mut self, o: &StageClock) {
         self.coefficients += o.coefficients;
         self.search += o.search;
         self.polish += o.polish;
@@ -358,14 +358,10 @@ fn render_rows(
             flags,
         })
         .collect();
-    let mut bands: Vec<Vec<RowOut>> = Vec::new();
-    let mut rows = rows.into_iter().peekable();
-    while rows.peek().is_some() {
-        bands.push(rows.by_ref().take(BAND).collect());
-    }
     let fused = Instant::now();
-    let (stats, counts, clock) = bands
+    let (stats, counts, clock) = rows
         .into_par_iter()
+        .chunks(BAND)
         .enumerate()
         .map_init(RowScratch::default, |scratch, (b, outs)| {
             let r0 = b * BAND;
@@ -415,7 +411,7 @@ fn render_rows(
                 );
                 total.0.merge(&s);
                 total.1.merge(&c);
-                total.2.add(&k);
+                total.2.merge(&k);
             }
             total
         })
@@ -430,7 +426,7 @@ fn render_rows(
             |(mut s, mut c, mut k), (s2, c2, k2)| {
                 s.merge(&s2);
                 c.merge(&c2);
-                k.add(&k2);
+                k.merge(&k2);
                 (s, c, k)
             },
         );
@@ -970,15 +966,12 @@ impl<const N: usize> LaneKernel for QueueRowOf<'_, N> {
 fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>) -> (u64, u64) {
     let width = q.intervals.len();
     let (mut searched, mut misses) = (0u64, 0u64);
-    let mut p0 = 0;
-    while p0 < width {
+    for p0 in (0..width).step_by(L) {
         let count = L.min(width - p0);
         let mut inside = [false; L];
         for l in 0..count {
             inside[l] = !q.intervals[p0 + l].0.is_nan();
         }
-        p0 += count;
-        let p0 = p0 - count;
         if !inside.iter().any(|&x| x) {
             continue;
         }

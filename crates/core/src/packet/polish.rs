@@ -16,7 +16,6 @@ use super::MAX_PACKET_DEGREE;
 use super::lanes::{LaneKernel, SimdLevel};
 use super::search::LaneResult;
 
-#[cfg(test)]
 /// a^n by square-and-multiply, the products of `__powidf2` in its order.
 #[inline(always)]
 fn pow_int(mut a: f64, mut n: u32) -> f64 {
@@ -227,25 +226,8 @@ fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
             acc[l] = acc[l] * r[l] + pick(low[l], a[d - k][l], a[k][l]);
         }
     }
-    // pow_int(base, d) per lane.
-    let mut product = [1.0; L];
-    let mut n = d;
-    loop {
-        if n & 1 != 0 {
-            for l in 0..L {
-                product[l] *= base[l];
-            }
-        }
-        n >>= 1;
-        if n == 0 {
-            break;
-        }
-        for l in 0..L {
-            base[l] *= base[l];
-        }
-    }
     for l in 0..L {
-        acc[l] *= product[l];
+        acc[l] *= pow_int(base[l], d as u32);
     }
     acc
 }

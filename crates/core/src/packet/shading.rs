@@ -54,6 +54,11 @@ impl<const L: usize> Lanes3<L> {
     }
 
     #[inline(always)]
+    fn map(&self, f: impl Fn(f64) -> f64) -> Self {
+        self.zip(self, |x, _| f(x))
+    }
+
+    #[inline(always)]
     fn zip(&self, o: &Self, f: impl Fn(f64, f64) -> f64) -> Self {
         let mut out = *self;
         for a in 0..3 {
@@ -124,7 +129,7 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
             w[l] = k.w[i];
         }
         // `hit_geometry_from_gradient`.
-        let minus_d = d.zip(&d, |x, _| -x);
+        let minus_d = d.map(|x| -x);
         let (to_eye, eye_ok) = minus_d.try_normalize();
         let to_eye = Lanes3::pick(&eye_ok, &to_eye, &Lanes3::splat(-f.fwd));
         let (n, grad_ok) = grad.try_normalize();

@@ -4,9 +4,13 @@
 //! `cargo bench -p surfcast-benches --bench gpu_frame` (pass criterion options after `--`).
 //!
 //! IDs: `gpu_frame/<scene>/gpu` and `.../cpu` time whole frames (view frustum form, upload,
-//! passes, readback); `.../gpu_hand_written` is the GPU frame with the hand-written kernels
-//! sized for the degree instead of the generated ones (the ray in local arrays, the separate
-//! coefficients, clip and roots passes: the default before the generated kernels);
+//! passes, readback; `cpu` is the f64 reference renderer, `cpu_fast` the CPU fast path);
+//! `.../gpu_knot_insertion` is the GPU frame with the generated kernels searching by knot
+//! insertion (the default before Bézier subdivision became the kernels' search for a scene
+//! that names no finder); `.../gpu_hand_written` is the GPU frame with the hand-written
+//! kernels sized for the degree instead of the generated ones, searching by knot insertion
+//! (the ray in local arrays, the separate coefficients, clip and roots passes: the default
+//! before the generated kernels);
 //! `.../gpu_runtime_degree` is the GPU frame with kernels that read the degree at run time
 //! instead of being compiled for it; `gpu_pass/<scene>/<pass>` is the
 //! GPU time of one pass, from timestamp queries where the adapter has them (else from the
@@ -20,7 +24,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use surfcast_core::scene::Scene;
-use surfcast_core::{gallery, render_cpu};
+use surfcast_core::{RootFinder, gallery, render_cpu, render_fast};
 use surfcast_gpu::{Context, Renderer, RendererOptions};
 
 const SCENES: [&str; 5] = [
@@ -49,11 +53,20 @@ fn gpu_frame(c: &mut Criterion) {
     };
     eprintln!("gpu_frame: adapter {}", context.adapter_description());
     let specialised = Renderer::new(&context, RendererOptions::gpu_only()).expect("shaders");
+    let knot_insertion = Renderer::new(
+        &context,
+        RendererOptions {
+            default_finder: RootFinder::KnotInsertion,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("shaders");
     let hand_written = Renderer::new(
         &context,
         RendererOptions {
             generated_kernels: false,
             fused_roots: false,
+            default_finder: RootFinder::KnotInsertion,
             ..RendererOptions::gpu_only()
         },
     )
@@ -64,6 +77,7 @@ fn gpu_frame(c: &mut Criterion) {
         &context,
         RendererOptions {
             specialize_degree: false,
+            default_finder: RootFinder::KnotInsertion,
             ..RendererOptions::gpu_only()
         },
     )
@@ -79,8 +93,12 @@ fn gpu_frame(c: &mut Criterion) {
         specialised.render(&s).expect("warm-up");
         runtime_degree.render(&s).expect("warm-up");
         hand_written.render(&s).expect("warm-up");
+        knot_insertion.render(&s).expect("warm-up");
         frames.bench_function(BenchmarkId::new(name, "gpu"), |b| {
             b.iter(|| specialised.render(&s).expect("gpu frame"))
+        });
+        frames.bench_function(BenchmarkId::new(name, "gpu_knot_insertion"), |b| {
+            b.iter(|| knot_insertion.render(&s).expect("gpu frame"))
         });
         frames.bench_function(BenchmarkId::new(name, "gpu_hand_written"), |b| {
             b.iter(|| hand_written.render(&s).expect("gpu frame"))
@@ -90,6 +108,9 @@ fn gpu_frame(c: &mut Criterion) {
         });
         frames.bench_function(BenchmarkId::new(name, "cpu"), |b| {
             b.iter(|| render_cpu(&s).expect("cpu frame"))
+        });
+        frames.bench_function(BenchmarkId::new(name, "cpu_fast"), |b| {
+            b.iter(|| render_fast(&s).expect("cpu frame"))
         });
     }
     frames.finish();

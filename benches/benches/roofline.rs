@@ -11,8 +11,8 @@
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use surfcast_core::gallery;
 use surfcast_core::scene::Scene;
+use surfcast_core::{RootFinder, gallery};
 use surfcast_gpu::roofline::{pass_bytes, pass_flops};
 use surfcast_gpu::{Context, Renderer, RendererOptions};
 
@@ -49,8 +49,16 @@ fn roofline(c: &mut Criterion) {
         },
     )
     .expect("shaders");
-    for name in SCENES {
-        let s = scene(name);
+    // The kernels' default search (Bézier subdivision), and knot insertion named.
+    for (name, finder) in SCENES
+        .iter()
+        .flat_map(|&n| [(n, None), (n, Some(RootFinder::KnotInsertion))])
+    {
+        let s = match finder {
+            None => scene(name),
+            Some(f) => scene(name).with_finder(f),
+        };
+        let finder = renderer.finder(&s);
         renderer.render(&s).expect("warm-up");
         separate.render(&s).expect("warm-up");
         let mut frames: Vec<_> = (0..5)
@@ -65,7 +73,11 @@ fn roofline(c: &mut Criterion) {
             "roots",
             "shade",
         ];
-        eprintln!("  {name} (degree {}), 512x512:", s.degree());
+        eprintln!(
+            "  {name} (degree {}), 512x512, {}:",
+            s.degree(),
+            finder.name()
+        );
         for pass in passes {
             let mut times: Vec<f64> = frames
                 .iter()
@@ -89,11 +101,12 @@ fn roofline(c: &mut Criterion) {
             else {
                 continue;
             };
-            // The generated knot insertion's roots pass, counted as the fused pass counts its
-            // search: every operation of a steady-state step.
-            if pass == "roots" {
-                let ops = frame.stats.total_iterations as f64
-                    * surfcast_gpu::generated::knot_insertion_ops_per_step(s.degree()) as f64;
+            // The generated search's roots pass, counted as the fused pass counts its search:
+            // every operation of a steady-state step.
+            if pass == "roots"
+                && let Some(step) = surfcast_gpu::generated::search_ops_per_step(finder, s.degree())
+            {
+                let ops = frame.stats.total_iterations as f64 * step as f64;
                 eprintln!(
                     "    {pass:20} {:8.2} ms {ops:10.3e} ops {:7.2} Gop/s {:6.2}% of the fma roof (every operation of the generated step)",
                     seconds * 1e3,
@@ -107,6 +120,7 @@ fn roofline(c: &mut Criterion) {
                 s.degree() as usize,
                 s.polynomial.terms().len(),
                 s.lights.len(),
+                finder,
             ) else {
                 continue;
             };

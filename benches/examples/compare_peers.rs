@@ -5,7 +5,7 @@
 //! ```sh
 //! apt-get install surf-alggeo povray        # the peers (surf-alggeo-nox runs headless)
 //! cargo build --release -p surfcast-cli
-//! cargo run --release -p surfcast-benches --example compare_peers -- [--size 512] [NAME ...]
+//! cargo run --release -p surfcast-benches --example compare_peers -- [--size 512] [--gpu] [NAME ...]
 //! ```
 //!
 //! Times, all wall clock on this machine. surfcast *cold* is the whole `surfcast render`
@@ -19,6 +19,11 @@
 //! surfcast's. The peers' scene files come from `surfcast_core::peers` (see its docs for
 //! the mapping); the POV-Ray surface is flat white on black and surf's background is black,
 //! so their masks are "not black".
+//!
+//! `--gpu` adds the GPU kernels on whatever adapter there is, a software one (lavapipe)
+//! included, which `auto` passes over: the whole `surfcast render --backend gpu` process, in
+//! the same alternation (surfcast, surf, surfcast --backend gpu, …), and its warm frame
+//! (`RendererOptions::default()`, with its automatic f64 fallback, as the CLI runs it).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -112,6 +117,8 @@ struct Row {
     cold: f64,
     surf: Option<(f64, f64)>,
     povray: Option<(f64, f64, f64)>,
+    /// With `--gpu`: the `--backend gpu` process and warm frame, ms.
+    gpu: Option<(f64, f64)>,
 }
 
 /// Median ms of 5 frames after one warm-up.
@@ -131,9 +138,12 @@ fn warm_ms(render: &dyn Fn() -> anyhow::Result<Frame>) -> anyhow::Result<(f64, F
 fn main() -> anyhow::Result<()> {
     let mut size = 512u32;
     let mut names: Vec<String> = Vec::new();
+    let mut with_gpu = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
-        if a == "--size" {
+        if a == "--gpu" {
+            with_gpu = true;
+        } else if a == "--size" {
             size = args.next().context("--size N")?.parse()?;
         } else if !a.starts_with('-') {
             names.push(a);
@@ -172,8 +182,19 @@ fn main() -> anyhow::Result<()> {
             None
         }
     };
+    let forced_gpu = if with_gpu {
+        let context = surfcast_gpu::Context::new().context("--gpu: no adapter")?;
+        println!("--gpu: kernels on {}", context.adapter_description());
+        Some(Renderer::new(&context, RendererOptions::default())?)
+    } else {
+        None
+    };
     for name in &names {
         let scene: Scene = gallery::scene(name)?.with_size(size, size)?;
+        let gpu_warm = match &forced_gpu {
+            Some(renderer) => Some(warm_ms(&|| Ok(renderer.render(&scene)?))?.0),
+            None => None,
+        };
         let (warm, frame, warm_f32_f64) =
             match &gpu {
                 Some(renderer) => {
@@ -213,8 +234,8 @@ fn main() -> anyhow::Result<()> {
                 peers::surf_script(&scene, &ppm.display().to_string())?,
             )?;
         }
-        // Alternating: surfcast, surf, surfcast, surf, ...
-        let (mut cold, mut surf_ms) = (Vec::new(), Vec::new());
+        // Alternating: surfcast, surf, [surfcast --backend gpu,] surfcast, surf, ...
+        let (mut cold, mut surf_ms, mut gpu_cold) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..5 {
             let mut cmd = Command::new(&surfcast);
             cmd.args(["render", "--gallery", name, "--size"])
@@ -224,6 +245,14 @@ fn main() -> anyhow::Result<()> {
             cold.push(timed(&mut cmd)?.0);
             if has_surf {
                 surf_ms.push(timed(Command::new("surf-alggeo-nox").arg("-q").arg(&pic))?.0);
+            }
+            if forced_gpu.is_some() {
+                let mut cmd = Command::new(&surfcast);
+                cmd.args(["render", "--backend", "gpu", "--gallery", name, "--size"])
+                    .arg(format!("{size}x{size}"))
+                    .arg("-o")
+                    .arg(dir.join(format!("{name}.surfcast-gpu.png")));
+                gpu_cold.push(timed(&mut cmd)?.0);
             }
         }
         let surf = if has_surf {
@@ -262,6 +291,7 @@ fn main() -> anyhow::Result<()> {
             cold: median(cold),
             surf,
             povray,
+            gpu: gpu_warm.map(|warm| (median(gpu_cold), warm)),
         };
         print_row(&row);
     }
@@ -287,8 +317,19 @@ fn print_row(r: &Row) {
     let split = r.warm_f32_f64.map_or(String::new(), |(a, b)| {
         format!(" (f32 {a:6.1}, f64 {b:6.1})")
     });
+    let gpu = r.gpu.map_or(String::new(), |(cold, warm)| {
+        let ratio = |ms: f64| {
+            r.surf
+                .map_or(String::new(), |(surf, _)| format!(" ×{:5.2}", surf / ms))
+        };
+        format!(
+            "  |  gpu cold {cold:7.1} ms{}  warm {warm:7.1} ms{}",
+            ratio(cold),
+            ratio(warm)
+        )
+    });
     println!(
-        "{:18} d{:<2}  surfcast cold {:7.1} ms  warm {:7.1} ms{split}  |  {surf}  |  {povray}",
+        "{:18} d{:<2}  surfcast cold {:7.1} ms  warm {:7.1} ms{split}  |  {surf}  |  {povray}{gpu}",
         r.name, r.degree, r.cold, r.warm
     );
 }

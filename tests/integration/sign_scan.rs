@@ -44,12 +44,11 @@ fn sign_changes(scene: &Scene) -> Vec<(usize, bool)> {
 }
 
 fn small(name: &str, finder: RootFinder) -> Scene {
-    let mut s = gallery::scene(name)
+    gallery::scene(name)
         .expect("gallery")
         .with_size(SIZE, SIZE)
-        .expect("size");
-    s.render.finder = finder;
-    s
+        .expect("size")
+        .with_finder(finder)
 }
 
 /// Rays with a sign change that `frame` misses: (all, robust ones).

@@ -664,12 +664,13 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     let write_ms = t_write.elapsed().as_secs_f64() * 1e3;
 
     let r = &scene.render;
-    let (device, tolerance, clock) = match &ran_on {
-        surfcast::RanOn::Cpu(what) => (what.clone(), format!("{:e}", r.tolerance), ""),
+    let (device, finder, tolerance, clock) = match &ran_on {
+        surfcast::RanOn::Cpu(what) => (what.clone(), r.finder, format!("{:e}", r.tolerance), ""),
         surfcast::RanOn::Gpu {
             adapter,
             timestamps,
             polished,
+            finder,
         } => {
             let used = r.tolerance.max(surfcast_gpu::F32_TOLERANCE_FLOOR);
             let tolerance = if used > r.tolerance {
@@ -683,7 +684,12 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
                 " (wall clock)"
             };
             let precision = if *polished { "f32, f64 polish" } else { "f32" };
-            (format!("gpu ({precision}) {adapter}"), tolerance, clock)
+            (
+                format!("gpu ({precision}) {adapter}"),
+                *finder,
+                tolerance,
+                clock,
+            )
         }
     };
     writeln!(
@@ -693,7 +699,7 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         scene.degree(),
         frame.width,
         frame.height,
-        r.finder.name(),
+        finder.name(),
         r.max_iterations
     )?;
     if let Some(chosen) = &chosen {

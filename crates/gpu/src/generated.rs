@@ -836,6 +836,79 @@ pub fn knot_insertion_ops_per_step(d: u32) -> u64 {
     ops
 }
 
+/// Operations a lane executes in a steady-state step of the generated search of `finder` at
+/// degree `d` ([`knot_insertion_ops_per_step`], [`bezier_subdivision_ops_per_step`]); `None`
+/// for the finders whose steps are not counted (the hybrid, sign marching).
+pub fn search_ops_per_step(finder: RootFinder, d: u32) -> Option<u64> {
+    match finder {
+        RootFinder::KnotInsertion => Some(knot_insertion_ops_per_step(d)),
+        RootFinder::BezierSubdivision => Some(bezier_subdivision_ops_per_step(d)),
+        RootFinder::Hybrid | RootFinder::SignMarching => None,
+    }
+}
+
+/// Operations one lane executes in a steady-state step of the generated Bézier subdivision
+/// for degree `d`, counted on the generated WGSL as [`knot_insertion_ops_per_step`] counts
+/// (the same line count): the first zero's chain evaluated to its end (the lanes of a group
+/// wait for the one whose zero comes last) with one case's moves, the estimate between two
+/// coefficients, the conditions that end a search (not their returns), the de Casteljau
+/// triangle, the left half's sign variations and one half's moves. Not counted: the restart
+/// on the rest of the interval (once per root-free piece). Used by the roofline, where it is
+/// the default search.
+pub fn bezier_subdivision_ops_per_step(d: u32) -> u64 {
+    let mut text = String::new();
+    search_bezier_subdivision(&mut text, d);
+    let Some((_, body)) = text.split_once("    loop {\n") else {
+        return 0;
+    };
+    let last_case = format!("else if p{d} == 0.0 ||");
+    // One "counted" flag per open block, the loop's body first.
+    let mut counted = vec![true];
+    // Whether the `else` of the `if` being closed runs in the steady state.
+    let mut else_counted = vec![];
+    let mut ops = 0u64;
+    for line in body.lines().map(str::trim) {
+        if line.starts_with("//") {
+            continue;
+        }
+        if line == "}" || line == "} else {" {
+            counted.pop();
+            let Some(&parent) = counted.last() else {
+                break;
+            };
+            let taken = else_counted.pop().unwrap_or(false);
+            if line == "} else {" {
+                counted.push(parent && taken);
+                else_counted.push(false);
+            }
+            continue;
+        }
+        let here = *counted.last().unwrap_or(&false);
+        if !line.ends_with('{') {
+            if here {
+                ops += line_ops(line);
+            }
+            continue;
+        }
+        if here {
+            ops += line_ops(line);
+        }
+        let (body_runs, else_runs) = if line.starts_with("if ck == 0.0") {
+            (false, true)
+        } else if line.starts_with("if varies") {
+            (true, false)
+        } else if line.starts_with("else if") {
+            (line.starts_with(&last_case), false)
+        } else {
+            // The first case of the chain (k = 0), the restart, and the tests that return.
+            (false, false)
+        };
+        counted.push(here && body_runs);
+        else_counted.push(else_runs);
+    }
+    ops
+}
+
 /// Operations on one line of generated WGSL, as [`knot_insertion_ops_per_step`] counts them.
 fn line_ops(line: &str) -> u64 {
     let line = line.trim_end_matches('{').trim();
@@ -844,7 +917,7 @@ fn line_ops(line: &str) -> u64 {
         && moved
             .split(" = ")
             .nth(1)
-            .is_some_and(|v| v.chars().all(|c| c.is_alphanumeric()))
+            .is_some_and(|v| v.chars().all(|c| c.is_alphanumeric() || c == '_'))
         && !moved.starts_with("var ")
         && !moved.starts_with("let ")
     {
@@ -1111,6 +1184,22 @@ mod tests {
                     .unwrap_or_else(|e| panic!("{name} {kernel:?}: {e:?}"));
             }
         }
+    }
+
+    /// Counted by hand on `print_kernel -- roots_bezier_subdivision 3`: width 1; the chain's
+    /// 1 + 3 × 9 conditions and one case's 3 moves; `k == 4u` 1; the estimate's `ck == 0.0`
+    /// 1 and its else 13; the four tests that return 6 + 1 + 3 + 1; the two flags 2; s 4,
+    /// 1 − s 1; the triangle 6 × 3; split 2, iterations 1; the variations 4 × 8 and 4 × 2;
+    /// the `varies` test 2 and its half's 4 moves.
+    #[test]
+    fn bezier_step_ops_are_counted_from_the_generated_text() {
+        assert_eq!(super::bezier_subdivision_ops_per_step(3), 132);
+        assert_eq!(super::line_ops("p1 = s1_0;"), 1);
+        let ops: Vec<u64> = [3, 6, 12]
+            .iter()
+            .map(|&d| super::bezier_subdivision_ops_per_step(d))
+            .collect();
+        assert!(ops[0] < ops[1] && ops[1] < ops[2], "{ops:?}");
     }
 
     /// The steady-state count grows with the window and the degree, and lines are counted as

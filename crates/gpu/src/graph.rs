@@ -8,9 +8,9 @@
 
 use std::fmt;
 
-use surfcast_core::ClipShape;
 use surfcast_core::frame::ViewMode;
 use surfcast_core::scene::Scene;
+use surfcast_core::{ClipShape, RootFinder};
 
 use crate::shaders::Kernel;
 
@@ -172,12 +172,19 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
 /// antialiasing: antialiasing last, so that it blends the final colours). With `cull`, the
 /// tile bounds pass (empty-space skipping) runs before the ray coefficients.
 pub fn plan(scene: &Scene, polish: bool, cull: bool) -> Vec<Pass> {
-    plan_shaped(scene, polish, cull, false)
+    plan_shaped(scene, scene.render.finder, polish, cull, false)
 }
 
-/// [`plan`], with `fused`: the ray coefficients, clip and roots passes as one kernel
-/// (`RendererOptions::fused_roots`).
-pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<Pass> {
+/// [`plan`], with the searches of `finder` (in place of the scene's: see
+/// `RendererOptions::default_finder`) and `fused`: the ray coefficients, clip and roots
+/// passes as one kernel (`RendererOptions::fused_roots`).
+pub fn plan_shaped(
+    scene: &Scene,
+    finder: RootFinder,
+    polish: bool,
+    cull: bool,
+    fused: bool,
+) -> Vec<Pass> {
     // Everything the frustum form, the ray polynomials and their roots depend on.
     let geometry = format!(
         "{:?}",
@@ -188,6 +195,7 @@ pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<
             &scene.clip_shape,
             (scene.width, scene.height),
             &scene.render,
+            finder,
             polish,
             cull,
         )
@@ -226,16 +234,12 @@ pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<
             },
             geometry.clone(),
         ),
-        Pass::new(
-            Kernel::roots(scene.render.finder),
-            scene.render.finder.name(),
-            geometry.clone(),
-        ),
+        Pass::new(Kernel::roots(finder), finder.name(), geometry.clone()),
     ];
     if fused {
         passes.truncate(1);
         passes.push(Pass::new(
-            Kernel::fused(scene.render.finder),
+            Kernel::fused(finder),
             "ray coefficients, clip and the roots in one kernel",
             geometry.clone(),
         ));
@@ -259,7 +263,7 @@ pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<
     }
     if scene.lights.iter().any(|l| l.shadows) {
         passes.push(Pass::new(
-            Kernel::shadows(scene.render.finder),
+            Kernel::shadows(finder),
             "a light has shadows = true",
             format!("{:?}", scene.lights),
         ));
@@ -267,7 +271,7 @@ pub fn plan_shaped(scene: &Scene, polish: bool, cull: bool, fused: bool) -> Vec<
     passes.push(Pass::new(Kernel::Shade, "shading", lit.clone()));
     if e.transparency {
         passes.push(Pass::new(
-            Kernel::layers(scene.render.finder),
+            Kernel::layers(finder),
             "effects.transparency = true",
             format!("{lit} {}", e.layers),
         ));

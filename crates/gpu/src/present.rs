@@ -2,7 +2,7 @@
 //! (the viewer): the passes run as for [`Renderer::render`], then the image buffer is copied
 //! into the texture on the GPU. Nothing of the image is read back; only the pass timestamps
 //! and the iteration statistics (24 bytes, reduced on the GPU by `iteration_stats.wgsl`) are.
-//! A view that f32 cannot resolve is rendered in f64 on the CPU, as by `render`, and uploaded.
+//! A view that f32 cannot resolve is rendered on the CPU, as by `render`, and uploaded.
 
 use std::time::Instant;
 
@@ -26,8 +26,8 @@ pub struct TextureFrame {
     pub timings: Vec<StageTiming>,
     /// The root finder's statistics over the searched rays, as [`surfcast_core::Frame::stats`].
     pub stats: IterationStats,
-    /// Set when f32 could not resolve the view and the frame was rendered in f64 on the CPU
-    /// (with [`crate::RendererOptions::auto_f64`]) and uploaded.
+    /// Set when f32 could not resolve the view and the frame was rendered on the CPU (with
+    /// [`crate::RendererOptions::auto_f64`]) and uploaded.
     pub remedy: Option<surfcast_core::Remedy>,
 }
 

@@ -14,10 +14,12 @@
 //!   iteration: 3 n per iteration, over the frame's total iterations (the arithmetic alone:
 //!   an undercount of what a lane executes);
 //! - coefficients, clip and roots in one pass (the default, generated per degree), counted
-//!   for knot insertion (the default finder; the other finders' steps are not counted): the ray coefficients and the clip restriction of each pixel with a non-empty
-//!   interval as above, plus, per iteration, every operation a lane executes in a
-//!   steady-state step of the generated search, compares, selects, logic and register moves
-//!   included ([`crate::generated::knot_insertion_ops_per_step`], counted on the WGSL);
+//!   for Bézier subdivision (the kernels' default search) and knot insertion (the hybrid's
+//!   and sign marching's steps are not counted): the ray coefficients and the clip
+//!   restriction of each pixel with a non-empty interval as above, plus, per iteration,
+//!   every operation a lane executes in a steady-state step of the generated search,
+//!   compares, selects, logic and register moves included
+//!   ([`crate::generated::search_ops_per_step`], counted on the WGSL);
 //! - shade: f and ∇f from the monomials (4 flops per term for the value and three partials,
 //!   Horner-free) plus about 60 for the lighting of each light, per hit pixel.
 //!
@@ -32,7 +34,7 @@
 
 use std::time::Instant;
 
-use surfcast_core::Frame;
+use surfcast_core::{Frame, RootFinder};
 
 use crate::GpuError;
 use crate::renderer::Renderer;
@@ -82,14 +84,16 @@ pub fn fma_twin(id: u32, rounds: u32) -> f32 {
     sum
 }
 
-/// Flops of `pass` in `frame` (degree `degree`, `terms` monomials in f, `lights` lights), as
-/// the module documentation counts them; `None` for passes not counted.
+/// Flops of `pass` in `frame` (degree `degree`, `terms` monomials in f, `lights` lights,
+/// searched by `finder`), as the module documentation counts them; `None` for passes not
+/// counted.
 pub fn pass_flops(
     pass: &str,
     frame: &Frame,
     degree: usize,
     terms: usize,
     lights: usize,
+    finder: RootFinder,
 ) -> Option<f64> {
     let n = degree as f64 + 1.0;
     let pixels = f64::from(frame.width) * f64::from(frame.height);
@@ -100,11 +104,13 @@ pub fn pass_flops(
         "ray_coefficients" => Some(pixels * 2.0 * n * n),
         "clip" => Some(searched * 3.0 * n * (n - 1.0)),
         "roots" => Some(frame.stats.total_iterations as f64 * 3.0 * n),
-        "coefficients_clip_roots" => Some(
-            searched * (2.0 * n * n + 3.0 * n * (n - 1.0))
-                + frame.stats.total_iterations as f64
-                    * crate::generated::knot_insertion_ops_per_step(degree as u32) as f64,
-        ),
+        "coefficients_clip_roots" => {
+            let step = crate::generated::search_ops_per_step(finder, degree as u32)?;
+            Some(
+                searched * (2.0 * n * n + 3.0 * n * (n - 1.0))
+                    + frame.stats.total_iterations as f64 * step as f64,
+            )
+        }
         "shade" => Some(hits * (4.0 * terms as f64 + 60.0 * lights as f64)),
         _ => None,
     }

@@ -396,8 +396,7 @@ fn generated_kernels_give_the_hand_written_frames_bit_for_bit() {
         ("sarti_dodecic", false),
     ] {
         for finder in RootFinder::ALL {
-            let mut s = scene(name, 40, 32);
-            s.render.finder = finder;
+            let mut s = scene(name, 40, 32).with_finder(finder);
             if effects {
                 s.lights[0].shadows = true;
                 s.effects.transparency = true;
@@ -784,13 +783,88 @@ fn tiles_and_specialisation_do_not_change_the_frame() {
         },
     )
     .expect("shaders");
-    assert!(fused_renderer.plan(&s).iter().any(|p| p.kernel
-        == surfcast_gpu::shaders::Kernel::fused(surfcast_core::RootFinder::KnotInsertion)));
+    assert!(
+        fused_renderer.plan(&s).iter().any(
+            |p| p.kernel == surfcast_gpu::shaders::Kernel::fused(RootFinder::BezierSubdivision)
+        )
+    );
     let fused = fused_renderer.render(&s).expect("render");
     assert_eq!(whole.rgba, fused.rgba, "fused");
     assert_eq!(whole.depth, fused.depth, "fused");
     assert_eq!(whole.flags, fused.flags, "fused");
     assert_eq!(whole.iterations, fused.iterations, "fused");
+}
+
+/// A scene that names no finder gets the renderer's `default_finder` (Bézier subdivision
+/// unless set otherwise) in every search kernel; a finder named in the description or set in
+/// code runs as named.
+#[test]
+fn a_named_finder_runs_as_named() {
+    let Some(ctx) = testing::context_or_skip("a_named_finder_runs_as_named") else {
+        return;
+    };
+    use surfcast_gpu::shaders::Kernel;
+    let mut s = scene("barth_sextic", 16, 16);
+    s.lights[0].shadows = true;
+    s.effects.transparency = true;
+    let searches = |r: &Renderer, s: &Scene| -> Vec<Kernel> {
+        r.plan(s)
+            .iter()
+            .map(|p| p.kernel)
+            .filter(|k| k.search().is_some())
+            .collect()
+    };
+    let all_of = |f: RootFinder| vec![Kernel::fused(f), Kernel::shadows(f), Kernel::layers(f)];
+    let default = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("renderer");
+    assert_eq!(default.finder(&s), RootFinder::BezierSubdivision);
+    assert_eq!(
+        searches(&default, &s),
+        all_of(RootFinder::BezierSubdivision)
+    );
+    for finder in RootFinder::ALL {
+        let named = s.with_finder(finder);
+        assert_eq!(searches(&default, &named), all_of(finder), "{finder:?}");
+    }
+    let mut in_code = s.clone();
+    in_code.render.finder = RootFinder::Hybrid;
+    assert_eq!(default.finder(&in_code), RootFinder::Hybrid);
+    let knot_insertion = Renderer::new(
+        &ctx,
+        RendererOptions {
+            default_finder: RootFinder::KnotInsertion,
+            ..RendererOptions::gpu_only()
+        },
+    )
+    .expect("renderer");
+    assert_eq!(
+        searches(&knot_insertion, &s),
+        all_of(RootFinder::KnotInsertion)
+    );
+}
+
+/// A view the GPU's f32 cannot resolve (the Sarti dodecic's, by the f32 risk estimate) is
+/// rendered by the CPU fast path: the frame is the fast path's, bit for bit, with the remedy
+/// recorded.
+#[test]
+fn views_f32_cannot_resolve_are_the_fast_paths_frames() {
+    let Some(ctx) = testing::context_or_skip("views_f32_cannot_resolve_are_the_fast_paths_frames")
+    else {
+        return;
+    };
+    let s = scene("sarti_dodecic", 64, 48);
+    let frame = Renderer::new(&ctx, RendererOptions::default())
+        .expect("renderer")
+        .render(&s)
+        .expect("render");
+    let remedy = frame
+        .remedy
+        .expect("f32 cannot resolve the Sarti dodecic's view");
+    assert!(remedy.ambiguous_rays > 0, "{remedy:?}");
+    let fast = surfcast_core::render_fast(&s).expect("fast path");
+    assert_eq!(frame.rgba, fast.rgba);
+    assert_eq!(frame.depth, fast.depth);
+    assert_eq!(frame.flags, fast.flags);
+    assert_eq!(frame.iterations, fast.iterations);
 }
 
 /// Polishing pass vs `render::polish_root` from the same f32 roots: both run the same

@@ -92,11 +92,13 @@ pub struct Options {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum RanOn {
     /// The GPU kernels on `adapter`; `timestamps`: the stage times are GPU timestamps (else
-    /// wall clock); `polished`: the f64 polish ran.
+    /// wall clock); `polished`: the f64 polish ran; `finder`: the search the kernels ran
+    /// (`surfcast_gpu::Renderer::finder`).
     Gpu {
         adapter: String,
         timestamps: bool,
         polished: bool,
+        finder: surfcast_core::RootFinder,
     },
     /// The CPU, described: "cpu (f32 packets avx2, f64 polish)", "cpu (f64 reference)", or
     /// why the fast path handed the scene to the reference.
@@ -241,12 +243,13 @@ impl Renderer {
             Backend::Gpu(r) => {
                 let frame = r.render(scene)?;
                 let ran = if frame.remedy.is_some() {
-                    RanOn::Cpu("cpu (f64 reference)".into())
+                    RanOn::Cpu("cpu (fast path: f64 coefficients and polish)".into())
                 } else {
                     RanOn::Gpu {
                         adapter: r.context().adapter_description(),
                         timestamps: r.context().has_timestamps(),
                         polished: frame.timings.iter().any(|t| t.stage == "polish"),
+                        finder: r.finder(scene),
                     }
                 };
                 (frame, ran)

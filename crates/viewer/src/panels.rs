@@ -178,15 +178,25 @@ impl ViewerApp {
         let cpu_frames = self.cpu_frames();
         let r = &mut self.description.render;
         let mut changed = false;
+        // Unnamed until chosen: the GPU kernels then run their fastest exact search
+        // (`RendererOptions::default_finder`).
         let mut finder = r.root_finder.unwrap_or_default();
+        let mut chosen = false;
         egui::ComboBox::from_label("Root finder")
-            .selected_text(finder.name())
+            .selected_text(if r.root_finder.is_some() {
+                finder.name()
+            } else {
+                "default (the fastest exact)"
+            })
             .show_ui(ui, |ui| {
                 for f in RootFinder::ALL {
-                    changed |= ui.selectable_value(&mut finder, f, f.name()).changed();
+                    chosen |= ui.selectable_value(&mut finder, f, f.name()).changed();
                 }
             });
-        r.root_finder = Some(finder);
+        if chosen {
+            r.root_finder = Some(finder);
+            changed = true;
+        }
         let mut exponent = -(r.tolerance.unwrap_or(1e-9).log10()) as f32;
         if ui
             .add(egui::Slider::new(&mut exponent, 2.0..=12.0).text("tolerance 10^-x"))

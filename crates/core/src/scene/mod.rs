@@ -294,8 +294,10 @@ pub struct ImageSection {
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 #[serde(deny_unknown_fields)]
 pub struct RenderSection {
-    /// How each ray's first root is found (default: knot insertion). The CPU fast path
-    /// searches by its own exact packet method whichever exact finder is named.
+    /// How each ray's first root is found. Unnamed, each renderer takes its fastest exact
+    /// search: the GPU kernels Bézier subdivision, the CPU fast path its packets, the f64
+    /// reference knot insertion. Named, the GPU kernels and the reference run it; the CPU
+    /// fast path searches by its own exact packet method whichever exact finder is named.
     #[cfg_attr(feature = "cli", arg(long, value_name = "FINDER"))]
     pub root_finder: Option<RootFinder>,
     /// Root-finder tolerance in the frustum's w, 0 at the near plane and 1 at the far one
@@ -733,6 +735,15 @@ impl Scene {
         scene.description.image.width = Some(width);
         scene.description.image.height = Some(height);
         Ok(scene)
+    }
+
+    /// The same scene with `finder` named (its description says so too): the GPU kernels,
+    /// which run their fastest exact search for a scene that names none, then run `finder`.
+    pub fn with_finder(&self, finder: RootFinder) -> Scene {
+        let mut scene = self.clone();
+        scene.render.finder = finder;
+        scene.description.render.root_finder = Some(finder);
+        scene
     }
 
     /// Validates a description: parses the equation, applies the defaults, checks the view.

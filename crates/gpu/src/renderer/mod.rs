@@ -21,7 +21,7 @@ use surfcast_core::frame::{Frame, IterationStats, PixelFlags, StageTiming};
 use surfcast_core::scene::Scene;
 use surfcast_core::shade::{self, ResolvedLight};
 use surfcast_core::vff::FrustumForm;
-use surfcast_core::{Frustum, MAX_DEGREE};
+use surfcast_core::{Frustum, MAX_DEGREE, RootFinder, RootSettings};
 use surfcast_core::{bernstein, effects};
 
 use crate::GpuError;
@@ -109,7 +109,26 @@ impl Renderer {
     pub fn plan(&self, scene: &Scene) -> Vec<Pass> {
         let polish =
             self.polishes() && scene.gpu_precision == surfcast_core::scene::GpuPrecision::F64Polish;
-        graph::plan_shaped(scene, polish, self.options.cull, self.options.fused_roots)
+        graph::plan_shaped(
+            scene,
+            self.finder(scene),
+            polish,
+            self.options.cull,
+            self.options.fused_roots,
+        )
+    }
+
+    /// The root finder the kernels run for `scene`: the scene's where it names one (its
+    /// description's `root_finder`, or a finder other than the default set in code), else
+    /// [`RendererOptions::default_finder`].
+    pub fn finder(&self, scene: &Scene) -> RootFinder {
+        let named = scene.description.render.root_finder.is_some()
+            || scene.render.finder != RootSettings::default().finder;
+        if named {
+            scene.render.finder
+        } else {
+            self.options.default_finder
+        }
     }
 
     /// Whether frames get the f64 polishing pass (asked for, and the device has f64).
@@ -147,8 +166,12 @@ impl Renderer {
     }
 
     /// With [`RendererOptions::auto_f64`]: the time the f32 risk estimate took and, where f32
-    /// cannot resolve the view, the frame rendered in f64 on the CPU instead (its `remedy`
-    /// says so, its first stage is `f32_risk`).
+    /// cannot resolve the view, the frame rendered on the CPU instead (its `remedy` says so,
+    /// its first stage is `f32_risk`): by the CPU fast path, whose coefficients, proofs of
+    /// emptiness and polish are f64 and which hands the scenes it does not cover to the f64
+    /// reference renderer. (The f32 in question is the GPU's: its coefficient passes and
+    /// search, which the estimate models; the fast path matches the reference within the
+    /// hard cases' CPU bounds, `hard_cases_stay_within_their_bounds`.)
     pub(crate) fn f64_fallback(
         &self,
         scene: &Scene,
@@ -166,7 +189,7 @@ impl Renderer {
         if !risk.needs_f64(polished) {
             return Ok((Some(risk_seconds), None));
         }
-        let mut frame = surfcast_core::render_cpu(scene)?;
+        let mut frame = surfcast_core::render_fast(scene)?;
         let limit = surfcast_core::accuracy::F32_AMBIGUOUS_SHARE * risk.sampled_rays as f64;
         frame.remedy = Some(surfcast_core::Remedy {
             ambiguous_rays: if risk.hit_ambiguous as f64 > limit {
@@ -175,7 +198,7 @@ impl Renderer {
                 risk.depth_ambiguous
             },
             sampled_rays: risk.sampled_rays,
-            action: "f32 cannot resolve this view: rendered in f64 on the CPU",
+            action: "f32 cannot resolve this view on the GPU: rendered on the CPU (f64 coefficients and polish)",
         });
         // The CPU frame records its own frustum form.
         frame.timings.insert(

@@ -55,6 +55,14 @@ pub struct RendererOptions {
     /// (`surfcast_core::packet`) and uploaded, instead of by the kernels: what the viewer
     /// does on a software adapter (lavapipe), where the CPU path is the faster one.
     pub cpu_texture_frames: bool,
+    /// The search the kernels run for a scene that names no root finder ([`Renderer::finder`]):
+    /// Bézier subdivision by default, the exact search with the fewest operations per ray
+    /// (about 4 subdivisions a ray on the Barth sextic against 13 knot insertions, each
+    /// insertion a barrel shift of a 3(d + 1)-slot window in registers; its fused pass
+    /// measured about 3× faster on lavapipe, README "The GPU backend"). This is what the CPU
+    /// fast path does with its packets; the f64 CPU renderer keeps the scene's finder (knot
+    /// insertion by default). A finder the scene names runs as named.
+    pub default_finder: RootFinder,
 }
 
 impl Default for RendererOptions {
@@ -72,6 +80,7 @@ impl Default for RendererOptions {
             polynomial_kernel_min_pixels: 65_536,
             constant_space: None,
             cpu_texture_frames: false,
+            default_finder: RootFinder::BezierSubdivision,
         }
     }
 }

@@ -2,8 +2,9 @@
 // the search (`search(ray, d)`, from the finder's file the kernel is compiled with) of one pixel in
 // one invocation, the ray polynomial kept in the invocation instead of crossing the coefficient
 // buffer three times. It writes what the three passes write and later passes read (the
-// restricted coefficients, the interval, the root record) with the same arithmetic; rays
-// outside the clip region skip the coefficients. Twins: those of ray_coefficients.wgsl,
+// interval, the root record, and the restricted coefficients where a later pass reads them,
+// `view.keep_coefficients`) with the same arithmetic; rays outside the clip region skip the
+// coefficients. Twins: those of ray_coefficients.wgsl,
 // clip.wgsl and the finder's roots kernel (a test compares the frames).
 
 #import shared/layout.wgsl
@@ -41,9 +42,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var c = pixel_coefficients(p, tile_row, n);
     // As clip.wgsl (restrict_to keeps c for the whole interval [0, 1]).
     restrict_to(&c, n, a, b);
-    let base = pixel * n;
-    for (var k = 0u; k < n; k++) {
-        coefficients[base + k] = c[k];
+    if view.keep_coefficients != 0u {
+        let base = pixel * n;
+        for (var k = 0u; k < n; k++) {
+            coefficients[base + k] = c[k];
+        }
     }
     var ray: RayInput;
     ray.pixel = pixel;

@@ -67,8 +67,10 @@ struct View {
     // Empty-space skipping: the bounds of each tile's restricted form are widened by this
     // (absolute; surfcast_core::cull).
     cull_margin: f32,
-    _pad1: u32,
-    _pad2: u32,
+    // 1 where a later pass reads the ray coefficients (transparency, singular points): only
+    // then does the fused pass store them.
+    keep_coefficients: u32,
+    _pad: u32,
 }
 
 // The w-range of the screen tile holding tile pixel `id` (tile_bounds.wgsl); (1, 0) when no

@@ -72,7 +72,7 @@ fn changes_rerun_only_the_passes_after_them() {
         return;
     };
     let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
-    // The default finder, knot insertion, runs coefficients, clip and roots as one pass.
+    // The kernels' default search runs coefficients, clip and roots as one pass.
     assert!(renderer.options().fused_roots);
     let mut geometry = vec!["column_coefficients", "coefficients_clip_roots"];
     if renderer.polishes() {
@@ -157,6 +157,31 @@ fn changes_rerun_only_the_passes_after_them() {
                 d.effects.antialias = Some(false);
             }),
             vec![],
+        ),
+        // The fused pass stores the ray coefficients only for transparency and singular
+        // points: without them it runs again, and so does everything after it.
+        (
+            "transparency and singular points off",
+            Box::new(|d| {
+                d.effects.transparency = Some(false);
+                d.effects.singularities = Some(false);
+            }),
+            [
+                &geometry[1..],
+                &["shadows", "shade", "fog", "edges", "antialias"],
+            ]
+            .concat(),
+        ),
+        (
+            "transparency on again",
+            Box::new(|d| d.effects.singularities = Some(false)),
+            [
+                &geometry[1..],
+                &["shadows"],
+                &shading[..],
+                &["fog", "edges", "antialias"],
+            ]
+            .concat(),
         ),
         (
             "camera",

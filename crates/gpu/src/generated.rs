@@ -764,11 +764,14 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
     for (name, r) in c.iter().zip(&restricted) {
         writeln!(w, "        {name} = {r};").ok();
     }
-    w.push_str("    }\n    let base = pixel * ");
+    // Stored only for the passes after this one that read them (transparency, singular
+    // points).
+    w.push_str("    }\n    if view.keep_coefficients != 0u {\n        let base = pixel * ");
     writeln!(w, "{n}u;").ok();
     for (k, name) in c.iter().enumerate() {
-        writeln!(w, "    coefficients[base + {k}u] = {name};").ok();
+        writeln!(w, "        coefficients[base + {k}u] = {name};").ok();
     }
+    w.push_str("    }\n");
     writeln!(
         w,
         "    roots[pixel] = search_registers(a, b, {}, view.tolerance, view.max_iterations);\n}}",

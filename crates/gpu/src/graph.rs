@@ -12,7 +12,7 @@ use surfcast_core::frame::ViewMode;
 use surfcast_core::scene::Scene;
 use surfcast_core::{ClipShape, RootFinder};
 
-use crate::shaders::Kernel;
+use crate::shaders::{Kernel, SearchRole};
 
 /// A buffer that passes share.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -311,7 +311,27 @@ pub fn plan_shaped(
             format!("{:?}", scene.view_mode),
         ));
     }
+    // The fused pass stores the ray coefficients only where a later pass reads them
+    // (`View::keep_coefficients`), so whether one does is an input of the fused pass too.
+    if coefficients_read_after_fused(&passes)
+        && let Some(fused) = passes
+            .iter_mut()
+            .find(|p| matches!(p.kernel.search(), Some((_, SearchRole::Fused))))
+    {
+        fused.inputs.push_str(" (coefficients kept)");
+    }
     passes
+}
+
+/// Whether a pass after the fused coefficients-clip-roots pass reads the ray coefficients
+/// (transparency, singular points): only then does the fused pass store them. `false` for a
+/// plan without the fused pass.
+pub fn coefficients_read_after_fused(passes: &[Pass]) -> bool {
+    passes
+        .iter()
+        .skip_while(|p| !matches!(p.kernel.search(), Some((_, SearchRole::Fused))))
+        .skip(1)
+        .any(|p| p.reads().any(|r| r == Resource::RayCoefficients))
 }
 
 /// One line per pass: name, file, reads → writes, and the reason.

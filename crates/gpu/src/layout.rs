@@ -70,7 +70,10 @@ pub struct View {
     pub view_mode: u32,
     /// Empty-space skipping: each tile's bounds are widened by this (absolute).
     pub cull_margin: f32,
-    pub _pad: [u32; 2],
+    /// 1 where a pass after the fused coefficients-clip-roots pass reads the ray
+    /// coefficients (`graph::coefficients_read_after_fused`): only then does it store them.
+    pub keep_coefficients: u32,
+    pub _pad: u32,
 }
 
 fn vec4(v: surfcast_core::Vec3, w: f64) -> [f32; 4] {
@@ -122,7 +125,8 @@ impl View {
             marching_steps: surfcast_core::roots::DEFAULT_MARCHING_STEPS,
             view_mode: 0,
             cull_margin: 0.0,
-            _pad: [0; 2],
+            keep_coefficients: 0,
+            _pad: 0,
         }
     }
 }

@@ -247,6 +247,7 @@ impl Renderer {
             as f32
             + view.singular_threshold * view.singular_epsilon;
         view.crease_cos = scene.effects.crease_cos as f32;
+        view.keep_coefficients = u32::from(graph::coefficients_read_after_fused(&self.plan(scene)));
         if scene.effects.fog {
             view.fog_density = scene.effects.fog_density as f32;
             let fog = scene.effects.fog_color.unwrap_or(scene.background);

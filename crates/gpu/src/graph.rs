@@ -313,7 +313,7 @@ pub fn plan_shaped(
     }
     // The fused pass stores the ray coefficients only where a later pass reads them
     // (`View::keep_coefficients`), so whether one does is an input of the fused pass too.
-    if coefficients_read_after_fused(&passes)
+    if ray_coefficients_read(&passes)
         && let Some(fused) = passes
             .iter_mut()
             .find(|p| matches!(p.kernel.search(), Some((_, SearchRole::Fused))))
@@ -323,14 +323,14 @@ pub fn plan_shaped(
     passes
 }
 
-/// Whether a pass after the fused coefficients-clip-roots pass reads the ray coefficients
-/// (transparency, singular points): only then does the fused pass store them. `false` for a
-/// plan without the fused pass.
-pub fn coefficients_read_after_fused(passes: &[Pass]) -> bool {
+/// Whether a pass other than the fused coefficients-clip-roots pass reads the ray
+/// coefficients: the separate clip and roots passes, transparency, singular points. Only
+/// then does the fused pass store them (`View::keep_coefficients`) and does a frame
+/// allocate their buffer, 4 (d + 1) bytes a pixel, the largest per-pixel buffer from d = 3.
+pub fn ray_coefficients_read(passes: &[Pass]) -> bool {
     passes
         .iter()
-        .skip_while(|p| !matches!(p.kernel.search(), Some((_, SearchRole::Fused))))
-        .skip(1)
+        .filter(|p| !matches!(p.kernel.search(), Some((_, SearchRole::Fused))))
         .any(|p| p.reads().any(|r| r == Resource::RayCoefficients))
 }
 

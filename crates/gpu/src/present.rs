@@ -106,7 +106,8 @@ impl Renderer {
         let mut times = PassTimes::default();
         let mut stats = IterationStats::default();
         self.scoped(|| {
-            let buffers = self.buffers(scene, &frustum, &form, &view, &shading, height);
+            // With the ray coefficients' buffer, as the viewer's next frame may read them.
+            let buffers = self.buffers(scene, &frustum, &form, &view, &shading, height, true);
             let plan = self.plan(scene);
             let mut kernels: Vec<Kernel> = plan.iter().map(|p| p.kernel).collect();
             kernels.push(Kernel::IterationStats);

@@ -113,7 +113,17 @@ impl Renderer {
             if let Some(old) = cache.state.take() {
                 self.recycle(old.buffers);
             }
-            let buffers = self.buffers(scene, &frustum, &form, &view, &shading, frustum.height);
+            // With the ray coefficients' buffer: a later plan that reads them (transparency
+            // turned on) re-runs from the fused pass into these buffers.
+            let buffers = self.buffers(
+                scene,
+                &frustum,
+                &form,
+                &view,
+                &shading,
+                frustum.height,
+                true,
+            );
             cache.state = Some(Cached {
                 form,
                 buffers,

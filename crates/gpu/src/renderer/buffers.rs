@@ -2,10 +2,14 @@
 
 use super::*;
 
-/// Bytes per pixel of the largest per-pixel buffer: the ray coefficients (4 (d + 1)) or the
-/// root records (16).
-pub(super) fn bytes_per_pixel(degree: usize) -> u64 {
-    (4 * (degree as u64 + 1)).max(16)
+/// Bytes per pixel of the largest per-pixel buffer: the ray coefficients (4 (d + 1)), where
+/// the frame has them, or the root records (16).
+pub(super) fn bytes_per_pixel(degree: usize, coefficients: bool) -> u64 {
+    if coefficients {
+        (4 * (degree as u64 + 1)).max(16)
+    } else {
+        16
+    }
 }
 
 /// What the sizes of a frame's buffers depend on: frames that agree here can share buffers.
@@ -15,6 +19,9 @@ pub(crate) struct BufferSizes {
     pub(super) height: u32,
     pub(super) tile_rows: u32,
     pub(super) degree: usize,
+    /// Whether the ray coefficients have a buffer of their own size ([`graph::ray_coefficients_read`]);
+    /// else it is a placeholder no pass touches.
+    pub(super) coefficients: bool,
     /// Padded bytes of the terms, their f64 coefficients, the shadow basis and the tile ranges.
     pub(super) inputs: [usize; 4],
 }
@@ -176,6 +183,7 @@ impl Renderer {
 
     /// The buffers of a frame of `scene`, its inputs written: the spare ones of an earlier
     /// frame where their sizes match ([`BufferSizes`]), else new ones.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn buffers(
         &self,
         scene: &Scene,
@@ -184,6 +192,7 @@ impl Renderer {
         view: &View,
         shading: &Shading,
         tile_rows: u32,
+        coefficients: bool,
     ) -> Buffers {
         let f = &scene.polynomial;
         let n = form.degree() + 1;
@@ -232,6 +241,7 @@ impl Renderer {
             height: frustum.height,
             tile_rows,
             degree,
+            coefficients,
             inputs: [
                 padded_len(&terms),
                 padded_len(&coefficients64),
@@ -305,7 +315,14 @@ impl Renderer {
                 STORAGE,
             ),
             columns: self.storage("columns", 4 * u64::from(frustum.width) * (n * n) as u64),
-            coefficients: self.storage("ray coefficients", 4 * pixels * n as u64),
+            coefficients: self.storage(
+                "ray coefficients",
+                if coefficients {
+                    4 * pixels * n as u64
+                } else {
+                    16
+                },
+            ),
             intervals: self.storage("clip intervals", 8 * pixels),
             roots: self.storage("roots", 16 * pixels),
             rgba: self.storage("rgba", 4 * pixels),

@@ -211,13 +211,20 @@ impl Renderer {
         Ok((Some(risk_seconds), Some(frame)))
     }
 
-    /// Rows per tile for an image of `width` columns and ray degree `degree`.
+    /// Rows per tile for an image of `width` columns and ray degree `degree`, with the ray
+    /// coefficients' buffer (a frame that does not read them has room for more).
     pub fn tile_rows(&self, width: u32, height: u32, degree: usize) -> u32 {
+        self.tile_rows_with(width, height, degree, true)
+    }
+
+    /// [`Renderer::tile_rows`], with or without the ray coefficients' buffer
+    /// ([`graph::ray_coefficients_read`]).
+    fn tile_rows_with(&self, width: u32, height: u32, degree: usize, coefficients: bool) -> u32 {
         let limits = self.context.device.limits();
         let bytes = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
-        let mut pixels = bytes / bytes_per_pixel(degree);
+        let mut pixels = bytes / bytes_per_pixel(degree, coefficients);
         if let Some(cap) = self.options.max_tile_pixels {
             pixels = pixels.min(cap);
         }
@@ -247,7 +254,7 @@ impl Renderer {
             as f32
             + view.singular_threshold * view.singular_epsilon;
         view.crease_cos = scene.effects.crease_cos as f32;
-        view.keep_coefficients = u32::from(graph::coefficients_read_after_fused(&self.plan(scene)));
+        view.keep_coefficients = u32::from(graph::ray_coefficients_read(&self.plan(scene)));
         if scene.effects.fog {
             view.fog_density = scene.effects.fog_density as f32;
             let fog = scene.effects.fog_color.unwrap_or(scene.background);
@@ -267,16 +274,26 @@ impl Renderer {
         let mut frame = Frame::new(frustum.width, frustum.height, background);
         let degree = form.degree();
         let (view, shading) = self.uniforms(scene, frustum, form);
+        let passes = self.plan(scene);
+        let coefficients = graph::ray_coefficients_read(&passes);
 
         self.scoped(|| {
             let t = Instant::now();
-            let tile_rows = self.tile_rows(frustum.width, frustum.height, degree);
-            let buffers = self.buffers(scene, frustum, form, &view, &shading, tile_rows);
+            let tile_rows =
+                self.tile_rows_with(frustum.width, frustum.height, degree, coefficients);
+            let buffers = self.buffers(
+                scene,
+                frustum,
+                form,
+                &view,
+                &shading,
+                tile_rows,
+                coefficients,
+            );
             let mut times = PassTimes::default();
             let upload = t.elapsed().as_secs_f64();
             let mut readback = 0.0;
             let mut edges = 0;
-            let passes = self.plan(scene);
             let (per_frame, per_tile): (Vec<Kernel>, Vec<Kernel>) = (
                 passes
                     .iter()

@@ -34,7 +34,7 @@ impl Renderer {
             let lights: Vec<ResolvedLight> =
                 scene.lights.iter().map(|l| l.resolve(frustum)).collect();
             let shading = Shading::new(scene, &lights);
-            let b = self.buffers(scene, frustum, form, &view, &shading, frustum.height);
+            let b = self.buffers(scene, frustum, form, &view, &shading, frustum.height, true);
             for (resource, bytes) in uploads {
                 self.context.queue.write_buffer(b.get(*resource), 0, bytes);
             }

@@ -499,6 +499,24 @@ fn gpu_backend_draws_the_cpu_picture_and_auto_picks_by_adapter() {
         " on gpu (f32) "
     };
     assert!(out.contains(label), "{out}");
+    // The kernels' own search for a scene that names none; a named finder runs as named.
+    assert!(out.contains(", bezier_subdivision tolerance "), "{out}");
+    let o = surfcast(
+        &[
+            &common[..],
+            &[
+                gpu.to_str().expect("utf-8"),
+                "--backend",
+                "gpu",
+                "--root-finder",
+                "knot-insertion",
+            ],
+        ]
+        .concat(),
+    );
+    let named = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(named.contains(", knot_insertion tolerance "), "{named}");
     let o = surfcast(&[
         "render",
         "--gallery",

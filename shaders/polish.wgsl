@@ -23,7 +23,7 @@
 
 const POLISH_RADIUS: f64 = 3e-2lf;
 const POLISH_STEPS: u32 = 8u;
-const POLISH_CONVERGED: f64 = 1e-12lf;
+const POLISH_CONVERGED: f64 = 1e-9lf;
 
 fn vec_at(i: u32) -> vec3<f64> {
     return vec3<f64>(view64[i], view64[i + 1u], view64[i + 2u]);

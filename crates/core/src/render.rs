@@ -376,8 +376,12 @@ fn shade_band(
 pub const POLISH_RADIUS: f64 = 3e-2;
 /// Most Newton steps of [`polish_root`].
 pub const POLISH_STEPS: u32 = 8;
-/// A Newton step this small (in w) ends [`polish_root`].
-pub const POLISH_CONVERGED: f64 = 1e-12;
+/// A Newton step this small (in w) ends [`polish_root`]. The iterate it returns is the one
+/// after that step, within about C·step² of a simple root (C = φ''/2φ'), so at 1e-9 the
+/// result is far below the f32 the GPU stores w in (and below any tolerance the scene can
+/// ask for), while from the f32 root (off by about 1e-6) it usually takes two evaluations
+/// of f and ∇f where 1e-12 took three.
+pub const POLISH_CONVERGED: f64 = 1e-9;
 
 /// Refines an approximate root `start` of φ(w) = f(L(u, v, w)) on the ray of (u, v) by
 /// Newton's method, φ'(w) = (z_far - z_near) ∇f · D(u, v), in f64: the CPU twin of the GPU's

@@ -16,11 +16,10 @@ fn scene(name: &str, settings: RootSettings) -> Scene {
     let mut d = gallery::description(name).expect("gallery scene");
     d.image.width = Some(128);
     d.image.height = Some(128);
-    let s = Scene::new(d, name).expect("valid");
-    Scene {
-        render: settings,
-        ..s
-    }
+    // Named, so that the GPU runs the dial's finder (not its default search).
+    Scene::new(d, name)
+        .expect("valid")
+        .with_root_settings(settings)
 }
 
 fn dials() -> Vec<(String, RootSettings)> {

@@ -11,7 +11,7 @@
 //! kernels sized for the degree instead of the generated ones, searching by knot insertion
 //! (the ray in local arrays, the separate coefficients, clip and roots passes: the default
 //! before the generated kernels);
-//! `.../gpu_runtime_degree` is the GPU frame with kernels that read the degree at run time
+//! `.../gpu_runtime_degree` is the GPU frame (knot insertion) with kernels that read the degree at run time
 //! instead of being compiled for it; `gpu_pass/<scene>/<pass>` is the
 //! GPU time of one pass, from timestamp queries where the adapter has them (else from the
 //! wall clock around that pass's own submission). The first frame of each pipeline is

@@ -18,11 +18,9 @@ fn small(name: &str, size: u32) -> Scene {
     Scene::new(d, name).expect("valid")
 }
 
+/// `scene` with these dials, the finder named (so that the GPU runs it).
 fn with(scene: &Scene, settings: RootSettings) -> Scene {
-    Scene {
-        render: settings,
-        ..scene.clone()
-    }
+    scene.with_root_settings(settings)
 }
 
 fn errors(scene: &Scene, frame: &Frame) -> ErrorStats {

@@ -218,10 +218,8 @@ fn measure(
     renderers: &[Option<Renderer>; 2],
     runs: u32,
 ) -> anyhow::Result<(Frame, f64)> {
-    let s = Scene {
-        render: config.settings,
-        ..scene.clone()
-    };
+    // Named, so that the GPU runs the configuration's finder (not its default search).
+    let s = scene.with_root_settings(config.settings);
     let render = || -> anyhow::Result<Frame> {
         Ok(match config.precision {
             Precision::CpuF64 => render_cpu(&s)?,

@@ -31,10 +31,7 @@ pub fn reference_settings() -> RootSettings {
 
 /// The scene with the reference's root settings.
 pub fn reference_scene(scene: &Scene) -> Scene {
-    Scene {
-        render: reference_settings(),
-        ..scene.clone()
-    }
+    scene.with_root_settings(reference_settings())
 }
 
 /// How a frame differs from a reference frame of the same view.

@@ -700,9 +700,9 @@ fn declare_restricted(w: &mut String, n: usize, indent: &str) {
 /// The fused pass of `finder` for degree `d` (1 ≤ d ≤ 32), everything in registers: the ray
 /// coefficients (as `pixel_coefficients`, the same sums in the same order), the clip interval
 /// and restriction (as [`clip`]) and the search (as [`roots`]), one pixel per invocation. It
-/// writes what the three passes write for later passes (the restricted coefficients, the
-/// interval, the root record). `None` outside degrees 1–32. Twins:
-/// those of the three passes.
+/// writes what the three passes write for later passes (the interval, the root record, and
+/// the restricted coefficients where `view.keep_coefficients` says a later pass reads them).
+/// `None` outside degrees 1–32. Twins: those of the three passes.
 pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
     let search = search_functions(finder, d)?;
     let n = d + 1;

@@ -170,7 +170,9 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
 /// device has f64 (`polish`), shadows before shading when a light casts them, transparency
 /// after it, then exactly the post effects the scene enables (singularities, fog,
 /// antialiasing: antialiasing last, so that it blends the final colours). With `cull`, the
-/// tile bounds pass (empty-space skipping) runs before the ray coefficients.
+/// tile bounds pass (empty-space skipping) runs before the ray coefficients. The searches
+/// are the scene's finder's as it stands (`Renderer::plan` gives a scene that names none the
+/// renderer's default search).
 pub fn plan(scene: &Scene, polish: bool, cull: bool) -> Vec<Pass> {
     plan_shaped(scene, scene.render.finder, polish, cull, false)
 }

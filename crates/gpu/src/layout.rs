@@ -70,8 +70,9 @@ pub struct View {
     pub view_mode: u32,
     /// Empty-space skipping: each tile's bounds are widened by this (absolute).
     pub cull_margin: f32,
-    /// 1 where a pass after the fused coefficients-clip-roots pass reads the ray
-    /// coefficients (`graph::coefficients_read_after_fused`): only then does it store them.
+    /// 1 where a pass other than the fused coefficients-clip-roots pass reads the ray
+    /// coefficients (`graph::ray_coefficients_read`): only then does the fused pass store
+    /// them.
     pub keep_coefficients: u32,
     pub _pad: u32,
 }

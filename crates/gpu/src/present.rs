@@ -106,7 +106,7 @@ impl Renderer {
         let mut times = PassTimes::default();
         let mut stats = IterationStats::default();
         self.scoped(|| {
-            // With the ray coefficients' buffer, as the viewer's next frame may read them.
+            // With the ray coefficients' buffer: the tile check above sized the frame with it.
             let buffers = self.buffers(scene, &frustum, &form, &view, &shading, height, true);
             let plan = self.plan(scene);
             let mut kernels: Vec<Kernel> = plan.iter().map(|p| p.kernel).collect();

@@ -236,14 +236,17 @@ impl Renderer {
     }
 
     /// [`Renderer::render`], and what rendered the frame: the GPU may hand a view f32
-    /// cannot resolve to the f64 CPU renderer (the frame's `remedy` says why), and the fast
+    /// cannot resolve to the CPU fast path (the frame's `remedy` says why), and the fast
     /// path hands scenes it does not cover to the reference.
     pub fn render_reporting(&self, scene: &Scene) -> Result<(Frame, RanOn), Error> {
         Ok(match &self.backend {
             Backend::Gpu(r) => {
                 let frame = r.render(scene)?;
                 let ran = if frame.remedy.is_some() {
-                    RanOn::Cpu("cpu (fast path: f64 coefficients and polish)".into())
+                    // The GPU renderer's fallback is the CPU fast path with its defaults.
+                    RanOn::Cpu(
+                        surfcast_core::packet::path_for(scene, &Default::default()).describe(),
+                    )
                 } else {
                     RanOn::Gpu {
                         adapter: r.context().adapter_description(),

@@ -178,25 +178,21 @@ impl ViewerApp {
         let cpu_frames = self.cpu_frames();
         let r = &mut self.description.render;
         let mut changed = false;
-        // Unnamed until chosen: the GPU kernels then run their fastest exact search
-        // (`RendererOptions::default_finder`).
-        let mut finder = r.root_finder.unwrap_or_default();
-        let mut chosen = false;
+        // Unnamed (the default), each renderer takes its fastest exact search (the GPU
+        // kernels `RendererOptions::default_finder`); a named finder runs as named.
+        const DEFAULT: &str = "default (the fastest exact)";
+        let mut finder = r.root_finder;
         egui::ComboBox::from_label("Root finder")
-            .selected_text(if r.root_finder.is_some() {
-                finder.name()
-            } else {
-                "default (the fastest exact)"
-            })
+            .selected_text(finder.map_or(DEFAULT, |f| f.name()))
             .show_ui(ui, |ui| {
+                changed |= ui.selectable_value(&mut finder, None, DEFAULT).changed();
                 for f in RootFinder::ALL {
-                    chosen |= ui.selectable_value(&mut finder, f, f.name()).changed();
+                    changed |= ui
+                        .selectable_value(&mut finder, Some(f), f.name())
+                        .changed();
                 }
             });
-        if chosen {
-            r.root_finder = Some(finder);
-            changed = true;
-        }
+        r.root_finder = finder;
         let mut exponent = -(r.tolerance.unwrap_or(1e-9).log10()) as f32;
         if ui
             .add(egui::Slider::new(&mut exponent, 2.0..=12.0).text("tolerance 10^-x"))
@@ -213,7 +209,7 @@ impl ViewerApp {
             r.max_iterations = Some(cap);
             changed = true;
         }
-        if finder == RootFinder::SignMarching {
+        if finder == Some(RootFinder::SignMarching) {
             let mut steps = r.marching_steps.unwrap_or(64);
             if ui
                 .add(egui::Slider::new(&mut steps, 4..=1024).text("marching steps"))

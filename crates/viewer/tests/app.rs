@@ -483,3 +483,30 @@ fn any_window_size_keeps_running() {
         "the view renders after the soak"
     );
 }
+
+/// The root-finder menu starts at the default (no finder named: the GPU kernels then run
+/// their own search), names any finder, knot insertion included, and goes back.
+#[test]
+fn the_root_finder_menu_names_a_finder_and_returns_to_the_default() {
+    let Some(mut h) = harness("the_root_finder_menu_names_a_finder_and_returns_to_the_default")
+    else {
+        return;
+    };
+    settle(&mut h);
+    let named = |h: &Harness<'static, ViewerApp>| {
+        h.state()
+            .scene()
+            .and_then(|s| s.description.render.root_finder)
+    };
+    assert_eq!(named(&h), None);
+    h.get_by_label("Root finder").click();
+    h.run();
+    h.get_by_label("knot_insertion").click();
+    settle(&mut h);
+    assert_eq!(named(&h), Some(surfcast_core::RootFinder::KnotInsertion));
+    h.get_by_label("Root finder").click();
+    h.run();
+    h.get_by_label("default (the fastest exact)").click();
+    settle(&mut h);
+    assert_eq!(named(&h), None);
+}

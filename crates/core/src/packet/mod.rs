@@ -179,6 +179,17 @@ pub fn not_covered(scene: &Scene) -> Option<&'static str> {
     }
 }
 
+/// What [`render_fast_with`] runs for `scene` with `options`, without rendering it.
+pub fn path_for(scene: &Scene, options: &FastOptions) -> FastPath {
+    match not_covered(scene) {
+        Some(why) => FastPath::Reference(why),
+        None => FastPath::Packet {
+            f64_search: options.precision == Precision::F64,
+            level: options.level.unwrap_or_else(SimdLevel::detected),
+        },
+    }
+}
+
 /// Renders `scene` on the fast path with the default options.
 pub fn render_fast(scene: &Scene) -> Result<Frame, ViewError> {
     render_fast_with(scene, &FastOptions::default()).map(|f| f.frame)
@@ -1279,6 +1290,28 @@ mod tests {
         d.image.width = Some(size);
         d.image.height = Some(size);
         Scene::new(d, name).expect("valid")
+    }
+
+    /// `path_for` says what `render_fast_with` runs, without rendering.
+    #[test]
+    fn the_path_is_known_before_the_frame() {
+        let plain = small("barth_sextic", 16);
+        let mut shadowed = plain.clone();
+        shadowed.lights[0].shadows = true;
+        for scene in [&plain, &shadowed] {
+            for precision in [Precision::Auto, Precision::F32, Precision::F64] {
+                let options = FastOptions {
+                    precision,
+                    level: None,
+                };
+                let ran = render_fast_with(scene, &options).expect("frame").path;
+                assert_eq!(path_for(scene, &options), ran, "{precision:?}");
+            }
+        }
+        assert!(matches!(
+            path_for(&shadowed, &FastOptions::default()),
+            FastPath::Reference("shadows")
+        ));
     }
 
     /// Forced f32 and f64 packets, every instruction set, on the hard case of two clustered

@@ -746,6 +746,18 @@ impl Scene {
         scene
     }
 
+    /// The same scene with these root-finder dials, all of them named in its description too
+    /// (so its finder runs as named on the GPU, as with [`Scene::with_finder`]).
+    pub fn with_root_settings(&self, settings: RootSettings) -> Scene {
+        let mut scene = self.with_finder(settings.finder);
+        scene.render = settings;
+        let named = &mut scene.description.render;
+        named.tolerance = Some(settings.tolerance);
+        named.max_iterations = Some(settings.max_iterations);
+        named.marching_steps = Some(settings.marching_steps);
+        scene
+    }
+
     /// Validates a description: parses the equation, applies the defaults, checks the view.
     pub fn new(description: SceneDescription, origin: &str) -> Result<Scene, SceneError> {
         let invalid = |message: String| SceneError::Invalid {

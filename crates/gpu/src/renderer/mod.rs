@@ -139,8 +139,8 @@ impl Renderer {
     /// Renders `scene`: the view frustum form on the CPU (f64), everything per pixel on the GPU.
     ///
     /// With [`RendererOptions::auto_f64`], a view that f32 cannot resolve (see
-    /// `surfcast_core::accuracy::f32_risk`) is rendered by the f64 CPU renderer instead, and
-    /// the frame's `remedy` records it; the estimate's time is the `f32_risk` stage.
+    /// `surfcast_core::accuracy::f32_risk`) is rendered on the CPU instead (the fast path),
+    /// and the frame's `remedy` records it; the estimate's time is the `f32_risk` stage.
     pub fn render(&self, scene: &Scene) -> Result<Frame, GpuError> {
         let frustum = scene.frustum()?;
         let t = Instant::now();

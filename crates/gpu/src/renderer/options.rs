@@ -14,7 +14,9 @@ pub struct RendererOptions {
     /// `SHADER_F64`; elsewhere the option has no effect.
     pub polish: bool,
     /// Estimate per frame whether f32 can resolve the view (`accuracy::f32_risk`), and render
-    /// the frames it cannot with the f64 CPU renderer instead; the frame's `remedy` says so.
+    /// the frames it cannot on the CPU instead (`surfcast_core::render_fast`: f64
+    /// coefficients, proofs and polish, the f64 reference for what it does not cover); the
+    /// frame's `remedy` says so.
     pub auto_f64: bool,
     /// Time the passes with GPU timestamp queries where the device has them; otherwise (or
     /// where this is false) each pass is its own submission, timed on the wall clock.

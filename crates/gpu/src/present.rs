@@ -102,13 +102,13 @@ impl Renderer {
                 "{width}x{height} needs tiles; a texture frame must fit one"
             )));
         }
-        let (view, shading) = self.uniforms(scene, &frustum, &form);
+        let plan = self.plan(scene);
+        let (view, shading) = self.uniforms(scene, &frustum, &form, &plan);
         let mut times = PassTimes::default();
         let mut stats = IterationStats::default();
         self.scoped(|| {
             // With the ray coefficients' buffer: the tile check above sized the frame with it.
             let buffers = self.buffers(scene, &frustum, &form, &view, &shading, height, true);
-            let plan = self.plan(scene);
             let mut kernels: Vec<Kernel> = plan.iter().map(|p| p.kernel).collect();
             kernels.push(Kernel::IterationStats);
             self.run(&kernels, &buffers, &view, degree, &mut times)?;

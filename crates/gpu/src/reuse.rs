@@ -109,7 +109,7 @@ impl Renderer {
             let t = Instant::now();
             let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
             form_seconds = Some(t.elapsed().as_secs_f64());
-            let (view, shading) = self.uniforms(scene, &frustum, &form);
+            let (view, shading) = self.uniforms(scene, &frustum, &form, &plan);
             if let Some(old) = cache.state.take() {
                 self.recycle(old.buffers);
             }
@@ -135,7 +135,7 @@ impl Renderer {
             return self.render(scene);
         };
         let start = if geometry_changed { 0 } else { start };
-        let (view, shading) = self.uniforms(scene, &frustum, &state.form);
+        let (view, shading) = self.uniforms(scene, &frustum, &state.form, &plan);
         let result = self.scoped(|| {
             let t = Instant::now();
             let queue = &self.context().queue;

@@ -197,13 +197,16 @@ pub fn render_fast(scene: &Scene) -> Result<Frame, ViewError> {
 
 /// Renders `scene` on the fast path (or the reference, where the path does not cover it).
 pub fn render_fast_with(scene: &Scene, options: &FastOptions) -> Result<FastFrame, ViewError> {
-    if let Some(why) = not_covered(scene) {
-        return Ok(FastFrame {
-            frame: render::render_cpu(scene)?,
-            path: FastPath::Reference(why),
-            counts: PacketCounts::default(),
-        });
-    }
+    let (f64_search, level) = match path_for(scene, options) {
+        FastPath::Packet { f64_search, level } => (f64_search, level),
+        path @ FastPath::Reference(_) => {
+            return Ok(FastFrame {
+                frame: render::render_cpu(scene)?,
+                path,
+                counts: PacketCounts::default(),
+            });
+        }
+    };
     let frustum = scene.frustum()?;
     let t0 = Instant::now();
     let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
@@ -211,12 +214,6 @@ pub fn render_fast_with(scene: &Scene, options: &FastOptions) -> Result<FastFram
         stage: "frustum_form",
         seconds: t0.elapsed().as_secs_f64(),
     }];
-    let f64_search = match options.precision {
-        Precision::F32 => false,
-        Precision::F64 => true,
-        Precision::Auto => false,
-    };
-    let level = options.level.unwrap_or_else(SimdLevel::detected);
     let (mut frame, counts) = render_rows(scene, &frustum, &form, f64_search, level);
     timings.append(&mut frame.timings);
     frame.timings = timings;

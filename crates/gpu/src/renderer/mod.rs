@@ -233,12 +233,14 @@ impl Renderer {
         rows.min(u64::from(height)) as u32
     }
 
-    /// The `View` and `Shading` uniforms of a frame of `scene` with form `form`.
+    /// The `View` and `Shading` uniforms of a frame of `scene` with form `form` that runs
+    /// `passes` (its [`Renderer::plan`]).
     pub(crate) fn uniforms(
         &self,
         scene: &Scene,
         frustum: &Frustum,
         form: &FrustumForm,
+        passes: &[Pass],
     ) -> (View, Shading) {
         let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
         let mut view = frame_view(scene, frustum, form.degree());
@@ -254,7 +256,7 @@ impl Renderer {
             as f32
             + view.singular_threshold * view.singular_epsilon;
         view.crease_cos = scene.effects.crease_cos as f32;
-        view.keep_coefficients = u32::from(graph::ray_coefficients_read(&self.plan(scene)));
+        view.keep_coefficients = u32::from(graph::ray_coefficients_read(passes));
         if scene.effects.fog {
             view.fog_density = scene.effects.fog_density as f32;
             let fog = scene.effects.fog_color.unwrap_or(scene.background);
@@ -273,9 +275,9 @@ impl Renderer {
         let background = shade::to_rgba8(scene.background);
         let mut frame = Frame::new(frustum.width, frustum.height, background);
         let degree = form.degree();
-        let (view, shading) = self.uniforms(scene, frustum, form);
         let passes = self.plan(scene);
-        let coefficients = graph::ray_coefficients_read(&passes);
+        let (view, shading) = self.uniforms(scene, frustum, form, &passes);
+        let coefficients = view.keep_coefficients != 0;
 
         self.scoped(|| {
             let t = Instant::now();

@@ -280,8 +280,13 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> Result<(), Failure> {
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
-                print!("{e}");
-                return Ok(());
+                // Not print!, which panics when `surfcast --help | head` closes the pipe.
+                return match e.print() {
+                    Err(io) if io.kind() != std::io::ErrorKind::BrokenPipe => {
+                        Err(Failure::Error(io.into()))
+                    }
+                    _ => Ok(()),
+                };
             }
             if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
                 eprint!("{e}");

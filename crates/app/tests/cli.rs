@@ -48,6 +48,23 @@ fn a_closed_output_pipe_is_not_a_failure() {
         status.success() && !err.contains("panicked"),
         "{status:?}: {err}"
     );
+    // The help goes through clap's printer, not our output: the pipe closed before the
+    // process starts, so that every write fails.
+    for args in [&["--help"][..], &["render", "--help"], &["--version"]] {
+        let (reader, writer) = std::io::pipe().expect("pipe");
+        drop(reader);
+        let o = surfcast_command()
+            .args(args)
+            .stdout(writer)
+            .output()
+            .expect("run");
+        let err = stderr(&o);
+        assert!(
+            o.status.success() && !err.contains("panicked"),
+            "{args:?}: {:?}: {err}",
+            o.status
+        );
+    }
 }
 
 #[test]

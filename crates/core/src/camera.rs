@@ -183,6 +183,72 @@ impl Frustum {
         self.eye + self.direction(u, v) * self.depth(w)
     }
 
+    /// The columns of image row `r` whose rays can be inside the clip region, `None` where no
+    /// ray of the row can be: every column whose [`clip_interval`](Self::clip_interval) is not
+    /// `None` lies in the range, and so does every column whose f32 interval (the GPU's,
+    /// `shaders/shared/clip_region.wgsl`) is not empty. The renderers work on these columns
+    /// only.
+    ///
+    /// On row r the ray direction is D(u) = A + u B, with A = fwd − tx right + s up,
+    /// s = (2v − 1) ty, and B = 2 tx right. The line e + t D(u) meets the sphere (c, R) where
+    ///
+    ///   q(u) = (D·oc)² − |D|² (|oc|² − R²) > 0,   oc = e − c,
+    ///
+    /// the discriminant the clip interval tests. f32 arithmetic changes it by a few ε32 S(u),
+    /// S(u) = (D·oc)² + |D|² (|oc|² + R²), inputs included, so the range is where
+    /// q + τ S ≥ 0 with τ = [`ROW_MARGIN`] (168 ε32). That is the quadratic
+    /// α u² + 2β u + γ ≥ 0 with
+    ///
+    ///   α = (1 + τ) b₁² − K c₂,  β = (1 + τ) a₁ b₁ − K b₂,  γ = (1 + τ) a₁² − K a₂,
+    ///   a₁ = A·oc, b₁ = B·oc, a₂ = A·A, b₂ = A·B, c₂ = B·B, K = |oc|² − R² − τ (|oc|² + R²).
+    ///
+    /// Where α < 0 it holds between its two roots, taken in columns and widened by two for
+    /// the rounding of the roots and of u; where α ≥ 0 (the eye inside the sphere or level
+    /// with it) the whole row is kept. A box is taken by its circumscribed sphere, which
+    /// holds it; without clipping every column is kept. The cut to the near and far planes
+    /// only shortens intervals, so the range ignores it.
+    pub fn row_columns(&self, r: u32) -> Option<std::ops::Range<u32>> {
+        let (centre, radius) = match self.shape {
+            ClipShape::Sphere => (self.clip.center, self.clip.radius),
+            ClipShape::Box { min, max } => ((min + max) * 0.5, (max - min).length() * 0.5),
+            ClipShape::None => return Some(0..self.width),
+        };
+        let tau = ROW_MARGIN;
+        let s = (2.0 * self.v_of_row(r) - 1.0) * self.ty;
+        let a = self.fwd + self.right * (-self.tx) + self.up * s;
+        let b = self.right * (2.0 * self.tx);
+        let oc = self.eye - centre;
+        let (oo, rr) = (oc.dot(oc), radius * radius);
+        let k = oo - rr - tau * (oo + rr);
+        let (a1, b1) = (a.dot(oc), b.dot(oc));
+        let (a2, b2, c2) = (a.dot(a), a.dot(b), b.dot(b));
+        let alpha = (1.0 + tau) * b1 * b1 - k * c2;
+        let beta = (1.0 + tau) * a1 * b1 - k * b2;
+        let gamma = (1.0 + tau) * a1 * a1 - k * a2;
+        let disc = beta * beta - alpha * gamma;
+        // NaN (from no finite input a frustum admits) keeps the row too.
+        if alpha >= 0.0 || alpha.is_nan() || disc.is_nan() {
+            return Some(0..self.width);
+        }
+        if disc < 0.0 {
+            return None;
+        }
+        // The cancellation-free form of the roots, as `sphere_span`.
+        let q = -(beta + beta.signum() * disc.sqrt());
+        let (u0, u1) = if q == 0.0 {
+            (0.0, 0.0)
+        } else {
+            (q / alpha, gamma / q)
+        };
+        let columns = f64::from(self.width - 1);
+        let first = (u0.min(u1) * columns).floor() - 2.0;
+        let last = (u0.max(u1) * columns).ceil() + 2.0;
+        if last < 0.0 || first > columns {
+            return None;
+        }
+        Some(first.max(0.0) as u32..last.min(columns) as u32 + 1)
+    }
+
     /// The w-interval [w0, w1] ⊂ [0, 1] where the ray of (u, v) is inside the clip region, or
     /// `None` when the ray misses it (or only touches it). Without clipping it is [0, 1].
     pub fn clip_interval(&self, u: f64, v: f64) -> Option<(f64, f64)> {
@@ -237,6 +303,10 @@ impl Frustum {
     }
 }
 
+/// τ of [`Frustum::row_columns`]: the slack, relative to the discriminant's scale, by which
+/// a row's columns include rays that rounding might bring inside the clip sphere.
+pub const ROW_MARGIN: f64 = 1e-5;
+
 /// The roots t0 < t1 of a t² + 2 half_b t + c (the line o + t d against a sphere: a = d·d,
 /// half_b = d·(o − centre), c = |o − centre|² − R²), or `None` without two; by the
 /// cancellation-free form of the roots.
@@ -273,6 +343,177 @@ mod tests {
             radius: 1.5,
         };
         Frustum::new(&camera, &clip, w, h).expect("valid view")
+    }
+
+    /// Whether pixel (p, r)'s interval is not empty in f32, computed as
+    /// `shaders/shared/clip_region.wgsl` computes it (each operation rounded to f32, none
+    /// fused): a stand-in for the GPU's arithmetic.
+    fn f32_inside(f: &Frustum, p: u32, r: u32) -> bool {
+        let v3 = |v: Vec3| [v.x as f32, v.y as f32, v.z as f32];
+        let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let (eye, fwd, right, up) = (v3(f.eye), v3(f.fwd), v3(f.right), v3(f.up));
+        let u = p as f32 / (f.width - 1) as f32;
+        let v = 1.0 - r as f32 / (f.height - 1) as f32;
+        let (s1, s2) = ((2.0 * u - 1.0) * f.tx as f32, (2.0 * v - 1.0) * f.ty as f32);
+        let d: [f32; 3] = std::array::from_fn(|i| fwd[i] + s1 * right[i] + s2 * up[i]);
+        let (z0, z1) = match f.shape {
+            ClipShape::Sphere => {
+                let centre = v3(f.clip.center);
+                let oc: [f32; 3] = std::array::from_fn(|i| eye[i] - centre[i]);
+                let a = dot(d, d);
+                let half_b = dot(d, oc);
+                let radius = f.clip.radius as f32;
+                let c = dot(oc, oc) - radius * radius;
+                let disc = half_b * half_b - a * c;
+                if disc <= 0.0 || a == 0.0 {
+                    return false;
+                }
+                let sq = disc.sqrt();
+                let q = -(half_b + half_b.signum() * sq);
+                let (z0, z1) = if q == 0.0 {
+                    (-sq / a, sq / a)
+                } else {
+                    (q / a, c / q)
+                };
+                (z0.min(z1), z0.max(z1))
+            }
+            ClipShape::Box { min, max } => {
+                let (lo, hi) = (v3(min), v3(max));
+                let (mut t0, mut t1) = (-3.4e38f32, 3.4e38f32);
+                for i in 0..3 {
+                    if d[i] == 0.0 {
+                        if eye[i] < lo[i] || eye[i] > hi[i] {
+                            return false;
+                        }
+                        continue;
+                    }
+                    let (a, b) = ((lo[i] - eye[i]) / d[i], (hi[i] - eye[i]) / d[i]);
+                    t0 = t0.max(a.min(b));
+                    t1 = t1.min(a.max(b));
+                }
+                if t0 >= t1 || t0.is_nan() || t1.is_nan() {
+                    return false;
+                }
+                (t0, t1)
+            }
+            ClipShape::None => return true,
+        };
+        let (near, span) = (f.z_near as f32, (f.z_far - f.z_near) as f32);
+        ((z0 - near) / span).max(0.0) < ((z1 - near) / span).min(1.0)
+    }
+
+    /// Views for the row-column tests: far and near eyes, the eye inside the sphere, tilted
+    /// and off-centre cameras, wide and narrow fields, boxes and no clipping (the gallery's
+    /// views: `clip_rows_equal_clip_interval` in `packet`).
+    fn views() -> Vec<(String, Frustum)> {
+        let mut views = Vec::new();
+        let view = |eye: Vec3, target: Vec3, up: Vec3, fov: f64, centre: Vec3, radius: f64| {
+            let camera = Camera {
+                eye,
+                target,
+                up,
+                fov_y_deg: fov,
+            };
+            let clip = ClipSphere {
+                center: centre,
+                radius,
+            };
+            Frustum::new(&camera, &clip, 97, 61).expect("valid view")
+        };
+        let (o, y) = (Vec3::ZERO, Vec3::new(0.0, 1.0, 0.0));
+        let cases = [
+            ("far", Vec3::new(0.0, 0.0, 5.0), o, y, 40.0, o, 1.5),
+            ("near", Vec3::new(0.3, -0.2, 1.9), o, y, 60.0, o, 1.5),
+            (
+                "inside",
+                Vec3::new(0.2, 0.1, 0.5),
+                Vec3::new(0.0, 0.0, -1.0),
+                y,
+                50.0,
+                o,
+                1.5,
+            ),
+            (
+                "level",
+                Vec3::new(0.0, 0.0, 1.6),
+                Vec3::new(1.0, 0.0, 1.6),
+                y,
+                90.0,
+                o,
+                1.5,
+            ),
+            (
+                "tilted",
+                Vec3::new(3.0, 2.0, -4.0),
+                Vec3::new(0.4, -0.3, 0.2),
+                Vec3::new(0.3, 1.0, 0.1),
+                25.0,
+                Vec3::new(0.5, -0.2, 0.1),
+                1.1,
+            ),
+            ("narrow", Vec3::new(0.0, 0.0, 30.0), o, y, 4.0, o, 1.0),
+            ("wide", Vec3::new(-2.0, 1.0, 2.5), o, y, 150.0, o, 1.0),
+        ];
+        for (name, eye, target, up, fov, centre, radius) in cases {
+            let f = view(eye, target, up, fov, centre, radius);
+            views.push((name.to_string(), f));
+            let mut boxed = f;
+            boxed.shape = ClipShape::Box {
+                min: centre + Vec3::new(-0.9, -0.4, -0.7) * radius * 0.5,
+                max: centre + Vec3::new(0.8, 0.5, 0.6) * radius * 0.5,
+            };
+            views.push((format!("{name} box"), boxed));
+            let mut none = f;
+            none.shape = ClipShape::None;
+            views.push((format!("{name} unclipped"), none));
+        }
+        views
+    }
+
+    /// Every ray with a clip interval, in f64 or in f32, lies in its row's columns; and on
+    /// clip spheres wholly in front of the eye, the columns exceed those rays by at most a
+    /// few.
+    #[test]
+    fn row_columns_hold_every_ray_inside_and_little_else() {
+        let (mut full_rows, mut exact_rows, mut checked) = (0, 0, 0);
+        for (name, f) in views() {
+            for r in 0..f.height {
+                let inside: Vec<u32> = (0..f.width)
+                    .filter(|&p| {
+                        f.clip_interval(f.u_of_column(p), f.v_of_row(r)).is_some()
+                            || f32_inside(&f, p, r)
+                    })
+                    .collect();
+                let columns = f.row_columns(r);
+                for &p in &inside {
+                    assert!(
+                        columns.as_ref().is_some_and(|c| c.contains(&p)),
+                        "{name}: row {r}, column {p} is inside but not in {columns:?}"
+                    );
+                }
+                // A sphere wholly in front of the eye has an ellipse for its outline, and a
+                // bounded run of columns on each row; one reaching behind the eye's plane
+                // makes rows whose lines meet it out to infinity, kept whole.
+                let in_front = (f.clip.center - f.eye).dot(f.fwd) > 1.01 * f.clip.radius;
+                if f.shape == ClipShape::Sphere && in_front {
+                    let len = columns.map_or(0, |c| c.len());
+                    let span = inside.last().map_or(0, |&l| (l - inside[0] + 1) as usize);
+                    if len == f.width as usize && span < len {
+                        full_rows += 1;
+                    }
+                    checked += 1;
+                    exact_rows += usize::from(len <= span + 6);
+                    // Rows next to the outline's top and bottom, where q + τ S ≥ 0 reaches
+                    // further than q > 0, most of all in narrow fields of view.
+                    let loose = span + 6 + f.width as usize / 8;
+                    assert!(len <= loose, "{name}: row {r}: {len} columns for {span}");
+                }
+            }
+        }
+        assert!(
+            full_rows == 0 && exact_rows >= checked * 9 / 10,
+            "{exact_rows} of {checked} rows within 6 columns, {full_rows} whole"
+        );
     }
 
     #[test]

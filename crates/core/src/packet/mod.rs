@@ -53,6 +53,7 @@ mod polish;
 pub mod search;
 mod shading;
 
+use std::ops::Range;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -338,6 +339,10 @@ fn render_rows(
     let bases = [&scene.front, &scene.back].map(|m: &Material| shade::srgb_to_linear(m.color));
 
     let wall = Instant::now();
+    // The columns each row's rays can meet the clip region in: no other pixel is worked on.
+    let row_columns: Vec<Option<Range<u32>>> = (0..frustum.height)
+        .map(|r| frustum.row_columns(r))
+        .collect();
     // Column pass, transposed: H_p[j][k] at (j n + k) W + p.
     let mut columns = vec![0.0; n * n * width];
     {
@@ -385,6 +390,11 @@ fn render_rows(
             }
             scratch.coeffs.clear();
             scratch.coeffs.resize(BAND * n * width, 0.0);
+            // The columns any row of the band can see the clip region in; the rest stay 0.
+            let band_columns = (r0..r0 + outs.len())
+                .filter_map(|r| row_columns[r].clone())
+                .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
+                .map_or(0..0, |c| c.start as usize..c.end as usize);
             dispatch(
                 level,
                 BandCoefficients {
@@ -392,6 +402,7 @@ fn render_rows(
                     basis: &basis[..n],
                     n,
                     width,
+                    span: band_columns,
                     out: &mut scratch.coeffs,
                 },
             );
@@ -411,6 +422,7 @@ fn render_rows(
                     &bases,
                     n,
                     r0 + i,
+                    row_columns[r0 + i].clone(),
                     i,
                     f64_search,
                     level,
@@ -473,6 +485,7 @@ fn render_row(
     bases: &[[f64; 3]; 2],
     n: usize,
     r: usize,
+    columns: Option<Range<u32>>,
     row_in_band: usize,
     f64_search: bool,
     level: SimdLevel,
@@ -497,7 +510,8 @@ fn render_row(
     // 2. Clip; a ray whose coefficients on [0, 1] share one sign misses; the others are
     // restricted to their clip interval in packets, and those still of one sign miss too;
     // the rest are queued.
-    clip_row(level, frustum, v, &mut scratch.intervals);
+    let columns = columns.map_or(0..0, |c| c.start as usize..c.end as usize);
+    clip_row(level, frustum, v, columns, &mut scratch.intervals);
     scratch.pixels.clear();
     scratch.queue.clear();
     scratch.tolerance.clear();
@@ -784,27 +798,45 @@ fn shade_hit(
 }
 
 /// Every pixel's clip interval [w0, w1] of row v, (NaN, NaN) where the ray misses the clip
-/// region: [`Frustum::clip_interval`] for each pixel, in lanes for the clip sphere (the same
-/// operations in the same order, none fused, so the same bits), one pixel at a time for the
-/// other shapes.
-fn clip_row(level: SimdLevel, frustum: &Frustum, v: f64, out: &mut Vec<(f64, f64)>) {
-    let width = frustum.width as usize;
+/// region: [`Frustum::clip_interval`] for each pixel of `columns` (the row's
+/// [`Frustum::row_columns`]: outside them every ray misses), in lanes for the clip sphere
+/// (the same operations in the same order, none fused, so the same bits), one pixel at a
+/// time for the other shapes.
+fn clip_row(
+    level: SimdLevel,
+    frustum: &Frustum,
+    v: f64,
+    columns: Range<usize>,
+    out: &mut Vec<(f64, f64)>,
+) {
     out.clear();
+    out.resize(frustum.width as usize, (f64::NAN, f64::NAN));
+    let first = columns.start;
+    let out = &mut out[columns];
     if frustum.shape == crate::camera::ClipShape::Sphere {
-        out.resize(width, (f64::NAN, f64::NAN));
-        dispatch(level, ClipSphereRow { frustum, v, out });
+        dispatch(
+            level,
+            ClipSphereRow {
+                frustum,
+                v,
+                first,
+                out,
+            },
+        );
         return;
     }
-    out.extend((0..width).map(|p| {
-        frustum
+    for (p, interval) in (first..).zip(out) {
+        *interval = frustum
             .clip_interval(frustum.u_of_column(p as u32), v)
-            .unwrap_or((f64::NAN, f64::NAN))
-    }));
+            .unwrap_or((f64::NAN, f64::NAN));
+    }
 }
 
 struct ClipSphereRow<'a> {
     frustum: &'a Frustum,
     v: f64,
+    /// The column of `out[0]`.
+    first: usize,
     out: &'a mut [(f64, f64)],
 }
 
@@ -819,7 +851,7 @@ impl LaneKernel for ClipSphereRow<'_> {
 #[inline(always)]
 fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
     let f = k.frustum;
-    let width = f.width as usize;
+    let width = k.out.len();
     let columns = f64::from(f.width - 1);
     let s2 = (2.0 * k.v - 1.0) * f.ty;
     let oc = f.eye - f.clip.center;
@@ -831,7 +863,7 @@ fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
         let mut w0 = [f64::NAN; L];
         let mut w1 = [f64::NAN; L];
         for l in 0..L {
-            let u = (p0 + l) as f64 / columns;
+            let u = (k.first + p0 + l) as f64 / columns;
             let s1 = (2.0 * u - 1.0) * f.tx;
             // D(u, v) = fwd + right s1 + up s2, as `Frustum::direction` adds it.
             let dx = f.fwd.x + f.right.x * s1 + f.up.x * s2;
@@ -880,6 +912,8 @@ struct BandCoefficients<'a> {
     basis: &'a [[f64; BAND]],
     n: usize,
     width: usize,
+    /// The pixels to compute (the band's clip region); the others' outputs are untouched.
+    span: Range<usize>,
     out: &'a mut [f64],
 }
 
@@ -889,12 +923,13 @@ impl LaneKernel for BandCoefficients<'_> {
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         const BLOCK: usize = 4;
         let (n, w) = (self.n, self.width);
+        let end = self.span.end;
         for k in 0..n {
-            let mut p = 0;
-            while p < w {
-                // A short last block computes on zeros past the row's end and stores only
+            let mut p = self.span.start;
+            while p < end {
+                // A short last block computes on zeros past the span's end and stores only
                 // its pixels.
-                let len = BLOCK.min(w - p);
+                let len = BLOCK.min(end - p);
                 let mut acc = [[0.0f64; BLOCK]; BAND];
                 for (j, b) in self.basis.iter().enumerate() {
                     let at = (j * n + k) * w + p;
@@ -1501,19 +1536,27 @@ mod tests {
     /// The lanes' clip intervals are the scalar ones, bit for bit, at every level.
     #[test]
     fn clip_rows_equal_clip_interval() {
-        for name in ["sphere", "barth_sextic", "zitrus", "dingdong_unclipped"] {
+        let names = crate::gallery::names().chain(["dingdong_unclipped"]);
+        for name in names {
             let scene = small(name, 37);
             let fr = scene.frustum().expect("view");
             for level in SimdLevel::available() {
                 let mut row = Vec::new();
                 for r in 0..fr.height {
                     let v = fr.v_of_row(r);
-                    clip_row(level, &fr, v, &mut row);
-                    for p in 0..fr.width {
-                        let expected = fr.clip_interval(fr.u_of_column(p), v);
-                        let got = row[p as usize];
-                        let got = (!got.0.is_nan()).then_some(got);
-                        assert_eq!(got, expected, "{name} {level:?} ({p}, {r})");
+                    // Over the whole row, and over the row's columns as the frame clips it
+                    // (outside them every ray must miss).
+                    let columns = fr
+                        .row_columns(r)
+                        .map_or(0..0, |c| c.start as usize..c.end as usize);
+                    for span in [0..fr.width as usize, columns] {
+                        clip_row(level, &fr, v, span.clone(), &mut row);
+                        for p in 0..fr.width {
+                            let expected = fr.clip_interval(fr.u_of_column(p), v);
+                            let got = row[p as usize];
+                            let got = (!got.0.is_nan()).then_some(got);
+                            assert_eq!(got, expected, "{name} {level:?} ({p}, {r}) of {span:?}");
+                        }
                     }
                 }
             }

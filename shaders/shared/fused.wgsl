@@ -1,41 +1,49 @@
 // Fused pass (RendererOptions::fused_roots): the ray coefficients, the clip restriction and
 // the search (`search(ray, d)`, from the finder's file the kernel is compiled with) of one pixel in
 // one invocation, the ray polynomial kept in the invocation instead of crossing the coefficient
-// buffer three times, over the rays `ray_list.wgsl` found a non-empty interval for. With that
-// pass it writes what the three passes write and later passes read (the interval, the root
-// record, and the restricted coefficients where a later pass reads them,
-// `view.keep_coefficients`) with the same arithmetic. Twins: those of ray_coefficients.wgsl,
-// clip.wgsl and the finder's roots kernel (a test compares the frames).
+// buffer three times, over the rays of each row's columns that can meet the clip region
+// (shared/ray_spans.wgsl). It writes what the three passes write and later passes read (the
+// interval, the root record, and the restricted coefficients where a later pass reads them,
+// `view.keep_coefficients`) with the same arithmetic; the renderer clears the tile's intervals
+// and records before it, the empty ones of every other pixel. Twins: those of
+// ray_coefficients.wgsl, clip.wgsl and the finder's roots kernel (a test compares the frames).
 
 #import shared/layout.wgsl
 #import shared/bernstein.wgsl
 #import shared/pixel_coefficients.wgsl
+#import shared/pixel_interval.wgsl
+#import shared/ray_spans.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read> columns: array<f32>;
 @group(0) @binding(2) var<storage, read> row_basis: array<f32>;
-// The rays with a non-empty interval (`ray_list.wgsl`, which wrote every interval and the
-// records of the rays outside): this pass runs on them only.
-@group(0) @binding(3) var<storage, read> rays: PixelList;
+// The rays that can meet the clip region, by row: this pass runs on them only.
+@group(0) @binding(3) var<storage, read> spans: array<u32>;
 @group(0) @binding(4) var<storage, read_write> coefficients: array<f32>;
-@group(0) @binding(5) var<storage, read> intervals: array<vec2<f32>>;
+@group(0) @binding(5) var<storage, read_write> intervals: array<vec2<f32>>;
 @group(0) @binding(6) var<storage, read_write> roots: array<RootOut>;
 // The tile's hits, appended here (in place of `hit_list.wgsl`'s pass over every pixel).
 @group(0) @binding(7) var<storage, read_write> hits: PixelListOut;
+@group(0) @binding(8) var<storage, read> tile_ranges: array<vec2<f32>>;
 
 @compute @workgroup_size(64, 1, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let i = list_index(id, groups);
-    if i >= rays.count {
+    if i >= spans[view.tile_rows] {
         return;
     }
-    let pixel = rays.pixels[i];
-    let xy = pixel_id(view, pixel);
+    let xy = span_pixel(i);
     let p = xy.x;
     let tile_row = xy.y;
+    let pixel = tile_row * view.width + p;
+    let interval = pixel_interval(vec3<u32>(p, tile_row, 0u));
+    intervals[pixel] = interval;
+    // Outside the clip region: the cleared record is this ray's.
+    if !(interval.x < interval.y) {
+        return;
+    }
     let d = degree_of(view);
     let n = d + 1u;
-    let interval = intervals[pixel];
     let a = interval.x;
     let b = interval.y;
     if d == 0u {

@@ -74,13 +74,8 @@ fn changes_rerun_only_the_passes_after_them() {
     let renderer = Renderer::new(&ctx, RendererOptions::gpu_only()).expect("shaders compile");
     // The kernels' default search runs coefficients, clip and roots as one pass.
     assert!(renderer.options().fused_roots);
-    // The fused pass runs over the ray list, the polish and the shading over the hit list.
-    let mut geometry = vec![
-        "column_coefficients",
-        "ray_list",
-        "coefficients_clip_roots",
-        "hits",
-    ];
+    // The fused pass runs over the rows' spans, the polish and the shading over the hit list.
+    let mut geometry = vec!["column_coefficients", "coefficients_clip_roots", "hits"];
     if renderer.polishes() {
         geometry.push("polish");
     }
@@ -165,7 +160,7 @@ fn changes_rerun_only_the_passes_after_them() {
             vec![],
         ),
         // The fused pass stores the ray coefficients only for transparency and singular
-        // points: without them it runs again (not the ray list before it), and so does
+        // points: without them it runs again (not the column pass before it), and so does
         // everything after it.
         (
             "transparency and singular points off",
@@ -174,7 +169,7 @@ fn changes_rerun_only_the_passes_after_them() {
                 d.effects.singularities = Some(false);
             }),
             [
-                &geometry[2..],
+                &geometry[1..],
                 &["shadows", "shade", "fog", "edges", "antialias"],
             ]
             .concat(),
@@ -183,7 +178,7 @@ fn changes_rerun_only_the_passes_after_them() {
             "transparency on again",
             Box::new(|d| d.effects.singularities = Some(false)),
             [
-                &geometry[2..],
+                &geometry[1..],
                 &["shadows"],
                 &shading[..],
                 &["fog", "edges", "antialias"],

@@ -45,10 +45,10 @@ pub enum Resource {
     EdgeList,
     EdgeDispatch,
     BlendedEdges,
-    /// The tile's rays with a non-empty search interval, as a `PixelList` (shared/layout.wgsl).
-    RayList,
-    /// The workgroup counts of the fused pass over the ray list.
-    RayDispatch,
+    /// The tile's rays that can meet the clip region, by row (written by the renderer from
+    /// `Frustum::row_columns`; `shared/fused.wgsl` has the layout): the fused pass runs on
+    /// them only.
+    RaySpans,
     /// The tile's hits, as a `PixelList`.
     HitList,
     /// The workgroup counts of the passes over the hit list.
@@ -89,8 +89,7 @@ impl fmt::Display for Resource {
             Resource::EdgeList => "edge_list",
             Resource::EdgeDispatch => "edge_dispatch",
             Resource::BlendedEdges => "blended_edges",
-            Resource::RayList => "ray_list",
-            Resource::RayDispatch => "ray_dispatch",
+            Resource::RaySpans => "ray_spans",
             Resource::HitList => "hit_list",
             Resource::HitDispatch => "hit_dispatch",
             Resource::ShadowBasis => "shadow_basis",
@@ -169,7 +168,7 @@ impl Pass {
 
 /// Whether `kernel` appends to the list `list` (edges, rays, hits) by its atomic count.
 pub(crate) fn appends_to(kernel: Kernel, list: Resource) -> bool {
-    matches!(list, R::EdgeCount | R::RayList | R::HitList) && updates(kernel, list)
+    matches!(list, R::EdgeCount | R::HitList) && updates(kernel, list)
 }
 
 /// Read-write bindings that a kernel also reads (updates in place) rather than only writes.
@@ -183,7 +182,6 @@ fn updates(kernel: Kernel, r: Resource) -> bool {
             | (Kernel::EdgeDetect, R::EdgeCount)
             | (Kernel::HitList, R::HitList)
             | (Kernel::Search(SearchRole::Fused, _), R::HitList)
-            | (Kernel::RayList, R::RayList)
             | (Kernel::IterationStats, R::IterationStats)
             | (Kernel::AntialiasResolve, R::Image)
     )
@@ -202,7 +200,7 @@ pub fn plan(scene: &Scene, polish: bool, cull: bool) -> Vec<Pass> {
 
 /// [`plan`], with the searches of `finder` (in place of the scene's: see
 /// `RendererOptions::default_finder`) and `fused`: the ray coefficients, clip and roots
-/// passes as one kernel over the ray list, which appends the hits itself
+/// passes as one kernel over the rows' spans, which appends the hits itself
 /// (`RendererOptions::fused_roots`).
 pub fn plan_shaped(
     scene: &Scene,
@@ -264,16 +262,10 @@ pub fn plan_shaped(
     ];
     if fused {
         passes.truncate(1);
-        for kernel in [Kernel::RayList, Kernel::RayArgs] {
-            passes.push(Pass::new(
-                kernel,
-                "the fused pass searches the rays that meet the clip region only",
-                geometry.clone(),
-            ));
-        }
         passes.push(Pass::new(
             Kernel::fused(finder),
-            "ray coefficients, clip and the roots in one kernel",
+            "ray coefficients, clip and the roots in one kernel, on the columns of each row \
+             whose rays can meet the clip region",
             geometry.clone(),
         ));
     }

@@ -271,7 +271,99 @@ impl Shading {
     }
 }
 
+/// The span table of `shaders/shared/ray_spans.wgsl` for a tile whose rows have the columns
+/// `rows` (each row's [`Frustum::row_columns`]): per row r the rays on the rows above it
+/// (then all of them), per row its first column, and per workgroup of 64 rays the row of its
+/// first. Returns the rays' count.
+pub fn ray_spans(rows: &[Option<std::ops::Range<u32>>], out: &mut Vec<u32>) -> u32 {
+    let r = rows.len();
+    out.clear();
+    let mut total = 0u32;
+    for columns in rows {
+        out.push(total);
+        total += columns.as_ref().map_or(0, |c| c.len() as u32);
+    }
+    out.push(total);
+    out.extend(rows.iter().map(|c| c.as_ref().map_or(0, |c| c.start)));
+    // Workgroup g starts at ray 64 g: the row whose rays hold it.
+    let mut row = 0;
+    for g in 0..total.div_ceil(64) {
+        while out[row + 1] <= 64 * g {
+            row += 1;
+        }
+        out.push(row as u32);
+    }
+    debug_assert_eq!(out.len(), 2 * r + 1 + total.div_ceil(64) as usize);
+    total
+}
+
+/// The workgroup counts of 64 invocations for `count` items, as `list_dispatch` in
+/// `shaders/shared/list_args.wgsl` writes them for an indirect dispatch: split into rows when
+/// one row of workgroups would exceed 65535 (item i of a kernel is `list_index`).
+pub fn list_dispatch(count: u32) -> (u32, u32) {
+    let groups = count.div_ceil(64);
+    let rows = groups.div_ceil(65535).max(1);
+    (groups.div_ceil(rows), rows)
+}
+
 /// Packs RGBA8 into one u32, red in the lowest byte (the order the shading kernel writes).
 pub fn pack_rgba8(c: [u8; 4]) -> u32 {
     u32::from_le_bytes(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `span_pixel` of `shaders/shared/ray_spans.wgsl`, step for step.
+    fn span_pixel(spans: &[u32], rows: usize, i: u32) -> (u32, u32) {
+        let mut r = spans[2 * rows + 1 + (i / 64) as usize] as usize;
+        while spans[r + 1] <= i {
+            r += 1;
+        }
+        (spans[rows + 1 + r] + (i - spans[r]), r as u32)
+    }
+
+    /// The kernel's walk over the table visits every column of every row's range once, row
+    /// by row, and nothing else: rows without columns, rows shorter and longer than a
+    /// workgroup, a workgroup ending on a row's end, an empty tile.
+    #[test]
+    fn ray_spans_enumerate_the_rows_columns() {
+        let tiles: Vec<Vec<Option<std::ops::Range<u32>>>> = vec![
+            vec![
+                None,
+                Some(3..9),
+                None,
+                Some(0..200),
+                Some(5..6),
+                None,
+                Some(10..74),
+            ],
+            vec![Some(0..64), Some(0..64), Some(7..71)],
+            (0..50)
+                .map(|r| (r % 3 != 0).then(|| r..r + 2 * r))
+                .collect(),
+            vec![None, None],
+        ];
+        let mut spans = Vec::new();
+        for rows in tiles {
+            let total = ray_spans(&rows, &mut spans);
+            let expected: Vec<(u32, u32)> = rows
+                .iter()
+                .enumerate()
+                .flat_map(|(r, c)| c.clone().into_iter().flatten().map(move |p| (p, r as u32)))
+                .collect();
+            assert_eq!(total as usize, expected.len());
+            let walked: Vec<(u32, u32)> = (0..total)
+                .map(|i| span_pixel(&spans, rows.len(), i))
+                .collect();
+            assert_eq!(walked, expected, "{rows:?}");
+            let (x, y) = list_dispatch(total);
+            assert!(u64::from(x) * u64::from(y) * 64 >= u64::from(total) && x <= 65535);
+        }
+        // Past 65535 workgroups the dispatch takes rows, as list_args.wgsl's does.
+        assert_eq!(list_dispatch(64 * 65535), (65535, 1));
+        assert_eq!(list_dispatch(64 * 65535 + 1), (32768, 2));
+        assert_eq!(list_dispatch(0), (0, 1));
+    }
 }

@@ -35,7 +35,7 @@ pub mod testing;
 pub use context::{AutoBackend, Context, auto_backend, check_backend_env, is_hardware};
 pub use present::{TEXTURE_WIDTH_ALIGNMENT, TextureFrame};
 #[cfg(feature = "testing")]
-pub use renderer::RayListOutput;
+pub use renderer::FusedOutput;
 pub use renderer::{F32_TOLERANCE_FLOOR, Renderer, RendererOptions, ShadeOutput};
 pub use reuse::FrameCache;
 pub use shaders::ConstantSpace;

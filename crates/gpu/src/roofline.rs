@@ -129,10 +129,12 @@ pub fn pass_bytes(pass: &str, frame: &Frame, degree: usize, terms: usize) -> Opt
         "ray_coefficients" => Some(pixels * 4.0 * (n * n + 2.0 * n)),
         "clip" => Some(pixels * 8.0 + searched * 8.0 * n),
         "roots" => Some(pixels * 24.0 + searched * 4.0 * n),
-        // Over the ray list: per listed ray its list entry and interval in, its record out,
-        // the column data and the row basis in (the coefficients are written only for
-        // transparency and singular points, which the roofline's scenes do not have).
-        "coefficients_clip_roots" => Some(searched * (28.0 + 4.0 * (n * n + n))),
+        // Over the rows' spans: per searched ray three words of the span table and its
+        // tile's w-range in, its interval and record out, the column data and the row basis
+        // in (the coefficients are written only for transparency and singular points, which
+        // the roofline's scenes do not have; the few span pixels outside the clip region are
+        // not counted).
+        "coefficients_clip_roots" => Some(searched * (44.0 + 4.0 * (n * n + n))),
         "shade" => Some(pixels * 16.0 + hits * (16.0 * terms as f64 + 24.0)),
         _ => None,
     }

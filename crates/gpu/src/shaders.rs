@@ -25,8 +25,11 @@ pub enum Dispatch {
     ScreenTiles,
     /// One invocation (the antialiasing dispatch sizes).
     Single,
+    /// One invocation per ray of the tile's [`Resource::RaySpans`], in workgroups of 64
+    /// (sized on the host, which wrote the spans: `layout::list_dispatch`).
+    RaySpans,
     /// Sized on the GPU from a count: the workgroups of 64 that `edge_args.wgsl` (the edges),
-    /// `ray_args.wgsl` (the rays) or `hit_args.wgsl` (the hits) writes into the named buffer.
+    /// or `hit_args.wgsl` (the hits) writes into the named buffer.
     Indirect(Resource),
 }
 
@@ -109,18 +112,19 @@ const FUSED_BINDINGS: &[(Resource, Access)] = &[
     (R::View, Uniform),
     (R::Columns, Read),
     (R::RowBasis, Read),
-    (R::RayList, Read),
+    (R::RaySpans, Read),
     (R::RayCoefficients, ReadWrite),
-    (R::ClipIntervals, Read),
+    (R::ClipIntervals, ReadWrite),
     (R::Roots, ReadWrite),
     (R::HitList, ReadWrite),
+    (R::TileRanges, Read),
 ];
 
 /// Every kernel with a file of its own, in the order of [`Kernel::ALL`]: with [`SEARCHES`] the
 /// one table of what a kernel is (file, pass, bindings, dispatch). The renderer's pipelines,
 /// layouts, bind groups and dispatch sizes and the frame graph's reads and writes all come
 /// from it.
-pub const KERNELS: [(Kernel, KernelInfo); 19] = [
+pub const KERNELS: [(Kernel, KernelInfo); 17] = [
     (
         Kernel::ColumnCoefficients,
         KernelInfo {
@@ -175,30 +179,6 @@ pub const KERNELS: [(Kernel, KernelInfo); 19] = [
                 (R::TileRanges, Read),
             ],
             dispatch: Dispatch::Pixels,
-        },
-    ),
-    (
-        Kernel::RayList,
-        KernelInfo {
-            file: "ray_list.wgsl",
-            pass: "ray_list",
-            bindings: &[
-                (R::View, Uniform),
-                (R::TileRanges, Read),
-                (R::ClipIntervals, ReadWrite),
-                (R::Roots, ReadWrite),
-                (R::RayList, ReadWrite),
-            ],
-            dispatch: Dispatch::Pixels,
-        },
-    ),
-    (
-        Kernel::RayArgs,
-        KernelInfo {
-            file: "ray_args.wgsl",
-            pass: "ray_list",
-            bindings: &[(R::RayList, Read), (R::RayDispatch, ReadWrite)],
-            dispatch: Dispatch::Single,
         },
     ),
     (
@@ -431,7 +411,7 @@ pub const SEARCHES: [(SearchRole, KernelInfo); 4] = [
             file: "shared/fused.wgsl",
             pass: "coefficients_clip_roots",
             bindings: FUSED_BINDINGS,
-            dispatch: Dispatch::Indirect(R::RayDispatch),
+            dispatch: Dispatch::RaySpans,
         },
     ),
 ];
@@ -445,10 +425,6 @@ pub enum Kernel {
     TileBounds,
     RayCoefficients,
     Clip,
-    /// Ray compaction for the fused pass: each ray's interval, the list of the rays with a
-    /// non-empty one, and its indirect dispatch sizes.
-    RayList,
-    RayArgs,
     /// Needs `SHADER_F64`; over the hit list.
     Polish,
     /// Hit compaction: the list of the tile's hits, and its indirect dispatch sizes, for the
@@ -481,8 +457,8 @@ pub enum Kernel {
 
 impl Kernel {
     /// Every kernel: those of [`KERNELS`], then every role's search with every finder.
-    pub const ALL: [Kernel; 35] = {
-        let mut all = [Kernel::ColumnCoefficients; 35];
+    pub const ALL: [Kernel; 33] = {
+        let mut all = [Kernel::ColumnCoefficients; 33];
         let mut i = 0;
         while i < KERNELS.len() {
             all[i] = KERNELS[i].0;

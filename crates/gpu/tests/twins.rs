@@ -135,10 +135,12 @@ fn clip_matches_the_cpu_twin() {
     );
 }
 
-/// The lists the passes that work on some pixels run over: the ray list holds each pixel
-/// whose search interval is not empty exactly once, with the clip pass's intervals bit for bit
-/// and the empty record written for every other pixel; the hit list holds each hit exactly
-/// once and nothing else (searched misses and unsearched pixels included in the input).
+/// The pixels the passes that work on some pixels run on: the fused pass, over each row's
+/// columns that can meet the clip region, writes every pixel's interval (the clip pass's bit
+/// for bit where it is not empty, an empty one elsewhere) and record (searched inside, the
+/// empty record outside, whatever stale values the buffers held), and lists exactly its
+/// hits; the hit list pass lists each hit exactly once and nothing else (searched misses and
+/// unsearched pixels included in the input).
 #[test]
 fn lists_hold_exactly_the_pixels_their_passes_need() {
     let Some(r) = renderer("lists_hold_exactly_the_pixels_their_passes_need") else {
@@ -154,29 +156,45 @@ fn lists_hold_exactly_the_pixels_their_passes_need() {
         status: STATUS_SEARCHED | STATUS_HIT | STATUS_CONVERGED,
         _pad: 0,
     };
-    let out = r.ray_list(&s, &fr, &form, stale).expect("gpu pass");
-    let (intervals, records, mut listed) = (out.intervals, out.records, out.listed);
+    let out = r
+        .fused_roots(&s, &fr, &form, (stale, [0.25, 0.5]))
+        .expect("gpu pass");
+    let (intervals, records, mut listed) = (out.intervals, out.records, out.hits);
     let bits = |i: &[f32; 2]| [i[0].to_bits(), i[1].to_bits()];
+    let empty = |i: &[f32; 2]| i[0].partial_cmp(&i[1]) != Some(std::cmp::Ordering::Less);
     for (q, (ours, clip)) in intervals.iter().zip(&clip_intervals).enumerate() {
-        assert_eq!(bits(ours), bits(clip), "pixel {q}: interval");
+        if empty(clip) {
+            assert!(
+                empty(ours),
+                "pixel {q}: {ours:?} where the clip pass has none"
+            );
+        } else {
+            assert_eq!(bits(ours), bits(clip), "pixel {q}: interval");
+        }
     }
-    listed.sort_unstable();
     let inside: Vec<u32> = (0..intervals.len() as u32)
-        .filter(|&q| intervals[q as usize][0] < intervals[q as usize][1])
+        .filter(|&q| !empty(&intervals[q as usize]))
         .collect();
-    assert_eq!(listed, inside, "the ray list");
     assert!(
         !inside.is_empty() && inside.len() < intervals.len(),
         "the view must have rays inside and outside the clip sphere"
     );
     for (q, record) in records.iter().enumerate() {
-        let expected = if inside.binary_search(&(q as u32)).is_ok() {
-            stale
+        if inside.binary_search(&(q as u32)).is_ok() {
+            assert!(
+                record.status & STATUS_SEARCHED != 0,
+                "pixel {q}: {record:?}"
+            );
         } else {
-            RootOut::default()
-        };
-        assert_eq!(*record, expected, "pixel {q}: record");
+            assert_eq!(*record, RootOut::default(), "pixel {q}: record");
+        }
     }
+    listed.sort_unstable();
+    let hits: Vec<u32> = (0..records.len() as u32)
+        .filter(|&q| records[q as usize].status & STATUS_HIT != 0)
+        .collect();
+    assert!(!hits.is_empty(), "the view must have hits");
+    assert_eq!(listed, hits, "the fused pass's hit list");
 
     let roots: Vec<RootOut> = (0..intervals.len())
         .map(|q| RootOut {

@@ -55,8 +55,11 @@ pub(crate) struct Buffers {
     pub(super) edge_list: wgpu::Buffer,
     pub(super) blended: wgpu::Buffer,
     pub(super) edge_args: wgpu::Buffer,
-    pub(super) ray_list: wgpu::Buffer,
-    pub(super) ray_args: wgpu::Buffer,
+    /// `shaders/shared/ray_spans.wgsl`'s table, written for each tile the fused pass runs on.
+    pub(super) ray_spans: wgpu::Buffer,
+    /// Each image row's columns whose rays can meet the clip region (`Frustum::row_columns`),
+    /// which the tiles' span tables hold.
+    pub(super) row_columns: Vec<Option<std::ops::Range<u32>>>,
     pub(super) hit_list: wgpu::Buffer,
     pub(super) hit_args: wgpu::Buffer,
     pub(super) shadow_basis: wgpu::Buffer,
@@ -97,8 +100,7 @@ impl Buffers {
             Resource::EdgeList => &self.edge_list,
             Resource::EdgeDispatch => &self.edge_args,
             Resource::BlendedEdges => &self.blended,
-            Resource::RayList => &self.ray_list,
-            Resource::RayDispatch => &self.ray_args,
+            Resource::RaySpans => &self.ray_spans,
             Resource::HitList => &self.hit_list,
             Resource::HitDispatch => &self.hit_args,
             Resource::ShadowBasis => &self.shadow_basis,
@@ -279,8 +281,12 @@ impl Renderer {
         } else {
             Vec::new()
         };
+        let row_columns: Vec<Option<std::ops::Range<u32>>> = (0..frustum.height)
+            .map(|r| frustum.row_columns(r))
+            .collect();
         if let Some(mut old) = spare.filter(|old| old.sizes == sizes) {
             old.exponents = exponents;
+            old.row_columns = row_columns;
             let queue = &self.context.queue;
             let write =
                 |buffer: &wgpu::Buffer, bytes: Vec<u8>| queue.write_buffer(buffer, 0, &bytes);
@@ -358,9 +364,12 @@ impl Renderer {
             // The full range for every tile, unless the tile bounds pass overwrites it.
             tile_ranges: self.init("tile w-ranges", &tile_ranges, STORAGE),
             edge_args: self.indirect_args("edge dispatch"),
-            // The count, then the pixels.
-            ray_list: self.storage("ray list", 4 + 4 * pixels),
-            ray_args: self.indirect_args("ray dispatch"),
+            ray_spans: self.init(
+                "ray spans",
+                &vec![0u32; 2 * tile_rows as usize + 1 + pixels.div_ceil(64) as usize],
+                STORAGE,
+            ),
+            row_columns,
             hit_list: self.storage("hit list", 4 + 4 * pixels),
             hit_args: self.indirect_args("hit dispatch"),
         }

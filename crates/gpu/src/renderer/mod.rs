@@ -41,7 +41,7 @@ use buffers::bytes_per_pixel;
 pub(crate) use buffers::{Buffers, PassTimes};
 pub use options::{RendererOptions, ShadeOutput};
 #[cfg(feature = "testing")]
-pub use single_pass::RayListOutput;
+pub use single_pass::FusedOutput;
 
 /// The GPU works in f32: tolerances below this (in w) are raised to it. It is 8 ulps of f32
 /// at 1, the top of the w range; below it successive estimates can no longer be told apart

@@ -15,6 +15,8 @@ impl Renderer {
         match kernel.info().dispatch {
             Dispatch::Columns => ((n * n).div_ceil(gx), view.width),
             Dispatch::Single | Dispatch::Indirect(_) => (1, 1),
+            // Sized by `run`, which writes the tile's spans.
+            Dispatch::RaySpans => (0, 0),
             Dispatch::ScreenTiles => {
                 let tile = surfcast_core::cull::TILE;
                 let last = view.row_offset + view.tile_rows - 1;
@@ -42,11 +44,12 @@ impl Renderer {
         ctx.queue
             .write_buffer(&buffers.view, 0, bytemuck::bytes_of(view));
         // A list starts empty in the batch whose kernel appends to it (its count first).
-        for list in [Resource::EdgeCount, Resource::RayList, Resource::HitList] {
+        for list in [Resource::EdgeCount, Resource::HitList] {
             if kernels.iter().any(|&k| graph::appends_to(k, list)) {
                 ctx.queue.write_buffer(buffers.get(list), 0, &[0; 4]);
             }
         }
+        let rays = self.write_ray_spans(kernels, buffers, view);
         if kernels.contains(&Kernel::IterationStats) {
             ctx.queue
                 .write_buffer(&buffers.iteration_stats, 0, &[0; 24]);
@@ -71,6 +74,10 @@ impl Renderer {
             match kernel.info().dispatch {
                 // Sized by a count on the GPU: the work grows with the edges or hits only.
                 Dispatch::Indirect(args) => pass.dispatch_workgroups_indirect(buffers.get(args), 0),
+                Dispatch::RaySpans => {
+                    let (x, y) = layout::list_dispatch(rays);
+                    pass.dispatch_workgroups(x, y, 1);
+                }
                 _ => {
                     let (x, y) = self.workgroups(kernel, view, degree);
                     pass.dispatch_workgroups(x, y, 1);
@@ -121,6 +128,35 @@ impl Renderer {
             }
         }
         Ok(())
+    }
+
+    /// For a batch with a kernel over the tile's ray spans: writes the tile's span table and
+    /// clears its intervals and root records (the empty ones, which every pixel outside the
+    /// spans keeps); returns how many rays the spans hold (0 for other batches).
+    fn write_ray_spans(&self, kernels: &[Kernel], buffers: &Buffers, view: &View) -> u32 {
+        if !kernels
+            .iter()
+            .any(|k| k.info().dispatch == Dispatch::RaySpans)
+        {
+            return 0;
+        }
+        let ctx = &self.context;
+        let first = view.row_offset as usize;
+        let rows = &buffers.row_columns[first..first + view.tile_rows as usize];
+        let mut table = Vec::new();
+        let rays = layout::ray_spans(rows, &mut table);
+        ctx.queue
+            .write_buffer(&buffers.ray_spans, 0, bytemuck::cast_slice(&table));
+        let pixels = u64::from(view.width) * u64::from(view.tile_rows);
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("clear intervals and records"),
+            });
+        encoder.clear_buffer(&buffers.intervals, 0, Some(8 * pixels));
+        encoder.clear_buffer(&buffers.roots, 0, Some(16 * pixels));
+        ctx.queue.submit([encoder.finish()]);
+        rays
     }
 
     pub(crate) fn wait(&self, index: Option<wgpu::SubmissionIndex>) -> Result<(), GpuError> {

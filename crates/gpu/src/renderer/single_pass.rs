@@ -92,29 +92,35 @@ impl Renderer {
         )
     }
 
-    /// The ray list pass over root records that all start as `stale`: each pixel's search
-    /// interval, the records after it (the empty record for rays outside, `stale` still for
-    /// the rays it lists, which the fused pass then writes) and the pixels it lists, in list
-    /// order.
-    pub fn ray_list(
+    /// The column pass and the fused pass (of the renderer's default finder) over intervals
+    /// and root records that all start as `stale`: each pixel's interval and record after
+    /// it, and the hits it listed, in list order.
+    pub fn fused_roots(
         &self,
         scene: &Scene,
         frustum: &Frustum,
         form: &FrustumForm,
-        stale: RootOut,
-    ) -> Result<RayListOutput, GpuError> {
+        stale: (RootOut, [f32; 2]),
+    ) -> Result<FusedOutput, GpuError> {
         let n = pixels(frustum);
-        let records = vec![stale; n];
+        let records = vec![stale.0; n];
+        let intervals = vec![stale.1; n];
         self.single_pass(
             (scene, frustum, form),
             frame_view(scene, frustum, form.degree()),
-            &[(Resource::Roots, bytemuck::cast_slice(&records))],
-            &[Kernel::RayList],
+            &[
+                (Resource::Roots, bytemuck::cast_slice(&records)),
+                (Resource::ClipIntervals, bytemuck::cast_slice(&intervals)),
+            ],
+            &[
+                Kernel::ColumnCoefficients,
+                Kernel::fused(self.options.default_finder),
+            ],
             |b| {
-                Ok(RayListOutput {
+                Ok(FusedOutput {
                     intervals: self.read(&b.intervals, n)?,
                     records: self.read(&b.roots, n)?,
-                    listed: self.listed(&b.ray_list, n)?,
+                    hits: self.listed(&b.hit_list, n)?,
                 })
             },
         )
@@ -261,15 +267,15 @@ impl Renderer {
     }
 }
 
-/// What [`Renderer::ray_list`] returns.
+/// What [`Renderer::fused_roots`] returns.
 #[derive(Debug)]
-pub struct RayListOutput {
+pub struct FusedOutput {
     /// Each pixel's search interval.
     pub intervals: Vec<[f32; 2]>,
     /// The root records after the pass.
     pub records: Vec<RootOut>,
-    /// The pixels listed, in list order.
-    pub listed: Vec<u32>,
+    /// The hits listed, in list order.
+    pub hits: Vec<u32>,
 }
 
 fn pixels(frustum: &Frustum) -> usize {

@@ -59,6 +59,12 @@ impl Renderer {
                       timestamps: Option<(&wgpu::QuerySet, u32)>| {
             let pipeline = self.pipeline(kernel, degree, &buffers.exponents);
             let group = self.bind_group(kernel, buffers);
+            if kernel.info().dispatch == Dispatch::RaySpans {
+                // The empty interval and record, which every pixel outside the spans keeps.
+                let pixels = u64::from(view.width) * u64::from(view.tile_rows);
+                encoder.clear_buffer(&buffers.intervals, 0, Some(8 * pixels));
+                encoder.clear_buffer(&buffers.roots, 0, Some(16 * pixels));
+            }
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some(kernel.pass()),
                 timestamp_writes: timestamps.map(|(query_set, i)| {
@@ -130,9 +136,8 @@ impl Renderer {
         Ok(())
     }
 
-    /// For a batch with a kernel over the tile's ray spans: writes the tile's span table and
-    /// clears its intervals and root records (the empty ones, which every pixel outside the
-    /// spans keeps); returns how many rays the spans hold (0 for other batches).
+    /// For a batch with a kernel over the tile's ray spans: writes the tile's span table;
+    /// returns how many rays the spans hold (0 for other batches).
     fn write_ray_spans(&self, kernels: &[Kernel], buffers: &Buffers, view: &View) -> u32 {
         if !kernels
             .iter()
@@ -140,22 +145,13 @@ impl Renderer {
         {
             return 0;
         }
-        let ctx = &self.context;
         let first = view.row_offset as usize;
         let rows = &buffers.row_columns[first..first + view.tile_rows as usize];
         let mut table = Vec::new();
         let rays = layout::ray_spans(rows, &mut table);
-        ctx.queue
+        self.context
+            .queue
             .write_buffer(&buffers.ray_spans, 0, bytemuck::cast_slice(&table));
-        let pixels = u64::from(view.width) * u64::from(view.tile_rows);
-        let mut encoder = ctx
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("clear intervals and records"),
-            });
-        encoder.clear_buffer(&buffers.intervals, 0, Some(8 * pixels));
-        encoder.clear_buffer(&buffers.roots, 0, Some(16 * pixels));
-        ctx.queue.submit([encoder.finish()]);
         rays
     }
 

@@ -225,24 +225,16 @@ impl Frustum {
         let alpha = (1.0 + tau) * b1 * b1 - k * c2;
         let beta = (1.0 + tau) * a1 * b1 - k * b2;
         let gamma = (1.0 + tau) * a1 * a1 - k * a2;
-        let disc = beta * beta - alpha * gamma;
         // NaN (from no finite input a frustum admits) keeps the row too.
-        if alpha >= 0.0 || alpha.is_nan() || disc.is_nan() {
+        if alpha >= 0.0 || alpha.is_nan() {
             return Some(0..self.width);
         }
-        if disc < 0.0 {
-            return None;
-        }
-        // The cancellation-free form of the roots, as `sphere_span`.
-        let q = -(beta + beta.signum() * disc.sqrt());
-        let (u0, u1) = if q == 0.0 {
-            (0.0, 0.0)
-        } else {
-            (q / alpha, gamma / q)
-        };
+        // The roots, as the clip sphere's in t: a double root (Q ≥ 0 at one point only, so
+        // q < 0 there by the margin) keeps no column.
+        let (u0, u1) = sphere_span(alpha, beta, gamma)?;
         let columns = f64::from(self.width - 1);
-        let first = (u0.min(u1) * columns).floor() - 2.0;
-        let last = (u0.max(u1) * columns).ceil() + 2.0;
+        let first = (u0 * columns).floor() - 2.0;
+        let last = (u1 * columns).ceil() + 2.0;
         if last < 0.0 || first > columns {
             return None;
         }

@@ -340,8 +340,12 @@ fn render_rows(
 
     let wall = Instant::now();
     // The columns each row's rays can meet the clip region in: no other pixel is worked on.
-    let row_columns: Vec<Option<Range<u32>>> = (0..frustum.height)
-        .map(|r| frustum.row_columns(r))
+    let row_columns: Vec<Range<usize>> = (0..frustum.height)
+        .map(|r| {
+            frustum
+                .row_columns(r)
+                .map_or(0..0, |c| c.start as usize..c.end as usize)
+        })
         .collect();
     // Column pass, transposed: H_p[j][k] at (j n + k) W + p.
     let mut columns = vec![0.0; n * n * width];
@@ -391,10 +395,12 @@ fn render_rows(
             scratch.coeffs.clear();
             scratch.coeffs.resize(BAND * n * width, 0.0);
             // The columns any row of the band can see the clip region in; the rest stay 0.
-            let band_columns = (r0..r0 + outs.len())
-                .filter_map(|r| row_columns[r].clone())
+            let band_columns = row_columns[r0..r0 + outs.len()]
+                .iter()
+                .filter(|c| !c.is_empty())
+                .cloned()
                 .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
-                .map_or(0..0, |c| c.start as usize..c.end as usize);
+                .unwrap_or(0..0);
             dispatch(
                 level,
                 BandCoefficients {
@@ -485,7 +491,7 @@ fn render_row(
     bases: &[[f64; 3]; 2],
     n: usize,
     r: usize,
-    columns: Option<Range<u32>>,
+    columns: Range<usize>,
     row_in_band: usize,
     f64_search: bool,
     level: SimdLevel,
@@ -510,7 +516,6 @@ fn render_row(
     // 2. Clip; a ray whose coefficients on [0, 1] share one sign misses; the others are
     // restricted to their clip interval in packets, and those still of one sign miss too;
     // the rest are queued.
-    let columns = columns.map_or(0..0, |c| c.start as usize..c.end as usize);
     clip_row(level, frustum, v, columns, &mut scratch.intervals);
     scratch.pixels.clear();
     scratch.queue.clear();

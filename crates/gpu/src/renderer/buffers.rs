@@ -364,10 +364,9 @@ impl Renderer {
             // The full range for every tile, unless the tile bounds pass overwrites it.
             tile_ranges: self.init("tile w-ranges", &tile_ranges, STORAGE),
             edge_args: self.indirect_args("edge dispatch"),
-            ray_spans: self.init(
+            ray_spans: self.storage(
                 "ray spans",
-                &vec![0u32; 2 * tile_rows as usize + 1 + pixels.div_ceil(64) as usize],
-                STORAGE,
+                4 * (2 * u64::from(tile_rows) + 1 + pixels.div_ceil(64)),
             ),
             row_columns,
             hit_list: self.storage("hit list", 4 + 4 * pixels),

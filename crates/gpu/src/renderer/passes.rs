@@ -4,8 +4,14 @@
 use super::*;
 
 impl Renderer {
-    /// Workgroup counts of `kernel` for `view`'s tile.
-    pub(super) fn workgroups(&self, kernel: Kernel, view: &View, degree: usize) -> (u32, u32) {
+    /// Workgroup counts of `kernel` for `view`'s tile, whose ray spans hold `rays` rays.
+    pub(super) fn workgroups(
+        &self,
+        kernel: Kernel,
+        view: &View,
+        degree: usize,
+        rays: u32,
+    ) -> (u32, u32) {
         let n = degree as u32 + 1;
         // The reflected size of the kernel's workgroups, or the renderer's for the roots.
         let [gx, gy, _] = kernel.workgroup_size().unwrap_or({
@@ -15,8 +21,7 @@ impl Renderer {
         match kernel.info().dispatch {
             Dispatch::Columns => ((n * n).div_ceil(gx), view.width),
             Dispatch::Single | Dispatch::Indirect(_) => (1, 1),
-            // Sized by `run`, which writes the tile's spans.
-            Dispatch::RaySpans => (0, 0),
+            Dispatch::RaySpans => layout::list_dispatch(rays),
             Dispatch::ScreenTiles => {
                 let tile = surfcast_core::cull::TILE;
                 let last = view.row_offset + view.tile_rows - 1;
@@ -80,12 +85,8 @@ impl Renderer {
             match kernel.info().dispatch {
                 // Sized by a count on the GPU: the work grows with the edges or hits only.
                 Dispatch::Indirect(args) => pass.dispatch_workgroups_indirect(buffers.get(args), 0),
-                Dispatch::RaySpans => {
-                    let (x, y) = layout::list_dispatch(rays);
-                    pass.dispatch_workgroups(x, y, 1);
-                }
                 _ => {
-                    let (x, y) = self.workgroups(kernel, view, degree);
+                    let (x, y) = self.workgroups(kernel, view, degree, rays);
                     pass.dispatch_workgroups(x, y, 1);
                 }
             }

@@ -9,7 +9,7 @@
 @group(0) @binding(1) var<storage, read> form: array<f32>;
 // B_i^d(u_p) at index p (d+1) + i.
 @group(0) @binding(2) var<storage, read> column_basis: array<f32>;
-// H_p[j][k] at index p (d+1)^2 + j (d+1) + k.
+// H_p[j][k] at index p column_stride(d + 1) + j (d+1) + k.
 @group(0) @binding(3) var<storage, read_write> columns: array<f32>;
 
 @compute @workgroup_size(64, 1, 1)
@@ -24,5 +24,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var i = 0u; i < n; i++) {
         sum += column_basis[p * n + i] * form[i * n * n + jk];
     }
-    columns[p * n * n + jk] = sum;
+    columns[p * column_stride(n) + jk] = sum;
 }

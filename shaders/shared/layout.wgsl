@@ -144,6 +144,19 @@ fn degree_of(view: View) -> u32 {
     return view.degree;
 }
 
+// Floats per column of `columns` (H_p, DESIGN §1.4): its (d + 1)^2 values padded to whole
+// vec4s, so that the fused pass loads a column four floats at a time. Twin:
+// surfcast_gpu::layout::column_stride.
+fn column_stride(n: u32) -> u32 {
+    return (n * n + 3u) / 4u * 4u;
+}
+
+// Floats per image row of `row_basis` (B_j^d(v_r), j ≤ d), padded to whole vec4s as columns
+// are. Twin: surfcast_gpu::layout::row_basis_stride.
+fn row_basis_stride(n: u32) -> u32 {
+    return (n + 3u) / 4u * 4u;
+}
+
 // Whether invocation `id` (x = column, y = row within the tile) is a pixel of the tile.
 fn in_tile(view: View, id: vec3<u32>) -> bool {
     return id.x < view.width && id.y < view.tile_rows;

@@ -373,6 +373,60 @@ fn background_gradient() {
     }
 }
 
+/// The misses pass writes four pixels at a time, its last ones alone: at every image size
+/// (narrower than 4, pixel counts that are no multiple of 4, tiles of such rows),
+/// every pixel both backends miss gets the CPU's background, infinite depth and a zero
+/// normal, the GPU's flags say it missed, and the first and last pixels are among them.
+#[test]
+fn misses_are_written_at_every_image_size() {
+    let Some(ctx) = testing::context_or_skip("misses_are_written_at_every_image_size") else {
+        return;
+    };
+    for (width, height, tile_pixels) in [
+        (2, 2, None),
+        (2, 3, None),
+        (3, 7, None),
+        (5, 5, None),
+        (7, 9, None),
+        (16, 33, None),
+        (18, 11, Some(18 * 3)),
+        (13, 10, Some(13 * 4)),
+    ] {
+        let s = scene(&format!(
+            "[surface]\nequation = \"x^2+y^2+z^2-1\"\n[image]\nwidth = {width}\nheight = {height}\n\
+             background = [1, 1, 1]\nbackground_top = [0.1, 0.2, 0.5]\n"
+        ));
+        let cpu = render_cpu(&s).expect("cpu");
+        let options = RendererOptions {
+            max_tile_pixels: tile_pixels,
+            ..RendererOptions::gpu_only()
+        };
+        let renderer = Renderer::new(&ctx, options).expect("shaders compile");
+        let gpu = renderer.render(&s).expect("gpu");
+        let size = format!("{width}x{height}");
+        let mut misses = 0;
+        for i in 0..cpu.pixel_count() {
+            if cpu.flags[i].hit() || gpu.flags[i].hit() {
+                continue;
+            }
+            misses += 1;
+            assert_eq!(
+                cpu.rgba[4 * i..4 * i + 4],
+                gpu.rgba[4 * i..4 * i + 4],
+                "{size} {i}"
+            );
+            assert_eq!(gpu.depth[i], f32::INFINITY, "{size} {i}");
+            assert_eq!(gpu.normal[i], [0.0; 3], "{size} {i}");
+        }
+        // The corners are outside the unit sphere's disc at the gallery's default camera.
+        let last = cpu.pixel_count() - 1;
+        for corner in [0, last] {
+            assert!(!gpu.flags[corner].hit(), "{size}: corner {corner}");
+        }
+        assert!(misses >= 2, "{size}: {misses} misses");
+    }
+}
+
 /// Every effect example in the gallery runs the passes of its effect on both backends, and
 /// the two agree on the hit mask (at most 2% of the pixels hit by either, at 40×40).
 #[test]

@@ -25,6 +25,8 @@ use std::fmt::Write as _;
 
 use surfcast_core::RootFinder;
 
+use crate::layout;
+
 /// The roots kernel of `finder` for degree `d` (1 ≤ d ≤ 32), the ray in registers; `None`
 /// outside degrees 1–32.
 pub fn roots(finder: RootFinder, d: u32) -> Option<String> {
@@ -718,8 +720,8 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
          #import shared/pixel_interval.wgsl\n\
          #import shared/ray_spans.wgsl\n\n\
          @group(0) @binding(0) var<uniform> view: View;\n\
-         @group(0) @binding(1) var<storage, read> columns: array<f32>;\n\
-         @group(0) @binding(2) var<storage, read> row_basis: array<f32>;\n\
+         @group(0) @binding(1) var<storage, read> columns: array<vec4<f32>>;\n\
+         @group(0) @binding(2) var<storage, read> row_basis: array<vec4<f32>>;\n\
          @group(0) @binding(3) var<storage, read> spans: array<u32>;\n\
          @group(0) @binding(4) var<storage, read_write> coefficients: array<f32>;\n\
          @group(0) @binding(5) var<storage, read_write> intervals: array<vec2<f32>>;\n\
@@ -745,23 +747,35 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
              if !(interval.x < interval.y) {{\n        return;\n    }}\n    \
              let a = interval.x;\n    \
              let b = interval.y;\n    \
-             let row = (view.row_offset + tile_row) * {n}u;\n    \
-             let h = p * {nn}u;",
-        nn = n * n
+             let row = (view.row_offset + tile_row) * {row_quads}u;\n    \
+             let h = p * {quads}u;",
+        row_quads = layout::row_basis_stride(n) / 4,
+        quads = layout::column_stride(n) / 4
     )
     .ok();
+    // B(v_r) and H_p four floats at a time (`layout::column_stride`): on llvmpipe a third of
+    // the cost of the per-lane loads one float at a time.
+    for q in 0..layout::row_basis_stride(n) / 4 {
+        writeln!(w, "    let v{q} = row_basis[row + {q}u];").ok();
+    }
+    for q in 0..layout::column_stride(n) / 4 {
+        writeln!(w, "    let h{q} = columns[h + {q}u];").ok();
+    }
+    let lanes = ["x", "y", "z", "w"];
     // c_k = Σ_j B_j(v_r) H_p[j][k], summed over j in order from 0.0 as `pixel_coefficients`.
     let c: Vec<String> = (0..n).map(|k| format!("c{k}")).collect();
     for name in &c {
         writeln!(w, "    var {name} = 0.0;").ok();
     }
     for j in 0..n {
-        writeln!(w, "    let b{j} = row_basis[row + {j}u];").ok();
+        writeln!(w, "    let b{j} = v{}.{};", j / 4, lanes[j as usize % 4]).ok();
         for (k, name) in c.iter().enumerate() {
+            let e = j * n + k as u32;
             writeln!(
                 w,
-                "    {name} += b{j} * columns[h + {}u];",
-                j * n + k as u32
+                "    {name} += b{j} * h{}.{};",
+                e / 4,
+                lanes[e as usize % 4]
             )
             .ok();
         }
@@ -1117,15 +1131,16 @@ mod tests {
                 2 * (d as usize + 1),
                 "degree {d}: clip indexes"
             );
-            // The fused pass loads the row basis and the column data by constant offsets,
-            // and stores the restricted coefficients, the root record and a hit's list entry.
+            // The fused pass loads the row basis and the column data by constant offsets, a
+            // vec4 at a time, and stores the restricted coefficients, the root record and a
+            // hit's list entry.
             let fused =
                 super::fused(surfcast_core::RootFinder::KnotInsertion, d).expect("generated");
             let body = &fused[fused.find("let row").expect("loads")..];
             let n = d as usize + 1;
             assert_eq!(
                 body.matches('[').count(),
-                n + n * n + n + 2,
+                n.div_ceil(4) + (n * n).div_ceil(4) + n + 2,
                 "degree {d}: fused indexes"
             );
             use surfcast_core::RootFinder::{BezierSubdivision, KnotInsertion};

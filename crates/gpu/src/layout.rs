@@ -15,6 +15,21 @@ pub const MAX_DEGREE: u32 = 32;
 /// Lights the shading uniform holds (`MAX_LIGHTS` in WGSL), as many as a scene may have.
 pub const MAX_LIGHTS: usize = 8;
 
+/// Floats per column of `Resource::Columns` for `n` = d + 1 coefficients: H_p's n² values
+/// padded to whole vec4s, so that the fused pass loads a column four floats at a time (on
+/// llvmpipe a per-lane storage load costs about the same for a vec4 as for 1.5 floats).
+/// Twin of `column_stride` in `shaders/shared/layout.wgsl`.
+pub fn column_stride(n: u32) -> u32 {
+    (n * n).next_multiple_of(4)
+}
+
+/// Floats per row of `Resource::RowBasis` (B_j^d(v_r), j ≤ d, for `n` = d + 1), padded to
+/// whole vec4s for the same reason as [`column_stride`]. Twin of `row_basis_stride` in
+/// `shaders/shared/layout.wgsl`.
+pub fn row_basis_stride(n: u32) -> u32 {
+    n.next_multiple_of(4)
+}
+
 /// `RootOut.status` bits.
 pub const STATUS_SEARCHED: u32 = 1;
 pub const STATUS_HIT: u32 = 2;

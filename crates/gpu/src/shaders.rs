@@ -17,6 +17,9 @@ include!(concat!(env!("OUT_DIR"), "/reflected.rs"));
 pub enum Dispatch {
     /// One invocation per pixel.
     Pixels,
+    /// One invocation per 4 consecutive tile pixels, in workgroups of 64
+    /// (`layout::list_dispatch`).
+    PixelQuads,
     /// One invocation per pixel, workgroups of `RendererOptions::roots_workgroup` (an override).
     Roots,
     /// (d + 1)² invocations per image column (the column pass).
@@ -234,7 +237,7 @@ pub const KERNELS: [(Kernel, KernelInfo); 17] = [
                 (R::Normals, ReadWrite),
                 (R::Flags, ReadWrite),
             ],
-            dispatch: Dispatch::Pixels,
+            dispatch: Dispatch::PixelQuads,
         },
     ),
     (

@@ -159,8 +159,10 @@ impl Renderer {
     pub(crate) fn storage(&self, label: &str, bytes: u64) -> wgpu::Buffer {
         self.context.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
-            // Bindings must not be empty; sizes are kept multiples of 4.
-            size: bytes.max(16).next_multiple_of(4),
+            // Bindings must not be empty. Sizes are kept multiples of 16: kernels that bind a
+            // per-pixel buffer as vec4s (`shade_misses.wgsl`) reach its last pixels in a
+            // whole vec4, which a shorter buffer would clamp to an earlier one.
+            size: bytes.max(16).next_multiple_of(16),
             usage: STORAGE,
             mapped_at_creation: false,
         })
@@ -216,10 +218,11 @@ impl Renderer {
     ) -> Buffers {
         let f = &scene.polynomial;
         let n = form.degree() + 1;
-        let basis = |count: u32, t: &dyn Fn(u32) -> f64| {
-            let mut out = vec![0.0f32; count as usize * n];
+        // B_i^d at each of `count` parameters, `stride` floats apart.
+        let basis = |count: u32, stride: usize, t: &dyn Fn(u32) -> f64| {
+            let mut out = vec![0.0f32; count as usize * stride];
             let mut b = [0.0f64; MAX_DEGREE as usize + 1];
-            for (p, row) in out.chunks_mut(n).enumerate() {
+            for (p, row) in out.chunks_mut(stride).enumerate() {
                 bernstein::basis_into(t(p as u32), &mut b[..n]);
                 for (o, x) in row.iter_mut().zip(&b) {
                     *o = *x as f32;
@@ -227,6 +230,7 @@ impl Renderer {
             }
             out
         };
+        let row_stride = layout::row_basis_stride(n as u32) as usize;
         let form32: Vec<f32> = form.coefficients().iter().map(|&g| g as f32).collect();
         let pixels = u64::from(frustum.width) * u64::from(tile_rows);
         // Bound as uniform or storage buffers (see `ConstantSpace`).
@@ -298,11 +302,11 @@ impl Renderer {
             write(&old.form, padded(&form32));
             write(
                 &old.column_basis,
-                padded(&basis(frustum.width, &|p| frustum.u_of_column(p))),
+                padded(&basis(frustum.width, n, &|p| frustum.u_of_column(p))),
             );
             write(
                 &old.row_basis,
-                padded(&basis(frustum.height, &|r| frustum.v_of_row(r))),
+                padded(&basis(frustum.height, row_stride, &|r| frustum.v_of_row(r))),
             );
             write(&old.shadow_basis, padded(&shadow_basis));
             write(&old.background, padded(&background));
@@ -330,15 +334,18 @@ impl Renderer {
             form: self.init("frustum form", &form32, STORAGE),
             column_basis: self.init(
                 "column basis",
-                &basis(frustum.width, &|p| frustum.u_of_column(p)),
+                &basis(frustum.width, n, &|p| frustum.u_of_column(p)),
                 STORAGE,
             ),
             row_basis: self.init(
                 "row basis",
-                &basis(frustum.height, &|r| frustum.v_of_row(r)),
+                &basis(frustum.height, row_stride, &|r| frustum.v_of_row(r)),
                 STORAGE,
             ),
-            columns: self.storage("columns", 4 * u64::from(frustum.width) * (n * n) as u64),
+            columns: self.storage(
+                "columns",
+                4 * u64::from(frustum.width) * u64::from(layout::column_stride(n as u32)),
+            ),
             coefficients: self.storage(
                 "ray coefficients",
                 if coefficients {

@@ -22,6 +22,9 @@ impl Renderer {
             Dispatch::Columns => ((n * n).div_ceil(gx), view.width),
             Dispatch::Single | Dispatch::Indirect(_) => (1, 1),
             Dispatch::RaySpans => layout::list_dispatch(rays),
+            Dispatch::PixelQuads => {
+                layout::list_dispatch((view.width * view.tile_rows).div_ceil(4))
+            }
             Dispatch::ScreenTiles => {
                 let tile = surfcast_core::cull::TILE;
                 let last = view.row_offset + view.tile_rows - 1;

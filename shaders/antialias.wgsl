@@ -100,6 +100,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if slot >= edge_count {
         return;
     }
+    load_coefficients();
     let entry = edge_list[slot];
     let i = entry & 0x0fffffffu;
     let mask = entry >> 28u;

@@ -37,6 +37,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if i >= hits.count {
         return;
     }
+    // Once for every Newton step.
+    load_coefficients64();
     let pixel = hits.pixels[i];
     let xy = pixel_id(view, pixel);
     let p = xy.x;

@@ -30,6 +30,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if i >= hits.count {
         return;
     }
+    load_coefficients();
     let pixel = hits.pixels[i];
     let root = roots[pixel];
     let hit = hit_geometry(tile_uv(view, pixel_id(view, pixel)), root.w);

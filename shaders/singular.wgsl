@@ -108,6 +108,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let v = uv.y;
     let dir = direction(view, u, v);
     let z = view.z_near + w * (view.z_far - view.z_near);
+    load_coefficients();
     let fg = value_and_gradient(view.eye.xyz + z * dir, n - 1u);
     let grad = vec3<f32>(
         dot(fg.xyz, view.right.xyz) * 2.0 * view.tx * z,

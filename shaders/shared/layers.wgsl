@@ -33,6 +33,8 @@ fn main(@builtin(global_invocation_id) invocation: vec3<u32>, @builtin(num_workg
     if i >= hits.count {
         return;
     }
+    // Once for the normals of every layer.
+    load_coefficients();
     let pixel = hits.pixels[i];
     let id = pixel_id(view, pixel);
     let root = roots[pixel];

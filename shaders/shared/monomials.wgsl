@@ -1,6 +1,11 @@
 // f and ∇f in f32 from f's monomials; the including kernel binds `terms` (array<Term>) and
 // `view` (View). Twin: surfcast_core::poly::Polynomial::eval_with_gradient. Kernels compiled
 // for one polynomial import a generated replacement with the same arithmetic
+// Reads f's coefficients into the invocation, once before its evaluations: a no-op here (the
+// loop reads the buffer); the generated replacement (surfcast_gpu::generated::monomials)
+// keeps them in registers. Every kernel that evaluates f calls it first.
+fn load_coefficients() {}
+
 // (surfcast_gpu::generated::monomials).
 
 // (x^e, x^(e-1)), x^(-1) read as 1, by the products `powers` (shared/hessian.wgsl) builds

@@ -2,6 +2,11 @@
 // `coefficients64` (array<f64>, in the order of `terms`), `terms` (array<Term>) and `view`.
 // Twin: surfcast_core::poly::Polynomial::eval_with_gradient. Kernels compiled for one
 // polynomial import a generated replacement with the same arithmetic
+// Reads f's coefficients into the invocation, once before its evaluations: a no-op here (the
+// loop reads the buffer); the generated replacement (surfcast_gpu::generated::monomials)
+// keeps them in registers. Every kernel that evaluates f calls it first.
+fn load_coefficients64() {}
+
 // (surfcast_gpu::generated::monomials).
 
 #import shared/layout.wgsl

@@ -65,6 +65,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     if entry >= hits.count {
         return;
     }
+    // Once for the shading point's normal and every node of every light's shadow ray.
+    load_coefficients();
     let pixel = hits.pixels[entry];
     let root = roots[pixel];
     let d = degree_of(view);

@@ -12,9 +12,12 @@
 #import shared/layout.wgsl
 #import shared/monomials64.wgsl
 
-@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(0) var<uniform> view_constants: View;
+// The view, copied in before any lane leaves (see `main`).
+var<private> view: View;
 // f64 view: eye xyz, fwd xyz, right xyz, up xyz, tx, ty, z_near, z_far.
-@group(0) @binding(1) var<storage, read> view64: array<f64, 16>;
+@group(0) @binding(1) var<storage, read> view64_constants: array<f64, 16>;
+var<private> view64: array<f64, 16>;
 @group(0) @binding(2) var<storage, read> terms: array<Term>;
 // Term coefficients in f64, in the order of `terms`.
 @group(0) @binding(3) var<storage, read> coefficients64: array<f64>;
@@ -33,12 +36,15 @@ fn vec_at(i: u32) -> vec3<f64> {
 
 @compute @workgroup_size(64, 1, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // The constants, before any lane leaves: llvmpipe reads a constant offset for all lanes
+    // at once only while every lane is active (after the return it costs twice as much).
+    view = view_constants;
+    view64 = view64_constants;
+    load_coefficients64();
     let i = list_index(id, groups);
     if i >= hits.count {
         return;
     }
-    // Once for every Newton step.
-    load_coefficients64();
     let pixel = hits.pixels[i];
     let xy = pixel_id(view, pixel);
     let p = xy.x;

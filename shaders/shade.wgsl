@@ -6,7 +6,9 @@
 #import shared/layout.wgsl
 #import shared/lighting.wgsl
 
-@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(0) var<uniform> view_constants: View;
+// The view, copied in before any lane leaves (see `main`).
+var<private> view: View;
 @group(0) @binding(1) var<uniform> shading: Shading;
 @group(0) @binding(2) var<storage, read> terms: array<Term>;
 @group(0) @binding(3) var<storage, read> roots: array<RootOut>;
@@ -26,11 +28,14 @@ const FLAG_SHADOWED: u32 = 16u;
 
 @compute @workgroup_size(64, 1, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // Before any lane leaves: llvmpipe reads a constant offset for all lanes at once only
+    // while every lane is active (after the return it costs twice as much).
+    view = view_constants;
+    load_coefficients();
     let i = list_index(id, groups);
     if i >= hits.count {
         return;
     }
-    load_coefficients();
     let pixel = hits.pixels[i];
     let root = roots[pixel];
     let hit = hit_geometry(tile_uv(view, pixel_id(view, pixel)), root.w);

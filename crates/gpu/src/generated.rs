@@ -719,7 +719,9 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
          #import shared/layout.wgsl\n\
          #import shared/pixel_interval.wgsl\n\
          #import shared/ray_spans.wgsl\n\n\
-         @group(0) @binding(0) var<uniform> view: View;\n\
+         @group(0) @binding(0) var<uniform> view_constants: View;\n\
+         // The view, copied in before any lane leaves (see `main`).\n\
+         var<private> view: View;\n\
          @group(0) @binding(1) var<storage, read> columns: array<vec4<f32>>;\n\
          @group(0) @binding(2) var<storage, read> row_basis: array<vec4<f32>>;\n\
          @group(0) @binding(3) var<storage, read> spans: array<u32>;\n\
@@ -735,6 +737,9 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
         w,
         "@compute @workgroup_size(64, 1, 1)\n\
          fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {{\n    \
+             // llvmpipe reads a constant offset for all lanes at once only while every lane\n    \
+             // is active; after a lane has left it costs twice as much.\n    \
+             view = view_constants;\n    \
              let i = list_index(id, groups);\n    \
              if i >= spans[view.tile_rows] {{\n        return;\n    }}\n    \
              let xy = span_pixel(i);\n    \

@@ -1,11 +1,12 @@
 // Fused pass (RendererOptions::fused_roots): the ray coefficients, the clip restriction and
-// the search (`search(ray, d)`, from the finder's file the kernel is compiled with) of one pixel in
-// one invocation, the ray polynomial kept in the invocation instead of crossing the coefficient
-// buffer three times, over the rays of each row's columns that can meet the clip region
+// the search (`search(ray, d)`, from the finder's file the kernel is compiled with) of a ray
+// in one invocation, the ray polynomial kept in the invocation instead of crossing the
+// coefficient buffer three times. An invocation takes one column of a group of RAY_ROWS
+// rows and its rays there, over the columns of each group that can meet the clip region
 // (shared/ray_spans.wgsl). It writes what the three passes write and later passes read (the
 // interval, the root record, and the restricted coefficients where a later pass reads them,
-// `view.keep_coefficients`) with the same arithmetic; the renderer clears the tile's intervals
-// and records before it, the empty ones of every other pixel. Twins: those of
+// `view.keep_coefficients`) with the same arithmetic; the renderer clears the tile's
+// intervals and records before it, the empty ones of every other pixel. Twins: those of
 // ray_coefficients.wgsl, clip.wgsl and the finder's roots kernel (a test compares the frames).
 
 #import shared/layout.wgsl
@@ -26,15 +27,8 @@
 @group(0) @binding(7) var<storage, read_write> hits: PixelListOut;
 @group(0) @binding(8) var<storage, read> tile_ranges: array<vec2<f32>>;
 
-@compute @workgroup_size(64, 1, 1)
-fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
-    let i = list_index(id, groups);
-    if i >= spans[view.tile_rows] {
-        return;
-    }
-    let xy = span_pixel(i);
-    let p = xy.x;
-    let tile_row = xy.y;
+// The ray of tile pixel (p, tile_row).
+fn fused_ray(p: u32, tile_row: u32) {
     let pixel = tile_row * view.width + p;
     let interval = pixel_interval(vec3<u32>(p, tile_row, 0u));
     intervals[pixel] = interval;
@@ -68,5 +62,19 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) g
     roots[pixel] = root;
     if (root.status & STATUS_HIT) != 0u {
         hits.pixels[atomicAdd(&hits.count, 1u)] = pixel;
+    }
+}
+
+@compute @workgroup_size(64, 1, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    let i = list_index(id, groups);
+    if i >= spans[ray_groups()] {
+        return;
+    }
+    // One column of a group of rows (shared/ray_spans.wgsl).
+    let xy = span_pixel(i);
+    let last = min(RAY_ROWS * xy.y + RAY_ROWS, view.tile_rows);
+    for (var tile_row = RAY_ROWS * xy.y; tile_row < last; tile_row++) {
+        fused_ray(xy.x, tile_row);
     }
 }

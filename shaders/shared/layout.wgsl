@@ -13,6 +13,9 @@ const WINDOW_KNOTS: u32 = 132u;
 const CULL_TILE: u32 = 8u;
 const TILE_SLICE: u32 = 1089u;
 const F32_EPSILON: f32 = 1.1920929e-7;
+// Image rows one invocation of the fused pass works on: the rays of one column in
+// consecutive rows, which share its column data (surfcast_gpu::layout::RAY_ROWS).
+const RAY_ROWS: u32 = 4u;
 
 // Degree specialisation: 0 means "read the degree from View at run time"; a pipeline
 // created for one degree sets it, so that loop bounds are constants the compiler can unroll.

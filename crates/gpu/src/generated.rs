@@ -701,8 +701,10 @@ fn declare_restricted(w: &mut String, n: usize, indent: &str) {
 
 /// The fused pass of `finder` for degree `d` (1 ≤ d ≤ 32), everything in registers: the ray
 /// coefficients (as `pixel_coefficients`, the same sums in the same order), the clip
-/// restriction (as [`clip`]) and the search (as [`roots`]), one ray per invocation, over the
-/// rays of each row's columns that can meet the clip region (`shared/ray_spans.wgsl`). It
+/// restriction (as [`clip`]) and the search (as [`roots`]). An invocation takes one column p
+/// of a group of [`layout::RAY_ROWS`] rows, loads H_p once and searches the group's rays in
+/// turn, over the columns of each group that can meet the clip region
+/// (`shared/ray_spans.wgsl`). It
 /// writes what the three passes write for later passes on those rays (the interval, the root
 /// record, and the restricted coefficients where `view.keep_coefficients` says a later pass
 /// reads them); the renderer clears the tile's intervals and records before it, the empty
@@ -741,70 +743,92 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
              // is active; after a lane has left it costs twice as much.\n    \
              view = view_constants;\n    \
              let i = list_index(id, groups);\n    \
-             if i >= spans[view.tile_rows] {{\n        return;\n    }}\n    \
+             if i >= spans[ray_groups()] {{\n        return;\n    }}\n    \
+             // One column p of a group of rows (shared/ray_spans.wgsl): its rays there share\n    \
+             // H_p, loaded once if any of them is to be searched.\n    \
              let xy = span_pixel(i);\n    \
              let p = xy.x;\n    \
-             let tile_row = xy.y;\n    \
-             let pixel = tile_row * view.width + p;\n    \
-             let interval = pixel_interval(vec3<u32>(p, tile_row, 0u));\n    \
-             intervals[pixel] = interval;\n    \
-             // Outside the clip region: the cleared record is this ray's.\n    \
-             if !(interval.x < interval.y) {{\n        return;\n    }}\n    \
-             let a = interval.x;\n    \
-             let b = interval.y;\n    \
-             let row = (view.row_offset + tile_row) * {row_quads}u;\n    \
+             let first = RAY_ROWS * xy.y;\n    \
+             let last = min(first + RAY_ROWS, view.tile_rows);\n    \
+             var searched = false;\n    \
+             for (var tile_row = first; tile_row < last; tile_row++) {{\n        \
+                 let interval = pixel_interval(vec3<u32>(p, tile_row, 0u));\n        \
+                 intervals[tile_row * view.width + p] = interval;\n        \
+                 searched = searched || interval.x < interval.y;\n    \
+             }}\n    \
+             // Outside the clip region: the cleared records are these rays'.\n    \
+             if !searched {{\n        return;\n    }}\n    \
              let h = p * {quads}u;",
-        row_quads = layout::row_basis_stride(n) / 4,
         quads = layout::column_stride(n) / 4
     )
     .ok();
     // B(v_r) and H_p four floats at a time (`layout::column_stride`): on llvmpipe a third of
     // the cost of the per-lane loads one float at a time.
-    for q in 0..layout::row_basis_stride(n) / 4 {
-        writeln!(w, "    let v{q} = row_basis[row + {q}u];").ok();
-    }
     for q in 0..layout::column_stride(n) / 4 {
         writeln!(w, "    let h{q} = columns[h + {q}u];").ok();
+    }
+    writeln!(
+        w,
+        "    for (var tile_row = first; tile_row < last; tile_row++) {{\n        \
+                 let pixel = tile_row * view.width + p;\n        \
+                 let interval = intervals[pixel];\n        \
+                 if !(interval.x < interval.y) {{\n            continue;\n        }}\n        \
+                 let a = interval.x;\n        \
+                 let b = interval.y;\n        \
+                 let row = (view.row_offset + tile_row) * {row_quads}u;",
+        row_quads = layout::row_basis_stride(n) / 4,
+    )
+    .ok();
+    for q in 0..layout::row_basis_stride(n) / 4 {
+        writeln!(w, "        let v{q} = row_basis[row + {q}u];").ok();
     }
     let lanes = ["x", "y", "z", "w"];
     // c_k = Σ_j B_j(v_r) H_p[j][k], summed over j in order from 0.0 as `pixel_coefficients`.
     let c: Vec<String> = (0..n).map(|k| format!("c{k}")).collect();
     for name in &c {
-        writeln!(w, "    var {name} = 0.0;").ok();
+        writeln!(w, "        var {name} = 0.0;").ok();
     }
     for j in 0..n {
-        writeln!(w, "    let b{j} = v{}.{};", j / 4, lanes[j as usize % 4]).ok();
+        writeln!(
+            w,
+            "        let b{j} = v{}.{};",
+            j / 4,
+            lanes[j as usize % 4]
+        )
+        .ok();
         for (k, name) in c.iter().enumerate() {
             let e = j * n + k as u32;
             writeln!(
                 w,
-                "    {name} += b{j} * h{}.{};",
+                "        {name} += b{j} * h{}.{};",
                 e / 4,
                 lanes[e as usize % 4]
             )
             .ok();
         }
     }
-    w.push_str("    if !(a == 0.0 && b == 1.0) {\n");
-    declare_restricted(&mut w, c.len(), "        ");
-    let restricted = restriction(&mut w, &c, "a", "b", "        ");
+    w.push_str("        if !(a == 0.0 && b == 1.0) {\n");
+    declare_restricted(&mut w, c.len(), "            ");
+    let restricted = restriction(&mut w, &c, "a", "b", "            ");
     for (name, r) in c.iter().zip(&restricted) {
-        writeln!(w, "        {name} = {r};").ok();
+        writeln!(w, "            {name} = {r};").ok();
     }
     // Stored only for the passes after this one that read them (transparency, singular
     // points).
-    w.push_str("    }\n    if view.keep_coefficients != 0u {\n        let base = pixel * ");
+    w.push_str(
+        "        }\n        if view.keep_coefficients != 0u {\n            let base = pixel * ",
+    );
     writeln!(w, "{n}u;").ok();
     for (k, name) in c.iter().enumerate() {
-        writeln!(w, "        coefficients[base + {k}u] = {name};").ok();
+        writeln!(w, "            coefficients[base + {k}u] = {name};").ok();
     }
-    w.push_str("    }\n");
+    w.push_str("        }\n");
     writeln!(
         w,
-        "    let root = search_registers(a, b, {}, view.tolerance, view.max_iterations);\n    \
-             roots[pixel] = root;\n    \
-             if (root.status & STATUS_HIT) != 0u {{\n        \
-                 hits.pixels[atomicAdd(&hits.count, 1u)] = pixel;\n    }}\n}}",
+        "        let root = search_registers(a, b, {}, view.tolerance, view.max_iterations);\n        \
+                 roots[pixel] = root;\n        \
+                 if (root.status & STATUS_HIT) != 0u {{\n            \
+                     hits.pixels[atomicAdd(&hits.count, 1u)] = pixel;\n        }}\n    }}\n}}",
         c.join(", ")
     )
     .ok();
@@ -1163,16 +1187,16 @@ mod tests {
                 2 * (d as usize + 1),
                 "degree {d}: clip indexes"
             );
-            // The fused pass loads the row basis and the column data by constant offsets, a
-            // vec4 at a time, and stores the restricted coefficients, the root record and a
-            // hit's list entry.
+            // After its intervals, the fused pass loads the column data, each ray's interval
+            // again and its row basis by constant offsets, a vec4 at a time, and stores the
+            // restricted coefficients, the root record and a hit's list entry.
             let fused =
                 super::fused(surfcast_core::RootFinder::KnotInsertion, d).expect("generated");
-            let body = &fused[fused.find("let row").expect("loads")..];
+            let body = &fused[fused.find("let h = p").expect("loads")..];
             let n = d as usize + 1;
             assert_eq!(
                 body.matches('[').count(),
-                n.div_ceil(4) + (n * n).div_ceil(4) + n + 2,
+                n.div_ceil(4) + (n * n).div_ceil(4) + 1 + n + 2,
                 "degree {d}: fused indexes"
             );
             use surfcast_core::RootFinder::{BezierSubdivision, KnotInsertion};

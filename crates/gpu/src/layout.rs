@@ -286,6 +286,35 @@ impl Shading {
     }
 }
 
+/// Image rows one invocation of the fused pass works on (`RAY_ROWS` in
+/// `shaders/shared/layout.wgsl`): the rays of one column in consecutive rows, which share the
+/// column's data H_p. On llvmpipe each invocation's loads of H_p ((d + 1)² floats, a vec4
+/// at a time) were most of the pass's time outside the search. Measured there (Barth sextic,
+/// 512², fused pass minima): 13.1–13.9 ms with 2 rows, 11.2 with 4, 10.1–10.7 with 8; 4
+/// keeps a 1024² frame at 262k invocations for GPUs that need them to fill their cores.
+pub const RAY_ROWS: u32 = 4;
+
+/// The columns of each group of [`RAY_ROWS`] consecutive rows (the last group may be
+/// shorter) that the fused pass runs on: the smallest range holding every member row's
+/// columns, `None` where no row has any. A ray in its group's range but outside its own
+/// row's is outside the clip region (`Frustum::row_columns`), so the fused pass finds its
+/// interval empty, as the cleared one is.
+pub fn ray_groups(rows: &[Option<std::ops::Range<u32>>]) -> Vec<Option<std::ops::Range<u32>>> {
+    rows.chunks(RAY_ROWS as usize)
+        .map(|group| {
+            group
+                .iter()
+                .flatten()
+                .fold(None, |hull: Option<std::ops::Range<u32>>, c| {
+                    Some(match hull {
+                        Some(h) => h.start.min(c.start)..h.end.max(c.end),
+                        None => c.clone(),
+                    })
+                })
+        })
+        .collect()
+}
+
 /// The span table of `shaders/shared/ray_spans.wgsl` for a tile whose rows have the columns
 /// `rows` (each row's [`Frustum::row_columns`]): per row r the rays on the rows above it
 /// (then all of them), per row its first column, and per workgroup of 64 rays the row of its
@@ -373,6 +402,24 @@ mod tests {
                 .map(|i| span_pixel(&spans, rows.len(), i))
                 .collect();
             assert_eq!(walked, expected, "{rows:?}");
+            // Each group's range is the hull of its rows' ranges.
+            let groups = ray_groups(&rows);
+            assert_eq!(groups.len(), rows.len().div_ceil(RAY_ROWS as usize));
+            for (g, hull) in groups.iter().enumerate() {
+                let ranges: Vec<_> = rows[g * RAY_ROWS as usize..]
+                    .iter()
+                    .take(RAY_ROWS as usize)
+                    .flatten()
+                    .collect();
+                match hull {
+                    None => assert!(ranges.is_empty(), "{rows:?} {g}"),
+                    Some(h) => {
+                        assert!(ranges.iter().all(|c| h.start <= c.start && c.end <= h.end));
+                        assert!(ranges.iter().any(|c| c.start == h.start));
+                        assert!(ranges.iter().any(|c| c.end == h.end));
+                    }
+                }
+            }
             let (x, y) = list_dispatch(total);
             assert!(u64::from(x) * u64::from(y) * 64 >= u64::from(total) && x <= 65535);
         }

@@ -195,6 +195,7 @@ fn wgsl_constants_match_rust() {
     assert_eq!(value("WINDOW"), window);
     assert_eq!(value("WINDOW_KNOTS"), window + d + 1);
     assert_eq!(value("MAX_LIGHTS") as usize, crate::layout::MAX_LIGHTS);
+    assert_eq!(value("RAY_ROWS"), crate::layout::RAY_ROWS);
     assert_eq!(value("STATUS_HIT"), crate::layout::STATUS_HIT);
     assert_eq!(value("STATUS_SEARCHED"), crate::layout::STATUS_SEARCHED);
     assert_eq!(value("STATUS_CONVERGED"), crate::layout::STATUS_CONVERGED);

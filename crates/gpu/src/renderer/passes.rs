@@ -152,7 +152,7 @@ impl Renderer {
         let first = view.row_offset as usize;
         let rows = &buffers.row_columns[first..first + view.tile_rows as usize];
         let mut table = Vec::new();
-        let rays = layout::ray_spans(rows, &mut table);
+        let rays = layout::ray_spans(&layout::ray_groups(rows), &mut table);
         self.context
             .queue
             .write_buffer(&buffers.ray_spans, 0, bytemuck::cast_slice(&table));

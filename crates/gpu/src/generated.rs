@@ -729,7 +729,8 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
          @group(0) @binding(3) var<storage, read> spans: array<u32>;\n\
          @group(0) @binding(4) var<storage, read_write> coefficients: array<f32>;\n\
          @group(0) @binding(5) var<storage, read_write> intervals: array<vec2<f32>>;\n\
-         @group(0) @binding(6) var<storage, read_write> roots: array<RootOut>;\n\
+         // The root records (`RootOut`) as vec4s: one store a record.\n\
+         @group(0) @binding(6) var<storage, read_write> roots: array<vec4<u32>>;\n\
          @group(0) @binding(7) var<storage, read_write> hits: PixelListOut;\n\
          @group(0) @binding(8) var<storage, read> tile_ranges: array<vec2<f32>>;\n"
     )
@@ -826,7 +827,7 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
     writeln!(
         w,
         "        let root = search_registers(a, b, {}, view.tolerance, view.max_iterations);\n        \
-                 roots[pixel] = root;\n        \
+                 roots[pixel] = vec4<u32>(bitcast<u32>(root.w), root.iterations, root.status, root._pad);\n        \
                  if (root.status & STATUS_HIT) != 0u {{\n            \
                      hits.pixels[atomicAdd(&hits.count, 1u)] = pixel;\n        }}\n    }}\n}}",
         c.join(", ")

@@ -2,7 +2,7 @@
 // it): each pixel gets its row's background, infinite depth, a zero normal and no flags
 // (beyond its root record's status and iterations, `record_bits`). It writes the hits too,
 // which the shading pass then overwrites: four pixels an invocation, each buffer written one
-// vec4 at a time, which on llvmpipe costs about a third of four single stores (a per-lane
+// vec4 at a time, which on llvmpipe costs about half of four single stores (a per-lane
 // store or load is its own loop over the lanes there). Twin: the frame
 // surfcast_core::render::render_with_form starts from (Frame::new, Scene::background_rgba8).
 

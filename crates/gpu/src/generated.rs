@@ -763,8 +763,8 @@ pub fn fused(finder: RootFinder, d: u32) -> Option<String> {
         quads = layout::column_stride(n) / 4
     )
     .ok();
-    // B(v_r) and H_p four floats at a time (`layout::column_stride`): on llvmpipe a third of
-    // the cost of the per-lane loads one float at a time.
+    // H_p (and below B(v_r)) four floats at a time (`layout::column_stride`): on llvmpipe a
+    // vec4 load costs about what 2.5 single-float loads do.
     for q in 0..layout::column_stride(n) / 4 {
         writeln!(w, "    let h{q} = columns[h + {q}u];").ok();
     }

@@ -17,7 +17,7 @@ pub const MAX_LIGHTS: usize = 8;
 
 /// Floats per column of `Resource::Columns` for `n` = d + 1 coefficients: H_p's n² values
 /// padded to whole vec4s, so that the fused pass loads a column four floats at a time (on
-/// llvmpipe a per-lane storage load costs about the same for a vec4 as for 1.5 floats).
+/// llvmpipe a per-lane storage load of a vec4 costs about what 2.5 single floats do).
 /// Twin of `column_stride` in `shaders/shared/layout.wgsl`.
 pub fn column_stride(n: u32) -> u32 {
     (n * n).next_multiple_of(4)

@@ -265,7 +265,7 @@ pub fn plan_shaped(
         passes.push(Pass::new(
             Kernel::fused(finder),
             "ray coefficients, clip and the roots in one kernel, on the columns of each row \
-             whose rays can meet the clip region",
+             group whose rays can meet the clip region, one column of a group an invocation",
             geometry.clone(),
         ));
     }

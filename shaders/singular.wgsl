@@ -6,8 +6,8 @@
 // documents the method): surfcast_core::effects::ray_is_singular.
 
 #import shared/layout.wgsl
-#import shared/bernstein.wgsl
 #import shared/monomials.wgsl
+#import shared/singular_ray.wgsl
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read> terms: array<Term>;
@@ -19,51 +19,6 @@
 @group(0) @binding(6) var<storage, read_write> flags: array<u32>;
 
 const FLAG_SINGULAR: u32 = 4u;
-// surfcast_core::effects::GOLDEN_STEPS.
-const GOLDEN_STEPS: u32 = 24u;
-
-// t in [0, 1] where |p(t)| is smallest: 4(d + 1) + 1 samples, then golden section on the
-// best sample's bracket (surfcast_core::effects::min_abs_along_ray).
-fn min_abs_along_ray(c: array<f32, MAX_COEFFS>, n: u32) -> f32 {
-    let samples = 4u * n + 1u;
-    let step = 1.0 / f32(samples - 1u);
-    var best = 0.0;
-    var best_value = 3.4e38;
-    for (var i = 0u; i < samples; i++) {
-        let t = f32(i) * step;
-        let value = abs(bernstein_eval(c, n, t));
-        if value < best_value {
-            best = t;
-            best_value = value;
-        }
-    }
-    var lo = max(best - step, 0.0);
-    var hi = min(best + step, 1.0);
-    let ratio = 0.618034;
-    var x1 = hi - ratio * (hi - lo);
-    var x2 = lo + ratio * (hi - lo);
-    var f1 = abs(bernstein_eval(c, n, x1));
-    var f2 = abs(bernstein_eval(c, n, x2));
-    for (var s = 0u; s < GOLDEN_STEPS; s++) {
-        if f1 <= f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - ratio * (hi - lo);
-            f1 = abs(bernstein_eval(c, n, x1));
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + ratio * (hi - lo);
-            f2 = abs(bernstein_eval(c, n, x2));
-        }
-    }
-    if min(f1, f2) < best_value {
-        return select(x2, x1, f1 <= f2);
-    }
-    return best;
-}
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -82,26 +37,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let threshold = view.singular_threshold;
     var w = root.w;
     if (root.status & STATUS_HIT) == 0u {
-        var c: array<f32, MAX_COEFFS>;
-        var positive = true;
-        var negative = true;
-        var floor = 3.4e38;
-        for (var k = 0u; k < n; k++) {
-            c[k] = coefficients[pixel * n + k];
-            positive = positive && c[k] > 0.0;
-            negative = negative && c[k] < 0.0;
-            floor = min(floor, abs(c[k]));
-        }
-        let threshold2 = threshold * view.singular_epsilon;
-        // Convex hull: one-signed coefficients bound |p| below by their smallest size.
-        if (positive || negative) && floor >= threshold2 {
+        let candidate = miss_candidate(pixel, n, threshold * view.singular_epsilon);
+        if candidate.y == 0.0 {
             return;
         }
-        let t = min_abs_along_ray(c, n);
-        if abs(bernstein_eval(c, n, t)) >= threshold2 {
-            return;
-        }
-        w = interval.x + t * (interval.y - interval.x);
+        w = interval.x + candidate.x * (interval.y - interval.x);
     }
     let uv = tile_uv(view, id);
     let u = uv.x;

@@ -694,6 +694,11 @@ impl Kernel {
         }
         match (self, self.search()) {
             (Kernel::Clip, _) => Some((crate::generated::clip(degree), Vec::new())),
+            (Kernel::Singular, _) => {
+                let library = crate::generated::singular_ray(degree)?;
+                let text = format!("{library}\n#import {}\n", self.file());
+                Some((text, vec!["shared/singular_ray.wgsl"]))
+            }
             (_, Some((finder, SearchRole::Fused))) => {
                 crate::generated::fused(finder, degree).map(|text| (text, Vec::new()))
             }

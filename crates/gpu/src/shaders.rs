@@ -616,8 +616,12 @@ impl Kernel {
         };
         let mut text = String::new();
         let mut replaced = Vec::new();
-        for (file, double) in files {
-            text.push_str(&crate::generated::monomials(exponents, double));
+        for file in files {
+            text.push_str(&match file {
+                "shared/monomials64.wgsl" => crate::generated::monomials(exponents, true),
+                "shared/hessian.wgsl" => crate::generated::hessian(exponents),
+                _ => crate::generated::monomials(exponents, false),
+            });
             replaced.push(file);
         }
         let (rest, more) = match self.generated_source(degree) {
@@ -629,17 +633,18 @@ impl Kernel {
         self.source_sized_for(degree, Some((text, replaced)))
     }
 
-    /// The term-evaluation files this kernel imports (f32 and f64), or `None` where it imports
-    /// neither.
-    fn term_files(self) -> Option<Vec<(&'static str, bool)>> {
+    /// The term-evaluation files this kernel imports (f and ∇f in f32 and f64, the Hessian in
+    /// f32), or `None` where it imports none.
+    fn term_files(self) -> Option<Vec<&'static str>> {
         let mut imported = Vec::new();
         expand_text(&self.imports(), &mut imported, &mut String::new());
-        let files: Vec<(&'static str, bool)> = [
-            ("shared/monomials.wgsl", false),
-            ("shared/monomials64.wgsl", true),
+        let files: Vec<&'static str> = [
+            "shared/monomials.wgsl",
+            "shared/monomials64.wgsl",
+            "shared/hessian.wgsl",
         ]
         .into_iter()
-        .filter(|(file, _)| imported.iter().any(|p| p == file))
+        .filter(|file| imported.iter().any(|p| p == file))
         .collect();
         (!files.is_empty()).then_some(files)
     }

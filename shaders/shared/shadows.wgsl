@@ -12,7 +12,9 @@
 #import shared/clip_region.wgsl
 #import shared/root_search.wgsl
 
-@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(0) var<uniform> view_constants: View;
+// The view, copied in before any lane leaves (see `main`).
+var<private> view: View;
 @group(0) @binding(1) var<uniform> shading: Shading;
 @group(0) @binding(2) var<storage, read> terms: array<Term>;
 @group(0) @binding(3) var<storage, read> roots: array<RootOut>;
@@ -60,13 +62,15 @@ fn blocked(q: vec3<f32>, l: vec3<f32>, span: vec2<f32>, d: u32) -> bool {
 
 @compute @workgroup_size(64, 1, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // Before any lane leaves, as in shade.wgsl; f's coefficients once for the shading point's
+    // normal and every node of every light's shadow ray.
+    view = view_constants;
+    load_coefficients();
     // `entry`: the loop over the lights below has its own i.
     let entry = list_index(id, groups);
     if entry >= hits.count {
         return;
     }
-    // Once for the shading point's normal and every node of every light's shadow ray.
-    load_coefficients();
     let pixel = hits.pixels[entry];
     let root = roots[pixel];
     let d = degree_of(view);

@@ -12,7 +12,9 @@
 #import shared/lighting.wgsl
 #import shared/root_search.wgsl
 
-@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(0) var<uniform> view_constants: View;
+// The view, copied in before any lane leaves (see `main`).
+var<private> view: View;
 @group(0) @binding(1) var<uniform> shading: Shading;
 @group(0) @binding(2) var<storage, read> terms: array<Term>;
 @group(0) @binding(3) var<storage, read> coefficients: array<f32>;
@@ -29,12 +31,14 @@ const MIN_TRANSMITTANCE: f32 = 0.001953125;
 
 @compute @workgroup_size(64, 1, 1)
 fn main(@builtin(global_invocation_id) invocation: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // Before any lane leaves, as in shade.wgsl; f's coefficients once for the normals of
+    // every layer.
+    view = view_constants;
+    load_coefficients();
     let i = list_index(invocation, groups);
     if i >= hits.count {
         return;
     }
-    // Once for the normals of every layer.
-    load_coefficients();
     let pixel = hits.pixels[i];
     let id = pixel_id(view, pixel);
     let root = roots[pixel];

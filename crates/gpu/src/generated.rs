@@ -70,6 +70,23 @@ pub fn roots(finder: RootFinder, d: u32) -> Option<String> {
     Some(w)
 }
 
+/// `let {prefix}x1 = q.x; let {prefix}x2 = {prefix}x1 * q.x; …` up to the largest exponent of
+/// each coordinate in `exponents`: the powers of q as the hand-written loops build them,
+/// p[i] = p[i − 1] q from p[0] = 1 (and 1 · q is q).
+fn write_powers(w: &mut String, exponents: &[[u32; 3]], prefix: &str) {
+    for (axis, name) in ["x", "y", "z"].iter().enumerate() {
+        let top = exponents.iter().map(|e| e[axis]).max().unwrap_or(0);
+        for e in 1..=top {
+            let value = if e == 1 {
+                format!("q.{name}")
+            } else {
+                format!("{prefix}{name}{} * q.{name}", e - 1)
+            };
+            writeln!(w, "    let {prefix}{name}{e} = {value};").ok();
+        }
+    }
+}
+
 /// `value_gradient_hessian(q, d)` of `shared/hessian.wgsl` (f, ∇f and the Hessian in f32, for
 /// the antialiasing pass's silhouette search) for a polynomial with these term exponents, as
 /// straight-line code: the powers of q's coordinates as `powers` builds them, then each term's
@@ -88,19 +105,7 @@ pub fn hessian(exponents: &[[u32; 3]]) -> String {
         exponents.len()
     )
     .ok();
-    let names = ["x", "y", "z"];
-    for (axis, name) in names.iter().enumerate() {
-        let top = exponents.iter().map(|e| e[axis]).max().unwrap_or(0);
-        for e in 1..=top {
-            // p[i] = p[i − 1] q, from p[0] = 1 (1 · q is q).
-            let value = if e == 1 {
-                format!("q.{name}")
-            } else {
-                format!("h{name}{} * q.{name}", e - 1)
-            };
-            writeln!(w, "    let h{name}{e} = {value};").ok();
-        }
-    }
+    write_powers(&mut w, exponents, "h");
     w.push_str(
         "    var out: Derivatives;\n    \
          out.value = 0.0;\n    \
@@ -1267,17 +1272,7 @@ pub fn monomials(exponents: &[[u32; 3]], double: bool) -> String {
         "}}\n\nfn value_and_gradient(q: vec3<{float}>, d: u32) -> vec4<{float}> {{"
     )
     .ok();
-    for (axis, name) in ["x", "y", "z"].iter().enumerate() {
-        let top = exponents.iter().map(|e| e[axis]).max().unwrap_or(0);
-        for e in 1..=top {
-            let value = if e == 1 {
-                format!("q.{name}")
-            } else {
-                format!("{name}{} * q.{name}", e - 1)
-            };
-            writeln!(w, "    let {name}{e} = {value};").ok();
-        }
-    }
+    write_powers(&mut w, exponents, "");
     writeln!(w, "    var out = vec4<{float}>(0.0{literal});").ok();
     let power = |name: &str, e: u32| (e > 0).then(|| format!("{name}{e}"));
     for (t, e) in exponents.iter().enumerate() {

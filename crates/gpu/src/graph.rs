@@ -45,9 +45,9 @@ pub enum Resource {
     EdgeList,
     EdgeDispatch,
     BlendedEdges,
-    /// The tile's rays that can meet the clip region, by row (written by the renderer from
-    /// `Frustum::row_columns`; `shared/fused.wgsl` has the layout): the fused pass runs on
-    /// them only.
+    /// The tile's rays that can meet the clip region, by group of `layout::RAY_ROWS` rows
+    /// (written by the renderer from `Frustum::row_columns`; `shared/ray_spans.wgsl` has the
+    /// layout): the fused pass runs on them only.
     RaySpans,
     /// The tile's hits, as a `PixelList`.
     HitList,

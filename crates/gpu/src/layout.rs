@@ -315,10 +315,10 @@ pub fn ray_groups(rows: &[Option<std::ops::Range<u32>>]) -> Vec<Option<std::ops:
         .collect()
 }
 
-/// The span table of `shaders/shared/ray_spans.wgsl` for a tile whose rows have the columns
-/// `rows` (each row's [`Frustum::row_columns`]): per row r the rays on the rows above it
-/// (then all of them), per row its first column, and per workgroup of 64 rays the row of its
-/// first. Returns the rays' count.
+/// The span table of `shaders/shared/ray_spans.wgsl` for a tile whose rows (the renderer's
+/// row groups, [`ray_groups`]) have the columns `rows`: per row r the entries on the rows
+/// above it (then all of them), per row its first column, and per workgroup of 64 entries the
+/// row of its first. Returns the entries' count.
 pub fn ray_spans(rows: &[Option<std::ops::Range<u32>>], out: &mut Vec<u32>) -> u32 {
     let r = rows.len();
     out.clear();

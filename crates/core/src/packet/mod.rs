@@ -54,6 +54,7 @@ pub mod search;
 mod shading;
 
 use std::ops::Range;
+use std::sync::Mutex;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -376,11 +377,27 @@ fn render_rows(
         })
         .collect();
     let fused = Instant::now();
+    // One scratch per worker thread for the whole frame. rayon splits the bands into many
+    // more jobs than threads (about 18 a frame at 512² on 2 threads), and a scratch per job
+    // (`map_init`) allocated, zeroed and grew its buffers that often. A band that finds its
+    // thread's scratch taken (a nested parallel call could run a second band on a thread
+    // while it holds one) takes a fresh one: seeds never cross bands, so which scratch a
+    // band gets does not change the frame.
+    let scratches: Vec<Mutex<RowScratch>> = (0..rayon::current_num_threads())
+        .map(|_| Mutex::default())
+        .collect();
     let (stats, counts, clock) = rows
         .into_par_iter()
         .chunks(BAND)
         .enumerate()
-        .map_init(RowScratch::default, |scratch, (b, outs)| {
+        .map(|(b, outs)| {
+            let thread = rayon::current_thread_index().unwrap_or(0) % scratches.len();
+            let mut pooled = scratches[thread].try_lock().ok();
+            let mut fresh = None;
+            let scratch: &mut RowScratch = match pooled.as_deref_mut() {
+                Some(scratch) => scratch,
+                None => fresh.insert(RowScratch::default()),
+            };
             let r0 = b * BAND;
             // 1. The band's coefficients, its rows at once.
             let t = Instant::now();
@@ -392,7 +409,7 @@ fn render_rows(
                     basis[j][i] = row_basis[j];
                 }
             }
-            scratch.coeffs.clear();
+            // Left as the last band wrote them: only the band's span is computed and read.
             scratch.coeffs.resize(BAND * n * width, 0.0);
             // The columns any row of the band can see the clip region in; the rest stay 0.
             let band_columns = row_columns[r0..r0 + outs.len()]
@@ -504,7 +521,9 @@ fn render_row(
     let mut clock = StageClock::default();
     let row = r as u32;
     let background = scene.background_rgba8(row);
-    for px in out.rgba.chunks_mut(4) {
+    // Exact chunks: a copy of a known 4 bytes is one store, where `chunks_mut` made each a
+    // memcpy call (1.4% of a Barth sextic frame).
+    for px in out.rgba.chunks_exact_mut(4) {
         px.copy_from_slice(&background);
     }
     out.depth.fill(f32::INFINITY);
@@ -1430,7 +1449,8 @@ mod tests {
 
     /// A frame does not depend on how rayon spreads its bands over threads: one thread and
     /// three give the same depth and iteration count at every pixel (the first split point
-    /// comes from the row above only within a band).
+    /// comes from the row above only within a band, and a thread's scratch, which one thread
+    /// carries through every band, holds nothing a band reads before writing it).
     #[test]
     fn frames_do_not_depend_on_the_threads() {
         let scene = small("barth_sextic", 96);

@@ -340,7 +340,7 @@ pub fn blinn_phong_on(
             continue;
         }
         let h = (l + to_eye).try_normalize().unwrap_or(normal);
-        let spec = material.specular * normal.dot(h).max(0.0).powf(material.shininess);
+        let spec = material.specular * specular_power(normal.dot(h).max(0.0), material.shininess);
         for c in 0..3 {
             out[c] += light.radiance[c] * (material.diffuse * base[c] * ndl + spec);
         }
@@ -348,8 +348,80 @@ pub fn blinn_phong_on(
     out
 }
 
+/// The largest whole shininess [`specular_power`] raises to by multiplication.
+pub(crate) const WHOLE_SHININESS_MAX: f64 = 256.0;
+
+/// Whether [`specular_power`] takes `shininess` by square-and-multiply.
+#[inline(always)]
+pub(crate) fn whole_shininess(shininess: f64) -> Option<u32> {
+    (shininess.fract() == 0.0 && (1.0..=WHOLE_SHININESS_MAX).contains(&shininess))
+        .then_some(shininess as u32)
+}
+
+/// x^shininess, the specular term's power, for x = n·h ∈ [0, 1]. A whole shininess n up to
+/// [`WHOLE_SHININESS_MAX`] (the default 40 among them) goes by square-and-multiply
+/// ([`pow_int`]; each squaring doubles its operand's relative error, so the result is
+/// within about n ulp of x^n, 40 ulp ≈ 9e-15 at the default, where an 8-bit colour level is
+/// 4e-3 wide), which the packet shading runs in vector lanes; any other by `powf`, a libm
+/// call per lane. On the gallery's frames the two give the same bytes.
+#[inline(always)]
+pub fn specular_power(x: f64, shininess: f64) -> f64 {
+    match whole_shininess(shininess) {
+        Some(n) => pow_int(x, n),
+        None => x.powf(shininess),
+    }
+}
+
+/// a^n by square-and-multiply, the products of compiler-builtins' `__powidf2` in its order
+/// (written out, so that every caller takes the same products whatever `powi` lowers to).
+#[inline(always)]
+pub(crate) fn pow_int(mut a: f64, mut n: u32) -> f64 {
+    let mut product = 1.0;
+    loop {
+        if n & 1 != 0 {
+            product *= a;
+        }
+        n >>= 1;
+        if n == 0 {
+            return product;
+        }
+        a *= a;
+    }
+}
+
 #[cfg(test)]
 mod tests {
+
+    /// The square-and-multiply power stays within 2n ulp of `powf` at every whole exponent n
+    /// it takes, on [0, 1] (where n·h lies) and past it by rounding; other exponents are
+    /// `powf`'s own bits.
+    #[test]
+    fn specular_power_is_powf_to_a_few_ulp() {
+        let xs: Vec<f64> = (0..=2000)
+            .map(|i| f64::from(i) / 2000.0)
+            .chain([1.0 + f64::EPSILON, 1e-300, 0.999_999_999_7])
+            .collect();
+        for n in 1..=WHOLE_SHININESS_MAX as u32 {
+            for &x in &xs {
+                let exact = x.powf(f64::from(n));
+                let ours = specular_power(x, f64::from(n));
+                let ulp = (exact.abs() * f64::EPSILON).max(f64::MIN_POSITIVE);
+                assert!(
+                    (ours - exact).abs() <= 2.0 * f64::from(n) * ulp,
+                    "{x}^{n}: {ours:e} against powf {exact:e}"
+                );
+            }
+        }
+        for s in [0.0, 0.5, 40.25, 257.0, 2048.0] {
+            for &x in &xs {
+                assert_eq!(
+                    specular_power(x, s).to_bits(),
+                    x.powf(s).to_bits(),
+                    "{x}^{s}"
+                );
+            }
+        }
+    }
     use super::*;
 
     #[test]

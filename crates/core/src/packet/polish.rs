@@ -15,22 +15,7 @@
 use super::MAX_PACKET_DEGREE;
 use super::lanes::{LaneKernel, SimdLevel};
 use super::search::LaneResult;
-
-/// a^n by square-and-multiply, the products of `__powidf2` in its order.
-#[inline(always)]
-fn pow_int(mut a: f64, mut n: u32) -> f64 {
-    let mut product = 1.0;
-    loop {
-        if n & 1 != 0 {
-            product *= a;
-        }
-        n >>= 1;
-        if n == 0 {
-            return product;
-        }
-        a *= a;
-    }
-}
+use crate::shade::pow_int;
 
 #[cfg(test)]
 /// p(s) = Σ a_k s^k (1 - s)^(d - k) for a_k = c_k C(d, k) (binomials folded in), by Horner

@@ -3,8 +3,9 @@
 //! with the hits in f64 lanes. Each lane does the one-hit version's operations in its order,
 //! none fused, with selects where that one takes a branch or an `Option`, so a lane's colour,
 //! normal and depth are the same bits; the test `lane_shading_is_the_one_hit_shading` checks
-//! it at every instruction set. Only the specular power is one `powf` per lane and light:
-//! libm has no vector form, and another power would not give the same bits.
+//! it at every instruction set. The specular power is [`shade::specular_power`]: for a whole
+//! shininess shared by both sides (the default 40) its square-and-multiply runs on all lanes
+//! at once; any other shininess takes it lane by lane, `powf` being a libm call per lane.
 
 use super::lanes::LaneKernel;
 use crate::camera::Frustum;
@@ -104,6 +105,8 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
     let f = k.frustum;
     let s2 = (2.0 * k.v - 1.0) * f.ty;
     let [(front, front_base), (back, back_base)] = k.materials;
+    let shared_power = shade::whole_shininess(front.shininess)
+        .filter(|_| front.shininess.to_bits() == back.shininess.to_bits());
     let hits = k.columns.len();
     let mut start = 0;
     while start < hits {
@@ -168,11 +171,28 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
             let (h, h_ok) = l_dir.zip(&to_eye, |a, b| a + b).try_normalize();
             let h = Lanes3::pick(&h_ok, &h, &normal);
             let ndh = normal.dot(&h);
+            // x^shininess: with one whole shininess on both sides, square-and-multiply on
+            // all lanes at once (`shade::specular_power` takes the same products per lane).
+            let mut power = [0.0; L];
+            match shared_power {
+                Some(n) => {
+                    let mut x = [0.0; L];
+                    for l in 0..L {
+                        x[l] = ndh[l].max(0.0);
+                    }
+                    power = pow_int_lanes(x, n);
+                }
+                None => {
+                    for l in 0..L {
+                        power[l] = shade::specular_power(ndh[l].max(0.0), side(l).shininess);
+                    }
+                }
+            }
             for l in 0..L {
                 // `continue` in the one-hit version: no point-light direction, or n·l ≤ 0.
                 let lit = l_ok[l] && (ndl[l] > 0.0 || ndl[l].is_nan());
                 let m = side(l);
-                let spec = m.specular * ndh[l].max(0.0).powf(m.shininess);
+                let spec = m.specular * power[l];
                 for c in 0..3 {
                     let lit_colour =
                         colour[c][l] + light.radiance[c] * (m.diffuse * base[c][l] * ndl[l] + spec);
@@ -192,6 +212,27 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
     }
 }
 
+/// [`shade::pow_int`] on every lane, the exponent shared: its loop runs on n's bits, so the
+/// lanes' products are vector multiplies.
+#[inline(always)]
+fn pow_int_lanes<const L: usize>(mut a: [f64; L], mut n: u32) -> [f64; L] {
+    let mut product = [1.0; L];
+    loop {
+        if n & 1 != 0 {
+            for l in 0..L {
+                product[l] *= a[l];
+            }
+        }
+        n >>= 1;
+        if n == 0 {
+            return product;
+        }
+        for l in 0..L {
+            a[l] *= a[l];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::shade_hit;
@@ -200,11 +241,26 @@ mod tests {
 
     /// The same depth, normal, side and bytes as the one-hit shading at every level, on
     /// hits of every kind: front and back sides, a zero gradient, a point light (also one
-    /// at a hit point), chunks that fill the lanes and one that does not.
+    /// at a hit point), chunks that fill the lanes and one that does not; and with every
+    /// kind of specular power: one whole shininess on both sides (the lanes' shared
+    /// square-and-multiply), two whole ones, a fractional one on one side or both (`powf`).
     #[test]
     fn lane_shading_is_the_one_hit_shading() {
-        for name in ["barth_sextic", "torus", "sarti_dodecic"] {
-            let scene = crate::gallery::scene(name).expect("gallery scene");
+        let shininess = [
+            None,
+            Some((12.0, 40.0)),
+            Some((40.0, 7.5)),
+            Some((2.5, 2.5)),
+        ];
+        for (name, shininess) in ["barth_sextic", "torus", "sarti_dodecic"]
+            .into_iter()
+            .flat_map(|name| shininess.map(|s| (name, s)))
+        {
+            let mut scene = crate::gallery::scene(name).expect("gallery scene");
+            if let Some((front, back)) = shininess {
+                scene.front.shininess = front;
+                scene.back.shininess = back;
+            }
             let frustum = scene.frustum().expect("view");
             let mut lights: Vec<ResolvedLight> =
                 scene.lights.iter().map(|l| l.resolve(&frustum)).collect();
@@ -225,6 +281,24 @@ mod tests {
                 .collect();
             gradients[3] = [0.0; 3];
             gradients[4] = gradients[4].map(|g| -g);
+            // Highlights: normals tilted off light 0's half vector, n·h from 1 to about 0.9,
+            // where the specular power makes most of the colour.
+            for (i, gradient) in gradients.iter_mut().enumerate().skip(6).take(10) {
+                let u = frustum.u_of_column(columns[i]);
+                let to_eye = -frustum
+                    .direction(u, v)
+                    .try_normalize()
+                    .expect("a direction");
+                let (l, _) = lights[0]
+                    .towards(Vec3::from_array(points[i]))
+                    .expect("light 0 reaches the hit");
+                let h = (l + to_eye).try_normalize().expect("a half vector");
+                let across = to_eye
+                    .cross(h)
+                    .try_normalize()
+                    .unwrap_or(Vec3::new(0.0, 0.0, 1.0));
+                *gradient = ((h + across * (0.05 * (i - 6) as f64)) * 3.0).to_array();
+            }
             lights.push(ResolvedLight {
                 source: LightSource::Point(Vec3::from_array(points[5])),
                 ..lights[0]
@@ -273,7 +347,10 @@ mod tests {
                             == b.normal.to_array().map(f64::to_bits)
                         && a.back == b.back
                         && a.rgba == b.rgba;
-                    assert!(same, "{name} {level:?} hit {i}: {a:?} against {b:?}");
+                    assert!(
+                        same,
+                        "{name} {shininess:?} {level:?} hit {i}: {a:?} against {b:?}"
+                    );
                 }
             }
         }

@@ -349,7 +349,7 @@ pub fn blinn_phong_on(
 }
 
 /// The largest whole shininess [`specular_power`] raises to by multiplication.
-pub(crate) const WHOLE_SHININESS_MAX: f64 = 256.0;
+pub const WHOLE_SHININESS_MAX: f64 = 256.0;
 
 /// Whether [`specular_power`] takes `shininess` by square-and-multiply.
 #[inline(always)]
@@ -360,7 +360,7 @@ pub(crate) fn whole_shininess(shininess: f64) -> Option<u32> {
 
 /// x^shininess, the specular term's power, for x = n·h ∈ [0, 1]. A whole shininess n up to
 /// [`WHOLE_SHININESS_MAX`] (the default 40 among them) goes by square-and-multiply
-/// ([`pow_int`]; each squaring doubles its operand's relative error, so the result is
+/// (`pow_int`; each squaring doubles its operand's relative error, so the result is
 /// within about n ulp of x^n, 40 ulp ≈ 9e-15 at the default, where an 8-bit colour level is
 /// 4e-3 wide), which the packet shading runs in vector lanes; any other by `powf`, a libm
 /// call per lane. On the gallery's frames the two give the same bytes.

@@ -375,22 +375,34 @@ pub fn specular_power(x: f64, shininess: f64) -> f64 {
 /// a^n by square-and-multiply, the products of compiler-builtins' `__powidf2` in its order
 /// (written out, so that every caller takes the same products whatever `powi` lowers to).
 #[inline(always)]
-pub(crate) fn pow_int(mut a: f64, mut n: u32) -> f64 {
-    let mut product = 1.0;
+pub(crate) fn pow_int(a: f64, n: u32) -> f64 {
+    pow_int_lanes([a], n)[0]
+}
+
+/// [`pow_int`] on every lane, the exponent shared: its loop runs on n's bits, so the lanes'
+/// products are vector multiplies.
+#[inline(always)]
+pub(crate) fn pow_int_lanes<const L: usize>(mut a: [f64; L], mut n: u32) -> [f64; L] {
+    let mut product = [1.0; L];
     loop {
         if n & 1 != 0 {
-            product *= a;
+            for l in 0..L {
+                product[l] *= a[l];
+            }
         }
         n >>= 1;
         if n == 0 {
             return product;
         }
-        a *= a;
+        for l in 0..L {
+            a[l] *= a[l];
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::*;
 
     /// The square-and-multiply power stays within 2n ulp of `powf` at every whole exponent n
     /// it takes, on [0, 1] (where n·h lies) and past it by rounding; other exponents are
@@ -422,7 +434,6 @@ mod tests {
             }
         }
     }
-    use super::*;
 
     #[test]
     fn srgb8_table_matches_the_transfer_function() {

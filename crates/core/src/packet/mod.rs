@@ -411,7 +411,8 @@ fn render_rows(
             }
             // Left as the last band wrote them: only the band's span is computed and read.
             scratch.coeffs.resize(BAND * n * width, 0.0);
-            // The columns any row of the band can see the clip region in; the rest stay 0.
+            // The columns any row of the band can see the clip region in; the rest keep what
+            // an earlier band left there, which no ray in the clip region reads.
             let band_columns = row_columns[r0..r0 + outs.len()]
                 .iter()
                 .filter(|c| !c.is_empty())

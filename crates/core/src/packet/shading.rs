@@ -173,21 +173,11 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
             let ndh = normal.dot(&h);
             // x^shininess: with one whole shininess on both sides, square-and-multiply on
             // all lanes at once (`shade::specular_power` takes the same products per lane).
-            let mut power = [0.0; L];
-            match shared_power {
-                Some(n) => {
-                    let mut x = [0.0; L];
-                    for l in 0..L {
-                        x[l] = ndh[l].max(0.0);
-                    }
-                    power = pow_int_lanes(x, n);
-                }
-                None => {
-                    for l in 0..L {
-                        power[l] = shade::specular_power(ndh[l].max(0.0), side(l).shininess);
-                    }
-                }
-            }
+            let x = ndh.map(|x| x.max(0.0));
+            let power = match shared_power {
+                Some(n) => shade::pow_int_lanes(x, n),
+                None => std::array::from_fn(|l| shade::specular_power(x[l], side(l).shininess)),
+            };
             for l in 0..L {
                 // `continue` in the one-hit version: no point-light direction, or n·l ≤ 0.
                 let lit = l_ok[l] && (ndl[l] > 0.0 || ndl[l].is_nan());
@@ -209,27 +199,6 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
             };
         }
         start += count;
-    }
-}
-
-/// [`shade::pow_int`] on every lane, the exponent shared: its loop runs on n's bits, so the
-/// lanes' products are vector multiplies.
-#[inline(always)]
-fn pow_int_lanes<const L: usize>(mut a: [f64; L], mut n: u32) -> [f64; L] {
-    let mut product = [1.0; L];
-    loop {
-        if n & 1 != 0 {
-            for l in 0..L {
-                product[l] *= a[l];
-            }
-        }
-        n >>= 1;
-        if n == 0 {
-            return product;
-        }
-        for l in 0..L {
-            a[l] *= a[l];
-        }
     }
 }
 

@@ -5,20 +5,22 @@
 //! ```sh
 //! apt-get install surf-alggeo povray        # the peers (surf-alggeo-nox runs headless)
 //! cargo build --release -p surfcast-cli
-//! cargo run --release -p surfcast-benches --example compare_peers -- [--size 512] [--gpu] [NAME ...]
+//! cargo run --release -p surfcast-benches --example compare_peers -- [--size 512] [--rounds 5] [--gpu] [NAME ...]
 //! ```
 //!
 //! Times, all wall clock on this machine. surfcast *cold* is the whole `surfcast render`
 //! process with the default backend (`auto`: the GPU on hardware, else the CPU fast path), as
 //! a new user runs it; surf is the whole `surf-alggeo-nox -q` process (one core: surf has no
-//! threads). The two run alternately (surfcast, surf, surfcast, surf, …), 5 each, and each
-//! figure is the median. surfcast *warm* is the median of 5 frames after one warm-up frame in
-//! this process, on the backend `auto` chose; on the CPU it is given for the f32 and the f64
-//! search (`--cpu-precision`; the default picks per view). POV-Ray is its own "Trace Time"
-//! (both cores) and its whole process, median of 3. The ratios are surf's time over
-//! surfcast's. The peers' scene files come from `surfcast_core::peers` (see its docs for
-//! the mapping); the POV-Ray surface is flat white on black and surf's background is black,
-//! so their masks are "not black".
+//! threads). The two run alternately (surfcast, surf, surfcast, surf, …), 5 each
+//! (`--rounds`), and each figure is the median. surfcast *warm* is the median of as many
+//! frames after one warm-up frame in this process, on the backend `auto` chose; on the CPU it
+//! is given for the f32 and the f64 search (`--cpu-precision`; the default picks per view).
+//! POV-Ray is its own "Trace Time" (both cores) and its whole process, median of 3. The
+//! ratios are surf's time over surfcast's; the ratios of the minima follow in parentheses.
+//! A shared host's noise only ever adds time, so the minima say what the work takes when
+//! nothing else runs, and the medians what a user sees. The peers' scene files come from
+//! `surfcast_core::peers` (see its docs for the mapping); the POV-Ray surface is flat white
+//! on black and surf's background is black, so their masks are "not black".
 //!
 //! `--gpu` adds the GPU kernels on whatever adapter there is, a software one (lavapipe)
 //! included, which `auto` passes over: the whole `surfcast render --backend gpu` process, in
@@ -34,9 +36,23 @@ use surfcast_core::packet::{self, FastOptions, Precision};
 use surfcast_core::{Frame, Scene, gallery, peers};
 use surfcast_gpu::{AutoBackend, Renderer, RendererOptions};
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median and the minimum of some times.
+#[derive(Clone, Copy)]
+struct Times {
+    median: f64,
+    min: f64,
+}
+
+fn times(mut v: Vec<f64>) -> Times {
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    Times {
+        median: v[v.len() / 2],
+        min: v[0],
+    }
+}
+
+fn median(v: Vec<f64>) -> f64 {
+    times(v).median
 }
 
 /// Wall time of `cmd` in ms and its output; an error if it fails.
@@ -112,31 +128,36 @@ struct Row {
     name: String,
     degree: u32,
     /// Warm frame ms: the default, and on the CPU the f32 and f64 searches.
-    warm: f64,
+    warm: Times,
     warm_f32_f64: Option<(f64, f64)>,
-    cold: f64,
-    surf: Option<(f64, f64)>,
+    cold: Times,
+    /// surf's process and the IoU of the masks.
+    surf: Option<(Times, f64)>,
     povray: Option<(f64, f64, f64)>,
     /// With `--gpu`: the `--backend gpu` process and warm frame, ms.
     gpu: Option<(f64, f64)>,
 }
 
-/// Median ms of 5 frames after one warm-up.
-fn warm_ms(render: &dyn Fn() -> anyhow::Result<Frame>) -> anyhow::Result<(f64, Frame)> {
+/// Median and minimum ms of `rounds` frames after one warm-up.
+fn warm_ms(
+    rounds: usize,
+    render: &dyn Fn() -> anyhow::Result<Frame>,
+) -> anyhow::Result<(Times, Frame)> {
     render()?;
-    let mut times = Vec::new();
+    let mut ms = Vec::new();
     let mut last = None;
-    for _ in 0..5 {
+    for _ in 0..rounds {
         let t = Instant::now();
         let f = render()?;
-        times.push(t.elapsed().as_secs_f64() * 1e3);
+        ms.push(t.elapsed().as_secs_f64() * 1e3);
         last = Some(f);
     }
-    Ok((median(times), last.context("a frame")?))
+    Ok((times(ms), last.context("a frame")?))
 }
 
 fn main() -> anyhow::Result<()> {
     let mut size = 512u32;
+    let mut rounds = 5usize;
     let mut names: Vec<String> = Vec::new();
     let mut with_gpu = false;
     let mut args = std::env::args().skip(1);
@@ -145,6 +166,11 @@ fn main() -> anyhow::Result<()> {
             with_gpu = true;
         } else if a == "--size" {
             size = args.next().context("--size N")?.parse()?;
+        } else if a == "--rounds" {
+            rounds = args.next().context("--rounds N")?.parse()?;
+            if rounds == 0 {
+                bail!("--rounds must be at least 1");
+            }
         } else if !a.starts_with('-') {
             names.push(a);
         }
@@ -192,32 +218,31 @@ fn main() -> anyhow::Result<()> {
     for name in &names {
         let scene: Scene = gallery::scene(name)?.with_size(size, size)?;
         let gpu_warm = match &forced_gpu {
-            Some(renderer) => Some(warm_ms(&|| Ok(renderer.render(&scene)?))?.0),
+            Some(renderer) => Some(warm_ms(rounds, &|| Ok(renderer.render(&scene)?))?.0.median),
             None => None,
         };
-        let (warm, frame, warm_f32_f64) =
-            match &gpu {
-                Some(renderer) => {
-                    let (ms, frame) = warm_ms(&|| Ok(renderer.render(&scene)?))?;
-                    (ms, frame, None)
-                }
-                None => {
-                    let with = |precision| FastOptions {
-                        precision,
-                        level: None,
-                    };
-                    let (ms, frame) = warm_ms(&|| {
-                        Ok(packet::render_fast_with(&scene, &with(Precision::Auto))?.frame)
-                    })?;
-                    let (ms32, _) = warm_ms(&|| {
-                        Ok(packet::render_fast_with(&scene, &with(Precision::F32))?.frame)
-                    })?;
-                    let (ms64, _) = warm_ms(&|| {
-                        Ok(packet::render_fast_with(&scene, &with(Precision::F64))?.frame)
-                    })?;
-                    (ms, frame, Some((ms32, ms64)))
-                }
-            };
+        let (warm, frame, warm_f32_f64) = match &gpu {
+            Some(renderer) => {
+                let (ms, frame) = warm_ms(rounds, &|| Ok(renderer.render(&scene)?))?;
+                (ms, frame, None)
+            }
+            None => {
+                let with = |precision| FastOptions {
+                    precision,
+                    level: None,
+                };
+                let (ms, frame) = warm_ms(rounds, &|| {
+                    Ok(packet::render_fast_with(&scene, &with(Precision::Auto))?.frame)
+                })?;
+                let (ms32, _) = warm_ms(rounds, &|| {
+                    Ok(packet::render_fast_with(&scene, &with(Precision::F32))?.frame)
+                })?;
+                let (ms64, _) = warm_ms(rounds, &|| {
+                    Ok(packet::render_fast_with(&scene, &with(Precision::F64))?.frame)
+                })?;
+                (ms, frame, Some((ms32.median, ms64.median)))
+            }
+        };
         let ours: Vec<bool> = frame.flags.iter().map(|f| f.hit()).collect();
         if std::env::var_os("SURFCAST_PEERS_DEBUG").is_some() {
             let reference = surfcast_core::render_cpu(&scene)?;
@@ -236,7 +261,7 @@ fn main() -> anyhow::Result<()> {
         }
         // Alternating: surfcast, surf, [surfcast --backend gpu,] surfcast, surf, ...
         let (mut cold, mut surf_ms, mut gpu_cold) = (Vec::new(), Vec::new(), Vec::new());
-        for _ in 0..5 {
+        for _ in 0..rounds {
             let mut cmd = Command::new(&surfcast);
             cmd.args(["render", "--gallery", name, "--size"])
                 .arg(format!("{size}x{size}"))
@@ -256,7 +281,7 @@ fn main() -> anyhow::Result<()> {
             }
         }
         let surf = if has_surf {
-            Some((median(surf_ms), iou(&ours, &ppm_mask(&ppm)?)))
+            Some((times(surf_ms), iou(&ours, &ppm_mask(&ppm)?)))
         } else {
             None
         };
@@ -288,7 +313,7 @@ fn main() -> anyhow::Result<()> {
             degree: scene.degree(),
             warm,
             warm_f32_f64,
-            cold: median(cold),
+            cold: times(cold),
             surf,
             povray,
             gpu: gpu_warm.map(|warm| (median(gpu_cold), warm)),
@@ -301,9 +326,12 @@ fn main() -> anyhow::Result<()> {
 fn print_row(r: &Row) {
     let surf = r.surf.map_or("   (no surf)".to_string(), |(ms, iou)| {
         format!(
-            "surf {ms:7.1} ms  cold ×{:5.2}  warm ×{:5.2}  IoU {iou:.4}",
-            ms / r.cold,
-            ms / r.warm
+            "surf {:7.1} ms  cold ×{:5.2} (min ×{:5.2})  warm ×{:5.2} (min ×{:5.2})  IoU {iou:.4}",
+            ms.median,
+            ms.median / r.cold.median,
+            ms.min / r.cold.min,
+            ms.median / r.warm.median,
+            ms.min / r.warm.min
         )
     });
     let povray = r
@@ -311,7 +339,7 @@ fn print_row(r: &Row) {
         .map_or("(no POV-Ray)".to_string(), |(trace, wall, iou)| {
             format!(
                 "POV-Ray trace {trace:8.1} ms (process {wall:7.1})  ×{:6.1}  IoU {iou:.4}",
-                trace / r.warm
+                trace / r.warm.median
             )
         });
     let split = r.warm_f32_f64.map_or(String::new(), |(a, b)| {
@@ -319,8 +347,9 @@ fn print_row(r: &Row) {
     });
     let gpu = r.gpu.map_or(String::new(), |(cold, warm)| {
         let ratio = |ms: f64| {
-            r.surf
-                .map_or(String::new(), |(surf, _)| format!(" ×{:5.2}", surf / ms))
+            r.surf.map_or(String::new(), |(surf, _)| {
+                format!(" ×{:5.2}", surf.median / ms)
+            })
         };
         format!(
             "  |  gpu cold {cold:7.1} ms{}  warm {warm:7.1} ms{}",
@@ -330,6 +359,6 @@ fn print_row(r: &Row) {
     });
     println!(
         "{:18} d{:<2}  surfcast cold {:7.1} ms  warm {:7.1} ms{split}  |  {surf}  |  {povray}{gpu}",
-        r.name, r.degree, r.cold, r.warm
+        r.name, r.degree, r.cold.median, r.warm.median
     );
 }

@@ -32,6 +32,7 @@ fn frames(c: &mut Criterion) {
             let options = FastOptions {
                 precision,
                 level: None,
+                ..FastOptions::default()
             };
             group.bench_function(BenchmarkId::new(format!("packet_{label}"), name), |b| {
                 b.iter(|| packet::render_fast_with(black_box(&s), &options).expect("frame"))

@@ -33,7 +33,7 @@ use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 use surfcast_core::packet::{self, FastOptions, Precision};
-use surfcast_core::{Frame, Scene, gallery, peers};
+use surfcast_core::{Frame, FrameBuffers, Scene, gallery, peers};
 use surfcast_gpu::{AutoBackend, Renderer, RendererOptions};
 
 /// The median and the minimum of some times.
@@ -227,9 +227,11 @@ fn main() -> anyhow::Result<()> {
                 (ms, frame, None)
             }
             None => {
+                // The buffers `surfcast render` fills when it writes only a PNG.
                 let with = |precision| FastOptions {
                     precision,
                     level: None,
+                    buffers: FrameBuffers::IMAGE,
                 };
                 let (ms, frame) = warm_ms(rounds, &|| {
                     Ok(packet::render_fast_with(&scene, &with(Precision::Auto))?.frame)

@@ -85,6 +85,7 @@ fn no_ray_with_a_sign_change_is_a_miss() {
                 let options = FastOptions {
                     precision,
                     level: None,
+                    ..FastOptions::default()
                 };
                 let fast = render_fast_with(&scene, &options).expect("fast").frame;
                 let (all, _) = misses(&fast, &changes);

@@ -92,6 +92,7 @@ impl CpuPrecision {
                 CpuPrecision::F64 => Precision::F64,
             },
             level: None,
+            buffers: surfcast_core::FrameBuffers::ALL,
         }
     }
 }
@@ -621,7 +622,13 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         scene.width,
         scene.height
     );
-    let renderer = renderer_for(args.backend, &args.cpu_precision.options(), args.cull)?;
+    // Normals and iteration counts go only to the EXR: without one the CPU path leaves
+    // them out (the GPU path fills every buffer).
+    let mut cpu = args.cpu_precision.options();
+    if args.exr.is_none() {
+        cpu.buffers = surfcast_core::FrameBuffers::IMAGE;
+    }
+    let renderer = renderer_for(args.backend, &cpu, args.cull)?;
     // `auto` says what it chose; `gpu` falling back to the CPU said so on stderr.
     let chosen = (args.backend == Backend::Auto)
         .then(|| renderer.chosen().map(str::to_owned))

@@ -4,6 +4,46 @@
 
 pub use crate::scene::{SCENE_KEYWORD, ViewMode};
 
+/// Which of a frame's optional per-pixel buffers a renderer fills: the normals and the
+/// iteration counts, 16 of the 25 bytes a pixel takes. The image, depth and flags are always
+/// filled. A buffer left out is empty (`Vec::new()`), so a caller that only writes the image
+/// does not pay for memory it never reads: at 512² the two are 4 MB, 1,024 pages to fault in
+/// and write, about 5% of a whole `surfcast render` of the Barth sextic on the CPU fast path.
+/// Renderers add what the scene's own passes read ([`FrameBuffers::needed_by`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameBuffers {
+    pub normal: bool,
+    pub iterations: bool,
+}
+
+impl FrameBuffers {
+    /// Every buffer (the default).
+    pub const ALL: FrameBuffers = FrameBuffers {
+        normal: true,
+        iterations: true,
+    };
+    /// The image, depth and flags only: what a PNG needs.
+    pub const IMAGE: FrameBuffers = FrameBuffers {
+        normal: false,
+        iterations: false,
+    };
+
+    /// These buffers and those the scene's post-processing reads: antialiasing compares
+    /// neighbours' normals, and the normals and iterations view modes show them.
+    pub fn needed_by(self, scene: &crate::scene::Scene) -> FrameBuffers {
+        FrameBuffers {
+            normal: self.normal || scene.effects.antialias || scene.view_mode == ViewMode::Normals,
+            iterations: self.iterations || scene.view_mode == ViewMode::Iterations,
+        }
+    }
+}
+
+impl Default for FrameBuffers {
+    fn default() -> FrameBuffers {
+        FrameBuffers::ALL
+    }
+}
+
 /// Per-pixel flag bits.
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -152,8 +192,10 @@ pub struct Frame {
     /// Forward depth z of the first hit (DESIGN §2.2), +inf where nothing is hit.
     pub depth: Vec<f32>,
     /// Unit world-space normal ∇f/‖∇f‖ turned to face the eye; zero where nothing is hit.
+    /// Empty when the frame was rendered without it ([`FrameBuffers`]).
     pub normal: Vec<[f32; 3]>,
-    /// Root-finder steps per pixel (0 for rays outside the clip sphere).
+    /// Root-finder steps per pixel (0 for rays outside the clip sphere). Empty when the frame
+    /// was rendered without it ([`FrameBuffers`]).
     pub iterations: Vec<u32>,
     pub flags: Vec<PixelFlags>,
     pub timings: Vec<StageTiming>,
@@ -193,14 +235,20 @@ impl Frame {
     /// 6 MB; filling it in [`Frame::new`] took about a millisecond of one core, 1.5 ms in a
     /// GPU frame on lavapipe.)
     pub fn unfilled(width: u32, height: u32) -> Frame {
+        Frame::unfilled_with(width, height, FrameBuffers::ALL)
+    }
+
+    /// [`Frame::unfilled`] with only the optional buffers `buffers` names; the others empty.
+    pub fn unfilled_with(width: u32, height: u32, buffers: FrameBuffers) -> Frame {
         let n = width as usize * height as usize;
+        let len = |wanted: bool| if wanted { n } else { 0 };
         Frame {
             width,
             height,
             rgba: vec![0; 4 * n],
             depth: vec![0.0; n],
-            normal: vec![[0.0; 3]; n],
-            iterations: vec![0; n],
+            normal: vec![[0.0; 3]; len(buffers.normal)],
+            iterations: vec![0; len(buffers.iterations)],
             flags: vec![PixelFlags::default(); n],
             timings: Vec::new(),
             stats: IterationStats::default(),

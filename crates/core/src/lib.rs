@@ -37,7 +37,7 @@ pub mod vec3;
 pub mod vff;
 
 pub use camera::{Camera, ClipShape, ClipSphere, Frustum, ViewError};
-pub use frame::{Frame, PixelFlags, Remedy, StageTiming};
+pub use frame::{Frame, FrameBuffers, PixelFlags, Remedy, StageTiming};
 pub use packet::{render_fast, render_fast_with};
 pub use parse::{ParseError, parse_equation};
 pub use poly::{MAX_DEGREE, Polynomial};

@@ -54,8 +54,8 @@ pub use surfcast_core::frame::ViewMode;
 pub use surfcast_core::output::OutputError;
 pub use surfcast_core::scene::{SceneDescription, SceneError};
 pub use surfcast_core::{
-    Frame, PixelFlags, Polynomial, RootFinder, RootSettings, Scene, StageTiming, ViewError,
-    gallery, jsurf,
+    Frame, FrameBuffers, PixelFlags, Polynomial, RootFinder, RootSettings, Scene, StageTiming,
+    ViewError, gallery, jsurf,
 };
 pub use surfcast_gpu::{
     ConstantSpace, Context, FrameCache, GpuError, RendererOptions, TEXTURE_WIDTH_ALIGNMENT,

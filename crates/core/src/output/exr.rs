@@ -14,9 +14,19 @@ impl Frame {
         staged.commit()
     }
 
-    /// [`Frame::write_exr`] into a staged output, committed by the caller.
+    /// [`Frame::write_exr`] into a staged output, committed by the caller. An error for a
+    /// frame rendered without its normals or iterations ([`crate::FrameBuffers`]).
     pub fn write_exr_to(&self, staged: &mut StagedFile) -> Result<(), OutputError> {
         use exr::prelude::*;
+        let n = self.pixel_count();
+        if self.normal.len() != n || self.iterations.len() != n {
+            return Err(OutputError::Encode {
+                path: staged.target.clone(),
+                message: "the frame was rendered without its normals or iteration counts \
+                          (FrameBuffers), which the EXR holds"
+                    .to_string(),
+            });
+        }
         let size = (self.width as usize, self.height as usize);
         let flag = |bit: u8| -> Vec<f32> {
             self.flags

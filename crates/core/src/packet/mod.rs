@@ -66,7 +66,7 @@ use search::{LaneResult, LaneStatus, search_packet};
 
 use crate::bernstein;
 use crate::camera::{Frustum, ViewError};
-use crate::frame::{Frame, IterationStats, PixelFlags, StageTiming};
+use crate::frame::{Frame, FrameBuffers, IterationStats, PixelFlags, StageTiming};
 use crate::render::{self, ShadedHit};
 use crate::roots::{self, RootFinder, RootScratch};
 use crate::scene::Scene;
@@ -100,6 +100,9 @@ pub struct FastOptions {
     pub precision: Precision,
     /// The instruction set; `None` for the best the CPU has.
     pub level: Option<SimdLevel>,
+    /// The optional per-pixel buffers to fill, beside those the scene's passes read
+    /// ([`FrameBuffers::needed_by`]); the reference renderer, where it runs, fills all.
+    pub buffers: FrameBuffers,
 }
 
 /// What [`render_fast_with`] ran.
@@ -216,7 +219,8 @@ pub fn render_fast_with(scene: &Scene, options: &FastOptions) -> Result<FastFram
         stage: "frustum_form",
         seconds: t0.elapsed().as_secs_f64(),
     }];
-    let (mut frame, counts) = render_rows(scene, &frustum, &form, f64_search, level);
+    let buffers = options.buffers.needed_by(scene);
+    let (mut frame, counts) = render_rows(scene, &frustum, &form, f64_search, level, buffers);
     timings.append(&mut frame.timings);
     frame.timings = timings;
     render::finish_frame(scene, &frustum, &mut frame);
@@ -331,11 +335,12 @@ fn render_rows(
     form: &FrustumForm,
     f64_search: bool,
     level: SimdLevel,
+    buffers: FrameBuffers,
 ) -> (Frame, PacketCounts) {
     let width = frustum.width as usize;
     let n = form.degree() + 1;
     // Each row writes its own background and depth (`render_row`).
-    let mut frame = Frame::unfilled(frustum.width, frustum.height);
+    let mut frame = Frame::unfilled_with(frustum.width, frustum.height, buffers);
     let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
     let bases = [&scene.front, &scene.back].map(|m: &Material| shade::srgb_to_linear(m.color));
 
@@ -361,18 +366,19 @@ fn render_rows(
     }
     let columns_seconds = wall.elapsed().as_secs_f64();
 
+    // A buffer left out is empty, and so is each of its rows.
+    let mut normal_rows = frame.normal.chunks_mut(width);
+    let mut iteration_rows = frame.iterations.chunks_mut(width);
     let rows: Vec<RowOut> = frame
         .rgba
         .chunks_mut(4 * width)
         .zip(frame.depth.chunks_mut(width))
-        .zip(frame.normal.chunks_mut(width))
-        .zip(frame.iterations.chunks_mut(width))
         .zip(frame.flags.chunks_mut(width))
-        .map(|((((rgba, depth), normal), iterations), flags)| RowOut {
+        .map(|((rgba, depth), flags)| RowOut {
             rgba,
             depth,
-            normal,
-            iterations,
+            normal: normal_rows.next().unwrap_or_default(),
+            iterations: iteration_rows.next().unwrap_or_default(),
             flags,
         })
         .collect();
@@ -765,15 +771,20 @@ fn render_row(
         },
     );
     let mut next_hit = 0;
+    let (with_normals, with_iterations) = (!out.normal.is_empty(), !out.iterations.is_empty());
     for (&(p, _, _), &(w, iterations, converged)) in scratch.pixels.iter().zip(&scratch.hits) {
         let p = p as usize;
         stats.add(iterations, w.is_some(), converged);
-        out.iterations[p] = iterations;
+        if with_iterations {
+            out.iterations[p] = iterations;
+        }
         if w.is_some() {
             let hit = scratch.shaded[next_hit];
             next_hit += 1;
             out.depth[p] = hit.depth as f32;
-            out.normal[p] = hit.normal.to_array().map(|x| x as f32);
+            if with_normals {
+                out.normal[p] = hit.normal.to_array().map(|x| x as f32);
+            }
             out.flags[p].0 |= PixelFlags::HIT | if hit.back { PixelFlags::BACK } else { 0 };
             out.rgba[4 * p..4 * p + 4].copy_from_slice(&hit.rgba);
         }
@@ -1360,6 +1371,7 @@ mod tests {
                 let options = FastOptions {
                     precision,
                     level: None,
+                    ..FastOptions::default()
                 };
                 let ran = render_fast_with(scene, &options).expect("frame").path;
                 assert_eq!(path_for(scene, &options), ran, "{precision:?}");
@@ -1398,6 +1410,7 @@ mod tests {
                     let options = FastOptions {
                         precision,
                         level: Some(level),
+                        ..FastOptions::default()
                     };
                     let fast = render_fast_with(&scene, &options).expect("fast");
                     let e = crate::accuracy::compare(&fast.frame, &reference, &fr);
@@ -1471,6 +1484,55 @@ mod tests {
         assert_eq!(differs, None, "first pixel that differs");
     }
 
+    /// A frame without the optional buffers is the full frame without them: the same image,
+    /// depth, flags and statistics, the normals and iterations empty; and a scene whose passes
+    /// read a buffer gets it however it was asked for (antialiasing compares normals, the
+    /// view modes show normals or iterations).
+    #[test]
+    fn buffers_left_out_change_nothing_else() {
+        let with = |scene: &Scene, buffers| {
+            render_fast_with(
+                scene,
+                &FastOptions {
+                    buffers,
+                    ..FastOptions::default()
+                },
+            )
+            .expect("fast")
+            .frame
+        };
+        let scene = small("barth_sextic", 96);
+        let (all, image) = (
+            with(&scene, FrameBuffers::ALL),
+            with(&scene, FrameBuffers::IMAGE),
+        );
+        assert!(image.normal.is_empty() && image.iterations.is_empty());
+        assert_eq!(all.normal.len(), all.pixel_count());
+        assert_eq!(all.iterations.len(), all.pixel_count());
+        assert!(all.iterations.iter().any(|&i| i > 0));
+        assert_eq!(image.rgba, all.rgba);
+        assert_eq!(image.flags, all.flags);
+        assert_eq!(image.stats, all.stats);
+        let bits = |f: &Frame| f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&image), bits(&all));
+        let mut normals = scene.clone();
+        normals.view_mode = crate::frame::ViewMode::Normals;
+        let mut iterations = scene.clone();
+        iterations.view_mode = crate::frame::ViewMode::Iterations;
+        let mut antialiased = scene.clone();
+        antialiased.effects.antialias = true;
+        for (what, scene, normal, iteration) in [
+            ("normals view", &normals, true, false),
+            ("iterations view", &iterations, false, true),
+            ("antialiasing", &antialiased, true, false),
+        ] {
+            let f = with(scene, FrameBuffers::IMAGE);
+            assert_eq!(!f.normal.is_empty(), normal, "{what}");
+            assert_eq!(!f.iterations.is_empty(), iteration, "{what}");
+            assert_eq!(f.rgba, with(scene, FrameBuffers::ALL).rgba, "{what}");
+        }
+    }
+
     /// The f32 search's doubts are exercised on the gallery, and lifted in f64 for most
     /// rays: the Barth sextic at 128² passes over doubtful pieces on many rays and searches
     /// few again (the frames themselves are checked against the reference below).
@@ -1482,6 +1544,7 @@ mod tests {
             &FastOptions {
                 precision: Precision::F32,
                 level: None,
+                ..FastOptions::default()
             },
         )
         .expect("fast");
@@ -1504,6 +1567,7 @@ mod tests {
                         &FastOptions {
                             precision,
                             level: Some(level),
+                            ..FastOptions::default()
                         },
                     )
                     .expect("fast");

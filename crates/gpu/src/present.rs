@@ -60,7 +60,12 @@ impl Renderer {
             )));
         }
         if self.options().cpu_texture_frames {
-            let fast = surfcast_core::render_fast_with(scene, &Default::default())?;
+            // Only the image goes to the texture: no normals or iteration counts to fill.
+            let options = surfcast_core::packet::FastOptions {
+                buffers: surfcast_core::FrameBuffers::IMAGE,
+                ..Default::default()
+            };
+            let fast = surfcast_core::render_fast_with(scene, &options)?;
             let t = Instant::now();
             self.upload(&fast.frame.rgba, target)?;
             let mut timings = fast.frame.timings;

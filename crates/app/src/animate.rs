@@ -174,9 +174,13 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         .then(|| StagedFile::create(&apng_path))
         .transpose()?;
 
+    // The frames go to PNGs only: the CPU path leaves out the normals and iteration counts.
     let renderer = renderer_for(
         args.backend,
-        &surfcast_core::packet::FastOptions::default(),
+        &surfcast_core::packet::FastOptions {
+            buffers: surfcast_core::FrameBuffers::IMAGE,
+            ..Default::default()
+        },
         surfcast_gpu::RendererOptions::default().cull,
     )?;
     if let (Backend::Auto, Some(why)) = (args.backend, renderer.chosen()) {

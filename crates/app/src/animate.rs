@@ -177,10 +177,8 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
     // The frames go to PNGs only: the CPU path leaves out the normals and iteration counts.
     let renderer = renderer_for(
         args.backend,
-        &surfcast_core::packet::FastOptions {
-            buffers: surfcast_core::FrameBuffers::IMAGE,
-            ..Default::default()
-        },
+        &surfcast_core::packet::FastOptions::default()
+            .with_buffers(surfcast_core::FrameBuffers::IMAGE),
         surfcast_gpu::RendererOptions::default().cull,
     )?;
     if let (Backend::Auto, Some(why)) = (args.backend, renderer.chosen()) {

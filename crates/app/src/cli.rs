@@ -91,8 +91,7 @@ impl CpuPrecision {
                 CpuPrecision::F32 => Precision::F32,
                 CpuPrecision::F64 => Precision::F64,
             },
-            level: None,
-            buffers: surfcast_core::FrameBuffers::ALL,
+            ..Default::default()
         }
     }
 }
@@ -624,10 +623,11 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
     );
     // Normals and iteration counts go only to the EXR: without one the CPU path leaves
     // them out (the GPU path fills every buffer).
-    let mut cpu = args.cpu_precision.options();
-    if args.exr.is_none() {
-        cpu.buffers = surfcast_core::FrameBuffers::IMAGE;
-    }
+    let buffers = match args.exr {
+        Some(_) => surfcast_core::FrameBuffers::ALL,
+        None => surfcast_core::FrameBuffers::IMAGE,
+    };
+    let cpu = args.cpu_precision.options().with_buffers(buffers);
     let renderer = renderer_for(args.backend, &cpu, args.cull)?;
     // `auto` says what it chose; `gpu` falling back to the CPU said so on stderr.
     let chosen = (args.backend == Backend::Auto)

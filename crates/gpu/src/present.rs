@@ -61,10 +61,8 @@ impl Renderer {
         }
         if self.options().cpu_texture_frames {
             // Only the image goes to the texture: no normals or iteration counts to fill.
-            let options = surfcast_core::packet::FastOptions {
-                buffers: surfcast_core::FrameBuffers::IMAGE,
-                ..Default::default()
-            };
+            let options = surfcast_core::packet::FastOptions::default()
+                .with_buffers(surfcast_core::FrameBuffers::IMAGE);
             let fast = surfcast_core::render_fast_with(scene, &options)?;
             let t = Instant::now();
             self.upload(&fast.frame.rgba, target)?;

@@ -105,6 +105,13 @@ pub struct FastOptions {
     pub buffers: FrameBuffers,
 }
 
+impl FastOptions {
+    /// These options with `buffers` to fill.
+    pub fn with_buffers(self, buffers: FrameBuffers) -> FastOptions {
+        FastOptions { buffers, ..self }
+    }
+}
+
 /// What [`render_fast_with`] ran.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FastPath {

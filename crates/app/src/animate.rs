@@ -174,7 +174,8 @@ pub(crate) fn run(args: AnimateArgs, out: &mut impl Write) -> anyhow::Result<()>
         .then(|| StagedFile::create(&apng_path))
         .transpose()?;
 
-    // The frames go to PNGs only: the CPU path leaves out the normals and iteration counts.
+    // The frames go to PNGs only: the CPU path leaves out the depth, normals and iteration
+    // counts.
     let renderer = renderer_for(
         args.backend,
         &surfcast_core::packet::FastOptions::default()

@@ -621,8 +621,9 @@ fn render(mut args: RenderArgs, out: &mut impl Write) -> anyhow::Result<()> {
         scene.width,
         scene.height
     );
-    // Normals and iteration counts go only to the EXR: without one the CPU path leaves
-    // them out (the GPU path fills every buffer).
+    // Depth, normals and iteration counts go only to the EXR: without one the CPU path
+    // leaves them out, where the scene's own passes do not read them (the GPU path fills
+    // every buffer).
     let buffers = match args.exr {
         Some(_) => surfcast_core::FrameBuffers::ALL,
         None => surfcast_core::FrameBuffers::IMAGE,

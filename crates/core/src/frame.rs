@@ -4,14 +4,16 @@
 
 pub use crate::scene::{SCENE_KEYWORD, ViewMode};
 
-/// Which of a frame's optional per-pixel buffers a renderer fills: the normals and the
-/// iteration counts, 16 of the 25 bytes a pixel takes. The image, depth and flags are always
+/// Which of a frame's optional per-pixel buffers a renderer fills: the depth, the normals and
+/// the iteration counts, 20 of the 25 bytes a pixel takes. The image and flags are always
 /// filled. A buffer left out is empty (`Vec::new()`), so a caller that only writes the image
-/// does not pay for memory it never reads: at 512² the two are 4 MB, 1,024 pages to fault in
-/// and write, about 5% of a whole `surfcast render` of the Barth sextic on the CPU fast path.
-/// Renderers add what the scene's own passes read ([`FrameBuffers::needed_by`]).
+/// does not pay for memory it never reads: at 512² the three are 5 MB, 1,280 pages to fault in
+/// and write; leaving out the normals and iterations took 4–7% off a whole `surfcast render`
+/// of the Barth sextic on the CPU fast path, the depth 1–3% more. Renderers add what the
+/// scene's own passes read ([`FrameBuffers::needed_by`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FrameBuffers {
+    pub depth: bool,
     pub normal: bool,
     pub iterations: bool,
 }
@@ -19,20 +21,28 @@ pub struct FrameBuffers {
 impl FrameBuffers {
     /// Every buffer (the default).
     pub const ALL: FrameBuffers = FrameBuffers {
+        depth: true,
         normal: true,
         iterations: true,
     };
-    /// The image, depth and flags only: what a PNG needs.
+    /// The image and flags only: what a PNG needs.
     pub const IMAGE: FrameBuffers = FrameBuffers {
+        depth: false,
         normal: false,
         iterations: false,
     };
 
-    /// These buffers and those the scene's post-processing reads: antialiasing compares
-    /// neighbours' normals, and the normals and iterations view modes show them.
+    /// These buffers and those the scene's post-processing reads: fog weighs colours by
+    /// depth, antialiasing compares neighbours' depths and normals, and the depth, normals
+    /// and iterations view modes show them.
     pub fn needed_by(self, scene: &crate::scene::Scene) -> FrameBuffers {
+        let effects = &scene.effects;
         FrameBuffers {
-            normal: self.normal || scene.effects.antialias || scene.view_mode == ViewMode::Normals,
+            depth: self.depth
+                || effects.fog
+                || effects.antialias
+                || scene.view_mode == ViewMode::Depth,
+            normal: self.normal || effects.antialias || scene.view_mode == ViewMode::Normals,
             iterations: self.iterations || scene.view_mode == ViewMode::Iterations,
         }
     }
@@ -189,7 +199,8 @@ pub struct Frame {
     pub height: u32,
     /// sRGB, 4 bytes per pixel.
     pub rgba: Vec<u8>,
-    /// Forward depth z of the first hit (DESIGN §2.2), +inf where nothing is hit.
+    /// Forward depth z of the first hit (DESIGN §2.2), +inf where nothing is hit. Empty when
+    /// the frame was rendered without it ([`FrameBuffers`]).
     pub depth: Vec<f32>,
     /// Unit world-space normal ∇f/‖∇f‖ turned to face the eye; zero where nothing is hit.
     /// Empty when the frame was rendered without it ([`FrameBuffers`]).
@@ -246,7 +257,7 @@ impl Frame {
             width,
             height,
             rgba: vec![0; 4 * n],
-            depth: vec![0.0; n],
+            depth: vec![0.0; len(buffers.depth)],
             normal: vec![[0.0; 3]; len(buffers.normal)],
             iterations: vec![0; len(buffers.iterations)],
             flags: vec![PixelFlags::default(); n],

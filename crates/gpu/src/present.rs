@@ -60,7 +60,7 @@ impl Renderer {
             )));
         }
         if self.options().cpu_texture_frames {
-            // Only the image goes to the texture: no normals or iteration counts to fill.
+            // Only the image goes to the texture: no depth, normals or iteration counts to fill.
             let options = surfcast_core::packet::FastOptions::default()
                 .with_buffers(surfcast_core::FrameBuffers::IMAGE);
             let fast = surfcast_core::render_fast_with(scene, &options)?;

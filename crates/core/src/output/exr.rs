@@ -15,15 +15,15 @@ impl Frame {
     }
 
     /// [`Frame::write_exr`] into a staged output, committed by the caller. An error for a
-    /// frame rendered without its normals or iterations ([`crate::FrameBuffers`]).
+    /// frame rendered without its depth, normals or iterations ([`crate::FrameBuffers`]).
     pub fn write_exr_to(&self, staged: &mut StagedFile) -> Result<(), OutputError> {
         use exr::prelude::*;
         let n = self.pixel_count();
-        if self.normal.len() != n || self.iterations.len() != n {
+        if self.depth.len() != n || self.normal.len() != n || self.iterations.len() != n {
             return Err(OutputError::Encode {
                 path: staged.target.clone(),
-                message: "the frame was rendered without its normals or iteration counts \
-                          (FrameBuffers), which the EXR holds"
+                message: "the frame was rendered without its depth, normals or iteration \
+                          counts (FrameBuffers), which the EXR holds"
                     .to_string(),
             });
         }

@@ -303,19 +303,26 @@ mod frame_files {
         assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 1);
     }
 
-    /// The EXR holds normals and iterations: a frame rendered without them is refused, and
-    /// the target is left as it was.
+    /// The EXR holds depth, normals and iterations: a frame rendered without any of them is
+    /// refused, and the target is left as it was.
     #[test]
     fn an_exr_of_a_frame_without_its_buffers_is_refused() {
         let dir = tempfile::tempdir().expect("tempdir");
         let target = dir.path().join("a.exr");
         std::fs::write(&target, "old").expect("write");
-        let mut f = Frame::new(2, 2, [0, 0, 0, 255]);
-        f.normal.clear();
-        let e = f.write_exr(&target).expect_err("no normals");
-        assert!(e.to_string().contains("without its normals"), "{e}");
-        assert_eq!(std::fs::read_to_string(&target).expect("read"), "old");
-        assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 1);
+        let left_out: [fn(&mut Frame); 3] = [
+            |f| f.depth.clear(),
+            |f| f.normal.clear(),
+            |f| f.iterations.clear(),
+        ];
+        for leave_out in left_out {
+            let mut f = Frame::new(2, 2, [0, 0, 0, 255]);
+            leave_out(&mut f);
+            let e = f.write_exr(&target).expect_err("a buffer left out");
+            assert!(e.to_string().contains("rendered without its depth"), "{e}");
+            assert_eq!(std::fs::read_to_string(&target).expect("read"), "old");
+            assert_eq!(std::fs::read_dir(dir.path()).expect("list").count(), 1);
+        }
     }
 
     #[test]

@@ -374,16 +374,16 @@ fn render_rows(
     let columns_seconds = wall.elapsed().as_secs_f64();
 
     // A buffer left out is empty, and so is each of its rows.
+    let mut depth_rows = frame.depth.chunks_mut(width);
     let mut normal_rows = frame.normal.chunks_mut(width);
     let mut iteration_rows = frame.iterations.chunks_mut(width);
     let rows: Vec<RowOut> = frame
         .rgba
         .chunks_mut(4 * width)
-        .zip(frame.depth.chunks_mut(width))
         .zip(frame.flags.chunks_mut(width))
-        .map(|((rgba, depth), flags)| RowOut {
+        .map(|(rgba, flags)| RowOut {
             rgba,
-            depth,
+            depth: depth_rows.next().unwrap_or_default(),
             normal: normal_rows.next().unwrap_or_default(),
             iterations: iteration_rows.next().unwrap_or_default(),
             flags,
@@ -778,6 +778,7 @@ fn render_row(
         },
     );
     let mut next_hit = 0;
+    let with_depth = !out.depth.is_empty();
     let (with_normals, with_iterations) = (!out.normal.is_empty(), !out.iterations.is_empty());
     for (&(p, _, _), &(w, iterations, converged)) in scratch.pixels.iter().zip(&scratch.hits) {
         let p = p as usize;
@@ -788,7 +789,9 @@ fn render_row(
         if w.is_some() {
             let hit = scratch.shaded[next_hit];
             next_hit += 1;
-            out.depth[p] = hit.depth as f32;
+            if with_depth {
+                out.depth[p] = hit.depth as f32;
+            }
             if with_normals {
                 out.normal[p] = hit.normal.to_array().map(|x| x as f32);
             }
@@ -1492,9 +1495,9 @@ mod tests {
     }
 
     /// A frame without the optional buffers is the full frame without them: the same image,
-    /// depth, flags and statistics, the normals and iterations empty; and a scene whose passes
-    /// read a buffer gets it however it was asked for (antialiasing compares normals, the
-    /// view modes show normals or iterations).
+    /// flags and statistics, the depth, normals and iterations empty, and the depth alone the
+    /// same bits; and a scene whose passes read a buffer gets it however it was asked for (fog
+    /// reads depths, antialiasing depths and normals, the view modes what they show).
     #[test]
     fn buffers_left_out_change_nothing_else() {
         let with = |scene: &Scene, buffers| {
@@ -1513,30 +1516,51 @@ mod tests {
             with(&scene, FrameBuffers::ALL),
             with(&scene, FrameBuffers::IMAGE),
         );
-        assert!(image.normal.is_empty() && image.iterations.is_empty());
+        assert!(image.depth.is_empty() && image.normal.is_empty() && image.iterations.is_empty());
+        assert_eq!(all.depth.len(), all.pixel_count());
         assert_eq!(all.normal.len(), all.pixel_count());
         assert_eq!(all.iterations.len(), all.pixel_count());
         assert!(all.iterations.iter().any(|&i| i > 0));
         assert_eq!(image.rgba, all.rgba);
         assert_eq!(image.flags, all.flags);
         assert_eq!(image.stats, all.stats);
+        // Each buffer alone is the same as with all of them.
+        let depth = with(
+            &scene,
+            FrameBuffers {
+                depth: true,
+                ..FrameBuffers::IMAGE
+            },
+        );
         let bits = |f: &Frame| f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&image), bits(&all));
+        assert!(all.depth.iter().any(|d| d.is_finite()));
+        assert_eq!(bits(&depth), bits(&all));
+        assert!(depth.normal.is_empty() && depth.iterations.is_empty());
         let mut normals = scene.clone();
         normals.view_mode = crate::frame::ViewMode::Normals;
         let mut iterations = scene.clone();
         iterations.view_mode = crate::frame::ViewMode::Iterations;
+        let mut depths = scene.clone();
+        depths.view_mode = crate::frame::ViewMode::Depth;
         let mut antialiased = scene.clone();
         antialiased.effects.antialias = true;
-        for (what, scene, normal, iteration) in [
-            ("normals view", &normals, true, false),
-            ("iterations view", &iterations, false, true),
-            ("antialiasing", &antialiased, true, false),
+        let mut fogged = scene.clone();
+        fogged.effects.fog = true;
+        fogged.effects.fog_density = 0.7;
+        for (what, scene, depth, normal, iteration) in [
+            ("normals view", &normals, false, true, false),
+            ("iterations view", &iterations, false, false, true),
+            ("depth view", &depths, true, false, false),
+            ("antialiasing", &antialiased, true, true, false),
+            ("fog", &fogged, true, false, false),
         ] {
             let f = with(scene, FrameBuffers::IMAGE);
+            assert_eq!(!f.depth.is_empty(), depth, "{what}");
             assert_eq!(!f.normal.is_empty(), normal, "{what}");
             assert_eq!(!f.iterations.is_empty(), iteration, "{what}");
-            assert_eq!(f.rgba, with(scene, FrameBuffers::ALL).rgba, "{what}");
+            let all = with(scene, FrameBuffers::ALL);
+            assert_eq!(f.rgba, all.rgba, "{what}");
+            assert_ne!(f.rgba, image.rgba, "{what} changes the picture");
         }
     }
 

@@ -561,21 +561,13 @@ fn render_row(
             intervals: &scratch.intervals,
             pixels: &mut scratch.pixels,
             queue: &mut scratch.queue,
-            usable: &mut scratch.tolerance,
+            tolerance: (scene.render.tolerance, f64_search),
+            search_tolerance: &mut scratch.tolerance,
         },
     );
     counts.searched += searched;
     for _ in 0..misses {
         stats.add(0, false, true);
-    }
-    // A ray whose restricted coefficients are all zero or not finite is the reference's to
-    // settle (a NaN tolerance).
-    for (tolerance, &(_, w0, w1)) in scratch.tolerance.iter_mut().zip(&scratch.pixels) {
-        *tolerance = if tolerance.is_nan() {
-            f64::NAN
-        } else {
-            search_tolerance(scene.render.tolerance, w1 - w0, f64_search)
-        };
     }
     counts.queued += scratch.pixels.len() as u64;
     clock.coefficients += t.elapsed().as_secs_f64();
@@ -583,9 +575,6 @@ fn render_row(
     // 3. Packet search.
     let t = Instant::now();
     scratch.results.clear();
-    scratch
-        .results
-        .resize(scratch.pixels.len(), LaneResult::default());
     // Seeds: the root of the same column in the row above, where this thread rendered it.
     // Only within a band, so that the frame does not depend on which thread took which band.
     let above = row_in_band > 0 && scratch.last_row.is_some_and(|last| last + 1 == r);
@@ -618,9 +607,14 @@ fn render_row(
     scratch.retry.clear();
     scratch.to_polish.clear();
     scratch.doubtful.clear();
+    scratch.hits.extend(
+        scratch
+            .results
+            .iter()
+            .map(|res| (None, res.iterations, true)),
+    );
     for (i, &(_, w0, w1)) in scratch.pixels.iter().enumerate() {
         let res = scratch.results[i];
-        scratch.hits.push((None, res.iterations, true));
         let doubtful = !res.doubt.is_nan();
         match res.status {
             LaneStatus::Miss | LaneStatus::Hit if doubtful => {
@@ -680,7 +674,6 @@ fn render_row(
                     search_tolerance(scene.render.tolerance, w1 - w0, true)
                 });
         }
-        let count = scratch.retry.len();
         // The f64 search makes its first split where the f32 lane's last piece began: left
         // of it the f32 search found nothing, and any split point keeps a search exact.
         scratch.seed.clear();
@@ -691,7 +684,6 @@ fn render_row(
                 .map(|&i| scratch.results[i].proved_empty_below()),
         );
         scratch.results.clear();
-        scratch.results.resize(count, LaneResult::default());
         search_queue(
             level,
             n,
@@ -1030,15 +1022,18 @@ fn fma_block<const FMA: bool>(b: f64, h: &[f64; 4], acc: &mut [f64; 4]) {
 /// misses (convex hull); the others are restricted to their clip interval [w0, w1] as
 /// [`bernstein::restrict_in_place`] does (two de Casteljau subdivisions, the second's
 /// parameter a ratio of at least 1/2 in the denominator), and miss if those share one sign;
-/// the rest are normalised to max |c_k| = 1 and appended to `pixels` and `queue`, with 0 in
-/// `usable`, or NaN where the coefficients are all zero or not finite (for the reference to
-/// settle). Returns how many pixels were in the clip region, and how many of them missed.
+/// the rest are normalised to max |c_k| = 1 and appended to `pixels` and `queue`, with their
+/// [`search_tolerance`] (of the scene's tolerance and the search's float type, `tolerance`)
+/// in `search_tolerance`, or NaN where the coefficients are all zero or not finite (for the
+/// reference to settle). Returns how many pixels were in the clip region, and how many of
+/// them missed.
 struct QueueRow<'a> {
     coeffs: &'a [f64],
     intervals: &'a [(f64, f64)],
     pixels: &'a mut Vec<(u32, f64, f64)>,
     queue: &'a mut Vec<f64>,
-    usable: &'a mut Vec<f64>,
+    tolerance: (f64, bool),
+    search_tolerance: &'a mut Vec<f64>,
 }
 
 struct QueueRowOf<'a, const N: usize>(QueueRow<'a>);
@@ -1117,7 +1112,12 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
             let (a, b) = q.intervals[p0 + l];
             q.pixels.push(((p0 + l) as u32, a, b));
             q.queue.extend(c.iter().map(|ck| ck[l] * inv));
-            q.usable.push(if usable { 0.0 } else { f64::NAN });
+            let (tolerance, f64_search) = q.tolerance;
+            q.search_tolerance.push(if usable {
+                search_tolerance(tolerance, b - a, f64_search)
+            } else {
+                f64::NAN
+            });
         }
     }
     (searched, misses)
@@ -1250,7 +1250,8 @@ struct SearchQueue<'a, const N: usize> {
     /// First split point per ray (NaN for none).
     seed: &'a [f64],
     max_iterations: u32,
-    out: &'a mut [LaneResult],
+    /// Each ray's answer is appended, in the queue's order.
+    out: &'a mut Vec<LaneResult>,
 }
 
 impl<const N: usize> LaneKernel for SearchQueue<'_, N> {
@@ -1295,12 +1296,13 @@ fn run_queue<T: Real, const N: usize, const L: usize, const FMA: bool>(q: Search
             !q.f64_search,
             &mut out,
         );
-        q.out[start..start + count].copy_from_slice(&out[..count]);
+        q.out.extend_from_slice(&out[..count]);
         start += count;
     }
 }
 
-/// Runs the packet search over `queue` (rays of n coefficients each) at `level`.
+/// Runs the packet search over `queue` (rays of n coefficients each) at `level`, appending
+/// each ray's answer to `out`.
 #[allow(clippy::too_many_arguments)]
 fn search_queue(
     level: SimdLevel,
@@ -1310,7 +1312,7 @@ fn search_queue(
     tolerance: &[f64],
     seed: &[f64],
     max_iterations: u32,
-    out: &mut [LaneResult],
+    out: &mut Vec<LaneResult>,
 ) {
     dispatch_by_degree!(level, n, N => SearchQueue::<N> {
         f64_search,
@@ -1342,7 +1344,7 @@ pub fn search_rays(
         queue.extend(c.iter().map(|x| x * inv));
     }
     let tol = vec![tolerance; count];
-    let mut out = vec![LaneResult::default(); count];
+    let mut out = Vec::with_capacity(count);
     let seed = vec![f64::NAN; count];
     search_queue(
         level,
@@ -1704,7 +1706,7 @@ mod tests {
         let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let c: Vec<f64> = c.iter().map(|x| x / scale).collect();
         let tol32 = search_tolerance(tolerance, 1.0, f64_search);
-        let mut out = [LaneResult::default()];
+        let mut out = Vec::new();
         search_queue(level, n, f64_search, &c, &[tol32], &[seed], 200, &mut out);
         let res = out[0];
         let settings = crate::RootSettings {

@@ -1072,14 +1072,12 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
             }
         }
         // One sign on [0, 1], the first coefficient not zero: a miss before restriction.
+        // (Lane-inner masks, as in the search: a lane-outer loop of short-circuit tests was
+        // scalar code with branches.)
+        let signed_on_01 = search::one_signed::<f64, N, L>(&c);
         let mut candidate = [false; L];
         for l in 0..L {
-            let first = c[0][l];
-            let mut signed = first != 0.0;
-            for ck in &c[1..] {
-                let x = ck[l];
-                signed &= (x > 0.0 && first > 0.0) || (x < 0.0 && first < 0.0);
-            }
+            let signed = signed_on_01[l] != 0;
             candidate[l] = inside[l] && !signed;
             searched += u64::from(inside[l]);
             misses += u64::from(inside[l] && signed);

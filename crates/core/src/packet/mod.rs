@@ -138,6 +138,14 @@ pub struct PacketCounts {
     /// Of the rays searched again, those the f64 reference finder settled (the rest: f64
     /// packets).
     pub reference: u64,
+    /// Lane-steps the first packet search executed: per packet, its loop's iterations (one
+    /// more than the most subdivisions of its lanes) times its lanes, the lanes already done
+    /// or idle included, since they execute too. Times [`search::ops_per_lane_step`], the
+    /// operations it ran.
+    pub search_lane_steps: u64,
+    /// Of those, the steps of lanes still searching (each lane's subdivisions plus one): the
+    /// rest is divergence within packets.
+    pub search_live_lane_steps: u64,
 }
 
 impl PacketCounts {
@@ -148,6 +156,8 @@ impl PacketCounts {
         self.doubts_proved += o.doubts_proved;
         self.polish_failed += o.polish_failed;
         self.reference += o.reference;
+        self.search_lane_steps += o.search_lane_steps;
+        self.search_live_lane_steps += o.search_live_lane_steps;
     }
 }
 
@@ -587,7 +597,7 @@ fn render_row(
         };
         scratch.seed.push((w - w0) / (w1 - w0));
     }
-    search_queue(
+    let (steps, live_steps) = search_queue(
         level,
         n,
         f64_search,
@@ -597,6 +607,8 @@ fn render_row(
         scene.render.max_iterations,
         &mut scratch.results,
     );
+    counts.search_lane_steps += steps;
+    counts.search_live_lane_steps += live_steps;
     clock.search += t.elapsed().as_secs_f64();
 
     // 4. Polish; the rays the f32 packets were unsure of, or whose bracket showed no sign
@@ -1253,20 +1265,25 @@ struct SearchQueue<'a, const N: usize> {
 }
 
 impl<const N: usize> LaneKernel for SearchQueue<'_, N> {
-    type Output = ();
+    type Output = (u64, u64);
     #[inline(always)]
-    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
+    fn run<const L32: usize, const L64: usize, const FMA: bool>(self) -> (u64, u64) {
         if self.f64_search {
-            run_queue::<f64, N, L64, FMA>(self);
+            run_queue::<f64, N, L64, FMA>(self)
         } else {
-            run_queue::<f32, N, L32, FMA>(self);
+            run_queue::<f32, N, L32, FMA>(self)
         }
     }
 }
 
+/// Searches the queue packet by packet; returns the lane-steps executed and those of live
+/// lanes ([`PacketCounts::search_lane_steps`]).
 #[inline(always)]
-fn run_queue<T: Real, const N: usize, const L: usize, const FMA: bool>(q: SearchQueue<'_, N>) {
+fn run_queue<T: Real, const N: usize, const L: usize, const FMA: bool>(
+    q: SearchQueue<'_, N>,
+) -> (u64, u64) {
     let rays = q.tolerance.len();
+    let (mut steps, mut live_steps) = (0u64, 0u64);
     let mut start = 0;
     while start < rays {
         let count = L.min(rays - start);
@@ -1295,8 +1312,16 @@ fn run_queue<T: Real, const N: usize, const L: usize, const FMA: bool>(q: Search
             &mut out,
         );
         q.out.extend_from_slice(&out[..count]);
+        let live_lanes = out[..count].iter().zip(&live).filter(|&(_, &live)| live);
+        let (most, total) = live_lanes.fold((0u64, 0u64), |(most, total), (r, _)| {
+            let lane = u64::from(r.iterations) + 1;
+            (most.max(lane), total + lane)
+        });
+        steps += most * L as u64;
+        live_steps += total;
         start += count;
     }
+    (steps, live_steps)
 }
 
 /// Runs the packet search over `queue` (rays of n coefficients each) at `level`, appending
@@ -1311,7 +1336,7 @@ fn search_queue(
     seed: &[f64],
     max_iterations: u32,
     out: &mut Vec<LaneResult>,
-) {
+) -> (u64, u64) {
     dispatch_by_degree!(level, n, N => SearchQueue::<N> {
         f64_search,
         queue,
@@ -1562,6 +1587,64 @@ mod tests {
             assert_eq!(f.rgba, all.rgba, "{what}");
             assert_ne!(f.rgba, image.rgba, "{what} changes the picture");
         }
+    }
+
+    /// The search's step counts: each packet's loop runs one step more than the most
+    /// subdivisions of its live lanes, for all of its lanes; the live lanes' steps are their
+    /// subdivisions plus one each. Rays of cubic control polygons with their zero at various
+    /// places, one of one sign (a miss at the first step) and one the reference must settle
+    /// (not live),
+    /// over more than two packets.
+    #[test]
+    fn search_steps_are_counted_per_packet() {
+        struct F32Lanes;
+        impl LaneKernel for F32Lanes {
+            type Output = usize;
+            fn run<const L32: usize, const L64: usize, const FMA: bool>(self) -> usize {
+                L32
+            }
+        }
+        let n = 7;
+        let rays = 2 * 16 + 3;
+        let mut queue = Vec::new();
+        for r in 0..rays {
+            let z = if r == 5 {
+                1.5
+            } else {
+                0.013 + 0.029 * r as f64
+            };
+            let c: Vec<f64> = (0..n)
+                .map(|k| (k as f64 / (n - 1) as f64 - z).powi(3) - 0.01)
+                .collect();
+            let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            queue.extend(c.iter().map(|x| x / scale));
+        }
+        let mut tolerance = vec![1e-5; rays];
+        tolerance[3] = f64::NAN;
+        let seed = vec![f64::NAN; rays];
+        for level in SimdLevel::available() {
+            let mut out = Vec::new();
+            let (steps, live) =
+                search_queue(level, n, false, &queue, &tolerance, &seed, 200, &mut out);
+            let lanes = dispatch(level, F32Lanes);
+            let (mut want_steps, mut want_live) = (0, 0);
+            for (packet, tolerance) in out.chunks(lanes).zip(tolerance.chunks(lanes)) {
+                let lane_steps = packet
+                    .iter()
+                    .zip(tolerance)
+                    .filter(|(_, t)| !t.is_nan())
+                    .map(|(r, _)| u64::from(r.iterations) + 1);
+                want_steps += lane_steps.clone().max().unwrap_or(0) * lanes as u64;
+                want_live += lane_steps.sum::<u64>();
+            }
+            assert_eq!((steps, live), (want_steps, want_live), "{level:?}");
+            assert!(live < steps && steps % lanes as u64 == 0, "{level:?}");
+            assert_eq!(out[5].status, LaneStatus::Miss, "{level:?}");
+            assert_eq!(out[5].iterations, 0, "{level:?}");
+            assert!(out.iter().any(|r| r.iterations > 2), "{level:?}");
+        }
+        assert_eq!(search::ops_per_lane_step(7), 405);
+        assert_eq!(search::ops_per_lane_step(13), 768);
     }
 
     /// The f32 search's doubts are exercised on the gallery, and lifted in f64 for most

@@ -150,6 +150,33 @@ pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N
     out
 }
 
+/// The operations one lane executes in one step of [`search_packet`]'s loop, counted from its
+/// source for N = d + 1 coefficients: each compare, select, mask operation (and, or, not),
+/// add, subtract, multiply, divide and absolute value counts 1 and a fused multiply-add 2;
+/// loads, stores and register moves do not count. (Where a step takes the restart instead of
+/// the split, or finishes the lane, the lane still executes all of it: the decisions are
+/// masks.)
+///
+/// - the control polygon's first sign change and smallest |c_k|: 22 per coefficient after
+///   the first (a zero test, four sign compares, the change and take masks, three selects,
+///   the at-zero update, the found mask, |c_k|, its compare and select), 2 for the first;
+/// - the split point x and its clamped parameter: 21;
+/// - the lane's decision (converged, capped, empty, doubtful, miss, go on, hit, unsure, the
+///   radius and the outputs): 76;
+/// - the triangle's parameter and the restart's coefficients: 5 + N;
+/// - the de Casteljau triangle: N(N − 1)/2 lerps of a subtraction and an FMA, 1.5 N(N − 1);
+/// - the left half's sign test (4N + 1) and its smallest interior |c_k| (3(N − 2));
+/// - going left or right, with the doubt's guard: 22, and 2N selects for the new piece;
+/// - the new bounds, error bound, estimate and counter: 19.
+///
+/// In all 1.5 N² + 30.5 N + 118: 405 at the Barth sextic's N = 7, 768 at the Sarti
+/// dodecic's N = 13. The loop's two tests over all lanes (all done; any to subdivide) are
+/// per packet, not per lane, and not counted.
+pub fn ops_per_lane_step(n: usize) -> u64 {
+    let n = n as u64;
+    (3 * n * n + 61 * n + 236) / 2
+}
+
 /// Searches the L rays of `c` (coefficient k of lane l at `c[k][l]`, normalised, on [0, 1])
 /// for their smallest zeros; `live` marks the lanes that hold rays, `tolerance` is per lane
 /// (in s). Every lane's answer goes to `out`.

@@ -263,13 +263,16 @@ impl Renderer {
                 log::info!(
                     "cpu fast path: {} rays searched, {} queued, {} with a doubtful piece \
                      proved empty in f64, {} unsure and {} unbracketed searched again in f64 \
-                     ({} by the reference finder)",
+                     ({} by the reference finder); the search executed {} lane-steps, {:.0}% \
+                     of them on lanes still searching",
                     c.searched,
                     c.queued,
                     c.doubts_proved,
                     c.unsure,
                     c.polish_failed,
-                    c.reference
+                    c.reference,
+                    c.search_lane_steps,
+                    100.0 * c.search_live_lane_steps as f64 / c.search_lane_steps.max(1) as f64
                 );
                 (fast.frame, RanOn::Cpu(fast.path.describe()))
             }

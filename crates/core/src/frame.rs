@@ -9,8 +9,8 @@ pub use crate::scene::{SCENE_KEYWORD, ViewMode};
 /// filled. A buffer left out is empty (`Vec::new()`), so a caller that only writes the image
 /// does not pay for memory it never reads: at 512² the three are 5 MB, 1,280 pages to fault in
 /// and write; leaving out the normals and iterations took 4–7% off a whole `surfcast render`
-/// of the Barth sextic on the CPU fast path, the depth 1–3% more. Renderers add what the
-/// scene's own passes read ([`FrameBuffers::needed_by`]).
+/// of the Barth sextic on the CPU fast path, the depth about 1–5% more (README, "The CPU fast
+/// path"). Renderers add what the scene's own passes read ([`FrameBuffers::needed_by`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FrameBuffers {
     pub depth: bool,

@@ -114,7 +114,7 @@ fn main() -> anyhow::Result<()> {
             if f64_search { "f64" } else { "f32" },
             seconds * 1e3,
             c.search_lane_steps as f64,
-            100.0 * c.search_live_lane_steps as f64 / c.search_lane_steps.max(1) as f64,
+            100.0 * c.live_share(),
             100.0 * gops / roof,
         );
     }

@@ -272,7 +272,7 @@ impl Renderer {
                     c.polish_failed,
                     c.reference,
                     c.search_lane_steps,
-                    100.0 * c.search_live_lane_steps as f64 / c.search_lane_steps.max(1) as f64
+                    100.0 * c.live_share()
                 );
                 (fast.frame, RanOn::Cpu(fast.path.describe()))
             }

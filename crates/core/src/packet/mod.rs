@@ -149,6 +149,11 @@ pub struct PacketCounts {
 }
 
 impl PacketCounts {
+    /// The share of the search's lane-steps on lanes still searching (0 with no steps).
+    pub fn live_share(&self) -> f64 {
+        self.search_live_lane_steps as f64 / self.search_lane_steps.max(1) as f64
+    }
+
     fn merge(&mut self, o: &PacketCounts) {
         self.searched += o.searched;
         self.queued += o.queued;
@@ -356,7 +361,7 @@ fn render_rows(
 ) -> (Frame, PacketCounts) {
     let width = frustum.width as usize;
     let n = form.degree() + 1;
-    // Each row writes its own background and depth (`render_row`).
+    // Each row writes its own background and (where it is filled) depth (`render_row`).
     let mut frame = Frame::unfilled_with(frustum.width, frustum.height, buffers);
     let lights: Vec<ResolvedLight> = scene.lights.iter().map(|l| l.resolve(frustum)).collect();
     let bases = [&scene.front, &scene.back].map(|m: &Material| shade::srgb_to_linear(m.color));
@@ -571,7 +576,8 @@ fn render_row(
             intervals: &scratch.intervals,
             pixels: &mut scratch.pixels,
             queue: &mut scratch.queue,
-            tolerance: (scene.render.tolerance, f64_search),
+            scene_tolerance: scene.render.tolerance,
+            f64_search,
             search_tolerance: &mut scratch.tolerance,
         },
     );
@@ -1035,8 +1041,8 @@ fn fma_block<const FMA: bool>(b: f64, h: &[f64; 4], acc: &mut [f64; 4]) {
 /// [`bernstein::restrict_in_place`] does (two de Casteljau subdivisions, the second's
 /// parameter a ratio of at least 1/2 in the denominator), and miss if those share one sign;
 /// the rest are normalised to max |c_k| = 1 and appended to `pixels` and `queue`, with their
-/// [`search_tolerance`] (of the scene's tolerance and the search's float type, `tolerance`)
-/// in `search_tolerance`, or NaN where the coefficients are all zero or not finite (for the
+/// [`search_tolerance`] (of `scene_tolerance` and the search's float type) in
+/// `search_tolerance`, or NaN where the coefficients are all zero or not finite (for the
 /// reference to settle). Returns how many pixels were in the clip region, and how many of
 /// them missed.
 struct QueueRow<'a> {
@@ -1044,7 +1050,8 @@ struct QueueRow<'a> {
     intervals: &'a [(f64, f64)],
     pixels: &'a mut Vec<(u32, f64, f64)>,
     queue: &'a mut Vec<f64>,
-    tolerance: (f64, bool),
+    scene_tolerance: f64,
+    f64_search: bool,
     search_tolerance: &'a mut Vec<f64>,
 }
 
@@ -1122,9 +1129,8 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
             let (a, b) = q.intervals[p0 + l];
             q.pixels.push(((p0 + l) as u32, a, b));
             q.queue.extend(c.iter().map(|ck| ck[l] * inv));
-            let (tolerance, f64_search) = q.tolerance;
             q.search_tolerance.push(if usable {
-                search_tolerance(tolerance, b - a, f64_search)
+                search_tolerance(q.scene_tolerance, b - a, q.f64_search)
             } else {
                 f64::NAN
             });
@@ -1593,8 +1599,7 @@ mod tests {
     /// subdivisions of its live lanes, for all of its lanes; the live lanes' steps are their
     /// subdivisions plus one each. Rays of cubic control polygons with their zero at various
     /// places, one of one sign (a miss at the first step) and one the reference must settle
-    /// (not live),
-    /// over more than two packets.
+    /// (not live), over more than two packets.
     #[test]
     fn search_steps_are_counted_per_packet() {
         struct F32Lanes;

@@ -10,8 +10,13 @@
 //! so a lane misses only when [lo, 1] proves empty.
 //!
 //! Rounding: the coefficients arrive normalised (max |c_k| = 1), so every piece's coefficients
-//! stay within 1 in magnitude (de Casteljau takes convex combinations) and each triangle adds
-//! at most about 2N ε to each of them. A lane tracks that bound; a piece counts as empty only
+//! stay within 1 in magnitude (de Casteljau takes convex combinations). One lerp
+//! a + t (b − a) rounds the difference and the FMA, at most ε/2 · 2M + ε/2 · M for a piece
+//! whose coefficients are at most M in magnitude, and a triangle's N − 1 levels carry every
+//! earlier level's error through convex combinations, so a triangle adds at most
+//! 1.5 (N − 1) ε M < 2N ε M to each coefficient. A lane tracks that bound with the M of each
+//! piece it subdivides (near a zero the pieces are small: with M = 1 throughout, 8,656 of
+//! the Sarti dodecic's rays at 512² ended unsure, against 5,554); a piece counts as empty only
 //! if its coefficients share a sign by more than the bound. When one does not, the lane
 //! reports [`LaneStatus::Unsure`] and the caller searches that ray in f64; so an f32 search
 //! never turns a sign change of the f64 polynomial into a miss by rounding.
@@ -157,24 +162,26 @@ pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N
 /// the split, or finishes the lane, the lane still executes all of it: the decisions are
 /// masks.)
 ///
-/// - the control polygon's first sign change and smallest |c_k|: 22 per coefficient after
-///   the first (a zero test, four sign compares, the change and take masks, three selects,
-///   the at-zero update, the found mask, |c_k|, its compare and select), 2 for the first;
+/// - the control polygon's first sign change and smallest and largest |c_k|: 24 per
+///   coefficient after the first (a zero test, four sign compares, the change and take
+///   masks, three selects, the at-zero update, the found mask, |c_k|, two compares and two
+///   selects), 2 for the first;
 /// - the split point x and its clamped parameter: 21;
 /// - the lane's decision (converged, capped, empty, doubtful, miss, go on, hit, unsure, the
 ///   radius and the outputs): 76;
 /// - the triangle's parameter and the restart's coefficients: 5 + N;
 /// - the de Casteljau triangle: N(N − 1)/2 lerps of a subtraction and an FMA, 1.5 N(N − 1);
 /// - the left half's sign test (4N + 1) and its smallest interior |c_k| (3(N − 2));
-/// - going left or right, with the doubt's guard: 22, and 2N selects for the new piece;
-/// - the new bounds, error bound, estimate and counter: 19.
+/// - going left or right, with the doubt's guard (its bound a multiply and an add): 23, and
+///   2N selects for the new piece;
+/// - the new bounds, error bound, estimate and counter: 18.
 ///
-/// In all 1.5 N² + 30.5 N + 118: 405 at the Barth sextic's N = 7, 768 at the Sarti
+/// In all 1.5 N² + 32.5 N + 116: 417 at the Barth sextic's N = 7, 792 at the Sarti
 /// dodecic's N = 13. The loop's two tests over all lanes (all done; any to subdivide) are
 /// per packet, not per lane, and not counted.
 pub fn ops_per_lane_step(n: usize) -> u64 {
     let n = n as u64;
-    (3 * n * n + 61 * n + 236) / 2
+    (3 * n * n + 65 * n + 232) / 2
 }
 
 /// Searches the L rays of `c` (coefficient k of lane l at `c[k][l]`, normalised, on [0, 1])
@@ -248,11 +255,13 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         let mut before = [T::ZERO; L];
         let mut at = [T::ZERO; L];
         let mut min_abs = [T::ZERO; L];
+        let mut max_abs = [T::ZERO; L];
         for l in 0..L {
             let z = m::<T>(piece[0][l] == T::ZERO);
             found[l] = z;
             at_zero[l] = z;
             min_abs[l] = piece[0][l].abs();
+            max_abs[l] = min_abs[l];
         }
         for k in 1..N {
             let kf = T::from_usize(k);
@@ -269,6 +278,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
                 found[l] = found[l] | take;
                 let a = q.abs();
                 min_abs[l] = pick(m::<T>(a < min_abs[l]), a, min_abs[l]);
+                max_abs[l] = pick(m::<T>(a > max_abs[l]), a, max_abs[l]);
             }
         }
         // x = τ_k - c_k (τ_k - τ_{k-1}) / (c_k - c_{k-1}), τ_k = k/d in the piece.
@@ -387,8 +397,10 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         }
         let mut keep_left = [zero_mask; L];
         let mut take_right = [zero_mask; L];
+        let mut split_error = [T::ZERO; L];
         for l in 0..L {
-            let doubtful = split[l] & left_signed[l] & m::<T>(left_min[l] <= error[l] + step_error);
+            split_error[l] = error[l] + step_error * max_abs[l];
+            let doubtful = split[l] & left_signed[l] & m::<T>(left_min[l] <= split_error[l]);
             deferred[l] = doubtful & defer;
             doubt[l] = pick(deferred[l] & !doubted[l], lo[l], doubt[l]);
             doubted[l] = doubted[l] | deferred[l];
@@ -419,7 +431,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             error[l] = pick(
                 restart[l],
                 start_error + step_error,
-                pick(split[l], error[l] + step_error, error[l]),
+                pick(split[l], split_error[l], error[l]),
             );
             let estimated = split[l] & !seeded_now[l];
             previous[l] = pick(estimated, x[l], previous[l]);

@@ -11,6 +11,8 @@
 
 use std::sync::OnceLock;
 
+use rayon::prelude::*;
+
 use crate::bernstein;
 use crate::camera::Frustum;
 use crate::poly::{MAX_DEGREE, Polynomial};
@@ -189,13 +191,18 @@ impl FrustumForm {
         let n = d + 1;
         let nodes = chebyshev_nodes(d);
         let mut samples = vec![0.0; n * n * n];
-        for (p, &u) in nodes.iter().enumerate() {
-            for (q, &v) in nodes.iter().enumerate() {
-                for (r, &w) in nodes.iter().enumerate() {
-                    samples[(p * n + q) * n + r] = f.eval(frustum.map(u, v, w).to_array());
+        // A slab of u at a time in parallel: (d + 1)^3 evaluations of f were 0.5 ms of a
+        // Sarti dodecic frame on one thread.
+        samples
+            .par_chunks_mut(n * n)
+            .zip(nodes.par_iter())
+            .for_each(|(slab, &u)| {
+                for (q, &v) in nodes.iter().enumerate() {
+                    for (r, &w) in nodes.iter().enumerate() {
+                        slab[q * n + r] = f.eval(frustum.map(u, v, w).to_array());
+                    }
                 }
-            }
-        }
+            });
         let inv = collocation_inverse(d);
         let mut g = samples;
         for axis in 0..3 {

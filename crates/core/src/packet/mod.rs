@@ -375,17 +375,7 @@ fn render_rows(
                 .map_or(0..0, |c| c.start as usize..c.end as usize)
         })
         .collect();
-    // Column pass, transposed: H_p[j][k] at (j n + k) W + p.
-    let mut columns = vec![0.0; n * n * width];
-    {
-        let mut h = vec![0.0; n * n];
-        for p in 0..width {
-            crate::ray::column_coefficients(form, frustum.u_of_column(p as u32), &mut h);
-            for (jk, &value) in h.iter().enumerate() {
-                columns[jk * width + p] = value;
-            }
-        }
-    }
+    let columns = column_pass(form, frustum, union(&row_columns));
     let columns_seconds = wall.elapsed().as_secs_f64();
 
     // A buffer left out is empty, and so is each of its rows.
@@ -441,12 +431,7 @@ fn render_rows(
             scratch.coeffs.resize(BAND * n * width, 0.0);
             // The columns any row of the band can see the clip region in; the rest keep what
             // an earlier band left there, which no ray in the clip region reads.
-            let band_columns = row_columns[r0..r0 + outs.len()]
-                .iter()
-                .filter(|c| !c.is_empty())
-                .cloned()
-                .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
-                .unwrap_or(0..0);
+            let band_columns = union(&row_columns[r0..r0 + outs.len()]);
             dispatch(
                 level,
                 BandCoefficients {
@@ -527,6 +512,53 @@ fn render_rows(
         },
     ];
     (frame, counts)
+}
+
+/// The smallest range holding every non-empty one of `ranges` (empty if none is).
+fn union(ranges: &[Range<usize>]) -> Range<usize> {
+    ranges
+        .iter()
+        .filter(|c| !c.is_empty())
+        .cloned()
+        .reduce(|a, b| a.start.min(b.start)..a.end.max(b.end))
+        .unwrap_or(0..0)
+}
+
+/// The column pass, transposed: H_p\[j\]\[k\] ([`crate::ray::column_coefficients`]) at
+/// (j n + k) W + p for the pixels `span` (zero elsewhere), a row of jk at a time in
+/// parallel: each is contiguous, and its sums over i run over the pixels in vector lanes
+/// in the scalar version's order (zero, then + B_i(u) g_ijk for i = 0..n, unfused), so the
+/// same bits. (One column at a time on one thread it was 0.4 ms of a 35 ms Sarti dodecic
+/// frame with the other thread idle.)
+fn column_pass(form: &FrustumForm, frustum: &Frustum, span: Range<usize>) -> Vec<f64> {
+    let width = frustum.width as usize;
+    let n = form.degree() + 1;
+    // B_i(u_p) at i W + p.
+    let mut basis = vec![0.0; n * width];
+    let mut b = [0.0; MAX_PACKET_DEGREE + 1];
+    for p in span.clone() {
+        bernstein::basis_into(frustum.u_of_column(p as u32), &mut b[..n]);
+        for i in 0..n {
+            basis[i * width + p] = b[i];
+        }
+    }
+    let g = form.coefficients();
+    let mut columns = vec![0.0; n * n * width];
+    columns
+        .par_chunks_mut(width)
+        .with_min_len(8)
+        .enumerate()
+        .for_each(|(jk, row)| {
+            let row = &mut row[span.clone()];
+            for i in 0..n {
+                let gijk = g[i * n * n + jk];
+                let bi = &basis[i * width + span.start..i * width + span.end];
+                for (h, &b) in row.iter_mut().zip(bi) {
+                    *h += b * gijk;
+                }
+            }
+        });
+    columns
 }
 
 #[allow(clippy::too_many_arguments)]

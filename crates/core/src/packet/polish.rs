@@ -8,13 +8,14 @@
 //! fused, with selects where that takes a branch, so a lane's answer is the same bits; the
 //! test `lane_polish_is_the_one_ray_polish` checks it at every instruction set.
 //!
-//! The power (1 - s)^d of the Horner form is [`pow_int`], the square-and-multiply of
-//! compiler-builtins' `__powidf2` written out, so that both versions take the same products
-//! whatever `powi` lowers to on a target.
+//! The power (1 - s)^d of the Horner form is [`crate::shade::pow_int`], the
+//! square-and-multiply of compiler-builtins' `__powidf2` written out, so that both versions
+//! take the same products whatever `powi` lowers to on a target.
 
 use super::MAX_PACKET_DEGREE;
 use super::lanes::{LaneKernel, SimdLevel};
 use super::search::LaneResult;
+#[cfg(test)]
 use crate::shade::pow_int;
 
 #[cfg(test)]
@@ -178,16 +179,26 @@ pub(super) fn polish_rays(
     dispatch_by_degree!(level, n, N => PolishRays::<N> { queue, hits, out })
 }
 
-/// `if c { a } else { b }` per lane, written as a select.
+/// A lane mask of f64's width (all ones or none), so that masks and values share vector
+/// registers of one shape: with `bool` lanes LLVM packed every compare to bytes and back,
+/// and kept much of the loop scalar.
+type Mask = u64;
+
 #[inline(always)]
-fn pick(c: bool, a: f64, b: f64) -> f64 {
-    if c { a } else { b }
+fn mask(c: bool) -> Mask {
+    if c { Mask::MAX } else { 0 }
+}
+
+/// `a` where the mask is set, else `b`: a select.
+#[inline(always)]
+fn pick(m: Mask, a: f64, b: f64) -> f64 {
+    if m != 0 { a } else { b }
 }
 
 /// `x.clamp(lo, hi)` without its assertion (a finished lane's bracket may be anything).
 #[inline(always)]
 fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
-    pick(x < lo, lo, pick(x > hi, hi, x))
+    pick(mask(x < lo), lo, pick(mask(x > hi), hi, x))
 }
 
 /// [`horner_bernstein`] per lane, on the scaled coefficients `a` (a slice of a length known
@@ -195,12 +206,12 @@ fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
 #[inline(always)]
 fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
     let d = a.len() - 1;
-    let mut low = [false; L];
+    let mut low = [0; L];
     let mut r = [0.0; L];
     let mut base = [0.0; L];
     let mut acc = [0.0; L];
     for l in 0..L {
-        low[l] = s[l] <= 0.5;
+        low[l] = mask(s[l] <= 0.5);
         let one_minus = 1.0 - s[l];
         base[l] = pick(low[l], one_minus, s[l]);
         r[l] = pick(low[l], s[l], one_minus) / base[l];
@@ -211,8 +222,10 @@ fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
             acc[l] = acc[l] * r[l] + pick(low[l], a[d - k][l], a[k][l]);
         }
     }
+    // `pow_int` on all lanes at once: the same products per lane.
+    let power = crate::shade::pow_int_lanes(base, d as u32);
     for l in 0..L {
-        acc[l] *= pow_int(base[l], d as u32);
+        acc[l] *= power[l];
     }
     acc
 }
@@ -246,58 +259,65 @@ fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
         }
         let pl = horner_lanes::<L>(&value, &lo);
         let ph = horner_lanes::<L>(&value, &hi);
-        let mut done = [false; L];
-        let mut answer = [None; L];
-        let mut left_positive = [false; L];
+        // Per lane: done, with an answer (`found`: `answer` after `steps`) or without one
+        // (no sign change); a lane that runs out of steps answers where it is.
+        let mut done = [0; L];
+        let mut found = [0; L];
+        let mut answer = [0.0; L];
+        let mut steps = [0.0; L];
+        let mut left_positive = [0; L];
         let mut x = [0.0; L];
         for l in 0..L {
-            if pl[l] == 0.0 {
-                answer[l] = Some((lo[l], 0));
-                done[l] = true;
-            } else if ph[l] == 0.0 && lo[l] == x0[l] {
-                answer[l] = Some((hi[l], 0));
-                done[l] = true;
-            } else if (pl[l] > 0.0) == (ph[l] > 0.0) && ph[l] != 0.0 {
-                done[l] = true;
-            }
-            left_positive[l] = pl[l] > 0.0;
+            let at_lo = mask(pl[l] == 0.0);
+            let at_hi = !at_lo & mask(ph[l] == 0.0 && lo[l] == x0[l]);
+            let no_change = !at_lo & !at_hi & mask((pl[l] > 0.0) == (ph[l] > 0.0) && ph[l] != 0.0);
+            found[l] = at_lo | at_hi;
+            answer[l] = pick(at_lo, lo[l], hi[l]);
+            done[l] = found[l] | no_change;
+            left_positive[l] = mask(pl[l] > 0.0);
             x[l] = clamp(x0[l], lo[l], hi[l]);
         }
         for step in 1..=POLISH_STEPS {
-            if done[..count].iter().all(|&d| d) {
+            if done[..count].iter().all(|&d| d != 0) {
                 break;
             }
             let v = horner_lanes::<L>(&value, &x);
             let sl = horner_lanes::<L>(&slope[..d], &x);
-            let mut next = [0.0; L];
+            let step_f = f64::from(step);
             for l in 0..L {
-                let zero = v[l] == 0.0;
-                let left = (v[l] > 0.0) == left_positive[l];
+                let zero = mask(v[l] == 0.0);
+                // (v > 0) == left_positive.
+                let left = !(mask(v[l] > 0.0) ^ left_positive[l]);
                 lo[l] = pick(left, x[l], lo[l]);
                 hi[l] = pick(left, hi[l], x[l]);
                 let newton = x[l] - v[l] / sl[l];
-                next[l] = pick(
-                    sl[l] != 0.0 && newton > lo[l] && newton < hi[l],
+                let next = pick(
+                    mask(sl[l] != 0.0) & mask(newton > lo[l]) & mask(newton < hi[l]),
                     newton,
                     0.5 * (lo[l] + hi[l]),
                 );
-                let settled =
-                    (next[l] - x[l]).abs() < 0.5 * tolerance[l] || hi[l] - lo[l] < tolerance[l];
-                if !done[l] && zero {
-                    answer[l] = Some((x[l], step));
-                    done[l] = true;
-                } else if !done[l] && settled {
-                    answer[l] = Some((clamp(next[l], lo[l], hi[l]), step));
-                    done[l] = true;
-                }
-                x[l] = next[l];
+                let settled = mask((next - x[l]).abs() < 0.5 * tolerance[l])
+                    | mask(hi[l] - lo[l] < tolerance[l]);
+                let at_zero = !done[l] & zero;
+                let at_settled = !done[l] & !zero & settled;
+                answer[l] = pick(
+                    at_zero,
+                    x[l],
+                    pick(at_settled, clamp(next, lo[l], hi[l]), answer[l]),
+                );
+                steps[l] = pick(at_zero | at_settled, step_f, steps[l]);
+                found[l] |= at_zero | at_settled;
+                done[l] |= at_zero | at_settled;
+                x[l] = next;
             }
         }
         for l in 0..count {
-            out[l] = if done[l] {
-                answer[l]
-            } else {
+            out[l] = if done[l] == 0 {
                 Some((x[l], POLISH_STEPS))
+            } else if found[l] != 0 {
+                Some((answer[l], steps[l] as u32))
+            } else {
+                None
             };
         }
     }

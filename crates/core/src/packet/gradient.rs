@@ -17,7 +17,11 @@ impl LaneKernel for Gradients<'_> {
     type Output = ();
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
-        gradients::<L64>(self);
+        // Twice the f64 lanes (two vector registers per array): each term's exponents and
+        // coefficient are read once for twice the hits, and each component's sum runs two
+        // independent chains. With one register the Sarti dodecic's frame took 4–5% longer;
+        // with four it was within the noise of two.
+        gradients::<L32>(self);
     }
 }
 

@@ -32,7 +32,10 @@ impl LaneKernel for ShadeHits<'_> {
     type Output = ();
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
-        shade_lanes::<L64>(self);
+        // Twice the f64 lanes (two vector registers per array), so that each hit's chains
+        // of square roots and divisions overlap another's: the Barth sextic and Kummer
+        // quartic frames took 2.5% less, the Sarti dodecic's 1%, the Chmutov octic's 1% more.
+        shade_lanes::<L32>(self);
     }
 }
 

@@ -218,8 +218,14 @@ fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
         acc[l] = pick(low[l], a[d][l], a[0][l]);
     }
     for k in 1..=d {
+        // Both rows whole, then a select by bits: `pick(low, a[d - k][l], a[k][l])` became
+        // a load from a selected address, lane by lane, where the loop is not unrolled
+        // (the Sarti dodecic's d = 12).
+        let (forward, backward) = (a[k], a[d - k]);
         for l in 0..L {
-            acc[l] = acc[l] * r[l] + pick(low[l], a[d - k][l], a[k][l]);
+            let term =
+                f64::from_bits((backward[l].to_bits() & low[l]) | (forward[l].to_bits() & !low[l]));
+            acc[l] = acc[l] * r[l] + term;
         }
     }
     // `pow_int` on all lanes at once: the same products per lane.
@@ -243,19 +249,31 @@ fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
         let mut lo = [0.0; L];
         let mut hi = [0.0; L];
         let mut tolerance = [0.0; L];
+        let mut c = [[0.0f64; L]; N];
         for l in 0..L {
             // Padding lanes repeat the first hit, so that they compute on sane numbers.
             let (ray, res, tol) = hits[if l < count { l } else { 0 }];
-            let c = &k.queue[ray * N..ray * N + N];
+            let ray: &[f64; N] = k.queue[ray * N..ray * N + N]
+                .try_into()
+                .unwrap_or_else(|_| unreachable!("{N} coefficients"));
             for j in 0..N {
-                value[j][l] = c[j] * BINOMIALS[d][j];
-            }
-            for j in 0..d {
-                slope[j][l] = d as f64 * (c[j + 1] - c[j]) * BINOMIALS[d - 1][j];
+                c[j][l] = ray[j];
             }
             (lo[l], hi[l]) = bracket(&res);
             x0[l] = res.x;
             tolerance[l] = tol;
+        }
+        // The scaled coefficients with the lanes inner, so that they are vector products:
+        // computed lane by lane while gathering, they were a third of the polish (scalar).
+        for j in 0..N {
+            for l in 0..L {
+                value[j][l] = c[j][l] * BINOMIALS[d][j];
+            }
+        }
+        for j in 0..d {
+            for l in 0..L {
+                slope[j][l] = d as f64 * (c[j + 1][l] - c[j][l]) * BINOMIALS[d - 1][j];
+            }
         }
         let pl = horner_lanes::<L>(&value, &lo);
         let ph = horner_lanes::<L>(&value, &hi);

@@ -85,6 +85,15 @@ macro_rules! impl_real {
 impl_real!(f32, u32);
 impl_real!(f64, u64);
 
+/// `a` where `mask` is all ones, `b` where it is zero, by bits: both values are read whole.
+/// A select `if c { a[k][l] } else { b[k][l] }` between two lane arrays can become a load
+/// from a selected address, lane by lane, where LLVM does not unroll the loop around it;
+/// with the bits spelled out it stays one blend of two vector loads.
+#[inline(always)]
+pub(crate) fn select_bits(mask: u64, a: f64, b: f64) -> f64 {
+    f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
+}
+
 /// An instruction set the packet kernels are compiled for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SimdLevel {

@@ -13,7 +13,7 @@
 //! take the same products whatever `powi` lowers to on a target.
 
 use super::MAX_PACKET_DEGREE;
-use super::lanes::{LaneKernel, SimdLevel};
+use super::lanes::{LaneKernel, SimdLevel, select_bits};
 use super::search::LaneResult;
 #[cfg(test)]
 use crate::shade::pow_int;
@@ -218,14 +218,12 @@ fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
         acc[l] = pick(low[l], a[d][l], a[0][l]);
     }
     for k in 1..=d {
-        // Both rows whole, then a select by bits: `pick(low, a[d - k][l], a[k][l])` became
-        // a load from a selected address, lane by lane, where the loop is not unrolled
-        // (the Sarti dodecic's d = 12).
+        // Both rows whole, then a select by bits (`select_bits`): with `pick` the Sarti
+        // dodecic's loop (d = 12, not unrolled) loaded each lane's term from a selected
+        // address.
         let (forward, backward) = (a[k], a[d - k]);
         for l in 0..L {
-            let term =
-                f64::from_bits((backward[l].to_bits() & low[l]) | (forward[l].to_bits() & !low[l]));
-            acc[l] = acc[l] * r[l] + term;
+            acc[l] = acc[l] * r[l] + select_bits(low[l], backward[l], forward[l]);
         }
     }
     // `pow_int` on all lanes at once: the same products per lane.

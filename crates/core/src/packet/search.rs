@@ -114,10 +114,11 @@ pub fn subdivide<T: Real, const N: usize, const L: usize, const FMA: bool>(
     t: &[T; L],
 ) -> ([[T; L]; N], [[T; L]; N]) {
     let mut left = b;
-    let mut right = b;
     // The levels written out (up to the largest packet degree), so that every loop has a
     // constant trip count and LLVM unrolls the triangle: with `for r in 1..N` it kept the
-    // loops, and the coefficients in stack memory indexed at run time.
+    // loops, and the coefficients in stack memory indexed at run time. Level r leaves
+    // b[N - 1 - r] alone from then on, so the triangle ends with the right half in `b`; only
+    // the left half's coefficients, each level's b[0], are copied out.
     macro_rules! levels {
         ($($r:literal)*) => {$(
             if $r < N {
@@ -128,13 +129,12 @@ pub fn subdivide<T: Real, const N: usize, const L: usize, const FMA: bool>(
                 }
                 for l in 0..L {
                     left[$r][l] = b[0][l];
-                    right[N - 1 - $r][l] = b[N - 1 - $r][l];
                 }
             }
         )*};
     }
     levels!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
-    (left, right)
+    (left, b)
 }
 
 /// Whether each lane's coefficients share one sign strictly.

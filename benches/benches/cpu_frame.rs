@@ -7,6 +7,7 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Duration;
+use surfcast_core::output::{PNG_ENCODING, PngEncoding};
 use surfcast_core::packet::{self, FastOptions, Precision, SimdLevel};
 use surfcast_core::roots::{RootScratch, smallest_root};
 use surfcast_core::{FrustumForm, RootFinder, RootSettings, Scene, gallery, ray, render_cpu};
@@ -129,17 +130,19 @@ fn search(c: &mut Criterion) {
     group.finish();
 }
 
-/// PNG encoding of a 512x512 Barth sextic frame at each of the png crate's settings; the
-/// sizes are printed once.
+/// PNG encoding of a 512x512 Barth sextic frame with the writers' encoding and at each of
+/// the png crate's presets; the sizes are printed once.
 fn png_write(c: &mut Criterion) {
     let frame = packet::render_fast(&scene("barth_sextic", SIZE)).expect("frame");
     let mut group = c.benchmark_group("png_write_512");
+    let preset = PngEncoding::Preset;
     for (label, compression) in [
-        ("no_compression", png::Compression::NoCompression),
-        ("fastest", png::Compression::Fastest),
-        ("fast", png::Compression::Fast),
-        ("balanced", png::Compression::Balanced),
-        ("high", png::Compression::High),
+        ("writers", PNG_ENCODING),
+        ("no_compression", preset(png::Compression::NoCompression)),
+        ("fastest", preset(png::Compression::Fastest)),
+        ("fast", preset(png::Compression::Fast)),
+        ("balanced", preset(png::Compression::Balanced)),
+        ("high", preset(png::Compression::High)),
     ] {
         let mut bytes = Vec::new();
         frame

@@ -13,7 +13,7 @@
 mod exr;
 mod png;
 
-pub use png::{ApngWriter, PNG_COMPRESSION};
+pub use png::{ApngWriter, PNG_ENCODING, PngEncoding};
 
 use std::fs::File;
 use std::io::BufWriter;

@@ -7,9 +7,40 @@ use super::{OutputError, StagedFile, write_atomically};
 use crate::frame::Frame;
 use crate::scene::SCENE_KEYWORD;
 
-/// The PNG writers' compression: the png crate's `Fast` (fdeflate with the Up filter),
-/// chosen by the `cpu_frame` benchmark (`png_write`): see the README for time and size.
-pub const PNG_COMPRESSION: png::Compression = png::Compression::Fast;
+/// How a PNG's image data is filtered and compressed.
+#[derive(Clone, Copy, Debug)]
+pub enum PngEncoding {
+    /// One of the png crate's presets (`png::Encoder::set_compression`).
+    Preset(png::Compression),
+    /// A DEFLATE setting and one filter for every row.
+    Custom {
+        deflate: png::DeflateCompression,
+        filter: png::Filter,
+    },
+}
+
+/// The PNG writers' encoding: fdeflate with the Paeth filter on every row, chosen by the
+/// `cpu_frame` benchmark (`png_write`). Over the 17 gallery frames at 512², against the
+/// preset `Fast` (fdeflate, the filter chosen row by row among all five) it encoded in 19%
+/// less time for files 0.9% smaller in all (−5% to +5% each; the Barth sextic 0.77 against
+/// 1.03 ms, 94.5 against 95.2 KB): the scenes' smooth shading is what Paeth predicts best.
+/// See the README for the presets' times and sizes.
+pub const PNG_ENCODING: PngEncoding = PngEncoding::Custom {
+    deflate: png::DeflateCompression::FdeflateUltraFast,
+    filter: png::Filter::Paeth,
+};
+
+impl PngEncoding {
+    fn apply<W: std::io::Write>(self, encoder: &mut png::Encoder<'_, W>) {
+        match self {
+            PngEncoding::Preset(compression) => encoder.set_compression(compression),
+            PngEncoding::Custom { deflate, filter } => {
+                encoder.set_deflate_compression(deflate);
+                encoder.set_filter(filter);
+            }
+        }
+    }
+}
 
 impl Frame {
     /// Writes the RGBA8 image as a PNG, completely or not at all.
@@ -47,7 +78,7 @@ impl Frame {
         if let Some(title) = &scene.surface.title {
             text.push(("Title", title.as_str()));
         }
-        staged.write(|file| self.encode_png(file, &text, PNG_COMPRESSION))
+        staged.write(|file| self.encode_png(file, &text, PNG_ENCODING))
     }
 
     /// Writes the RGBA8 image as a PNG with `text` as (keyword, UTF-8 text) chunks (`iTXt`,
@@ -59,20 +90,20 @@ impl Frame {
         path: &Path,
         text: &[(&str, &str)],
     ) -> Result<(), OutputError> {
-        write_atomically(path, |file| self.encode_png(file, text, PNG_COMPRESSION))
+        write_atomically(path, |file| self.encode_png(file, text, PNG_ENCODING))
     }
 
-    /// Encodes the RGBA8 image as a PNG into `out` with `compression` (the writers use
-    /// [`PNG_COMPRESSION`]; the `cpu_frame` benchmark compares the others).
+    /// Encodes the RGBA8 image as a PNG into `out` with `encoding` (the writers use
+    /// [`PNG_ENCODING`]; the `cpu_frame` benchmark compares the others).
     pub fn encode_png(
         &self,
         out: &mut impl std::io::Write,
         text: &[(&str, &str)],
-        compression: png::Compression,
+        encoding: PngEncoding,
     ) -> Result<(), String> {
         {
             let mut encoder = rgba8_encoder(out, self.width, self.height);
-            encoder.set_compression(compression);
+            encoding.apply(&mut encoder);
             for (keyword, value) in text {
                 encoder
                     .add_itxt_chunk((*keyword).to_string(), (*value).to_string())
@@ -121,7 +152,7 @@ impl<'a> ApngWriter<'a> {
             message: e.to_string(),
         };
         let mut encoder = rgba8_encoder(out, width, height);
-        encoder.set_compression(PNG_COMPRESSION);
+        PNG_ENCODING.apply(&mut encoder);
         encoder.set_animated(frames, 0).map_err(encode)?;
         encoder.set_frame_delay(1, fps.max(1)).map_err(encode)?;
         Ok(ApngWriter {

@@ -1774,6 +1774,33 @@ mod tests {
             }
         }
     }
+    /// The parallel column pass is `ray::column_coefficients` bit for bit on the columns it
+    /// is given, and zero on the others.
+    #[test]
+    fn column_pass_is_the_scalar_column_pass() {
+        for name in ["barth_sextic", "sarti_dodecic", "torus"] {
+            let scene = small(name, 37);
+            let frustum = scene.frustum().expect("view");
+            let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
+            let (width, n) = (frustum.width as usize, form.degree() + 1);
+            for span in [0..width, 5..29] {
+                let columns = column_pass(&form, &frustum, span.clone());
+                let mut h = vec![0.0; n * n];
+                for p in 0..width {
+                    crate::ray::column_coefficients(&form, frustum.u_of_column(p as u32), &mut h);
+                    for (jk, &value) in h.iter().enumerate() {
+                        let expected = if span.contains(&p) { value } else { 0.0 };
+                        assert_eq!(
+                            columns[jk * width + p].to_bits(),
+                            expected.to_bits(),
+                            "{name} {span:?}: column {p}, jk {jk}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
     /// The lanes' clip intervals are the scalar ones, bit for bit, at every level.
     #[test]
     fn clip_rows_equal_clip_interval() {

@@ -262,7 +262,8 @@ fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
             tolerance[l] = tol;
         }
         // The scaled coefficients with the lanes inner, so that they are vector products:
-        // computed lane by lane while gathering, they were a third of the polish (scalar).
+        // computed lane by lane while gathering they were scalar code, and the Sarti
+        // dodecic's polish took a tenth longer.
         for j in 0..N {
             for l in 0..L {
                 value[j][l] = c[j][l] * BINOMIALS[d][j];

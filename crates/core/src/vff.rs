@@ -25,6 +25,25 @@ pub struct FrustumForm {
     coefficients: Vec<f64>,
 }
 
+/// F_pqr = f(L(x_p, x_q, x_r)) at (p n + q) n + r for the n = `nodes.len()` nodes, a slab of
+/// u at a time in parallel: (d + 1)^3 evaluations of f were 0.5 ms of a Sarti dodecic frame
+/// on one thread.
+fn samples_at(f: &Polynomial, frustum: &Frustum, nodes: &[f64]) -> Vec<f64> {
+    let n = nodes.len();
+    let mut samples = vec![0.0; n * n * n];
+    samples
+        .par_chunks_mut(n * n)
+        .zip(nodes.par_iter())
+        .for_each(|(slab, &u)| {
+            for (q, &v) in nodes.iter().enumerate() {
+                for (r, &w) in nodes.iter().enumerate() {
+                    slab[q * n + r] = f.eval(frustum.map(u, v, w).to_array());
+                }
+            }
+        });
+    samples
+}
+
 /// Chebyshev nodes on [0, 1]: x_p = (1 - cos((2p + 1) π / (2d + 2))) / 2, p = 0..=d.
 pub fn chebyshev_nodes(d: usize) -> Vec<f64> {
     (0..=d)
@@ -190,21 +209,8 @@ impl FrustumForm {
         let d = f.degree() as usize;
         let n = d + 1;
         let nodes = chebyshev_nodes(d);
-        let mut samples = vec![0.0; n * n * n];
-        // A slab of u at a time in parallel: (d + 1)^3 evaluations of f were 0.5 ms of a
-        // Sarti dodecic frame on one thread.
-        samples
-            .par_chunks_mut(n * n)
-            .zip(nodes.par_iter())
-            .for_each(|(slab, &u)| {
-                for (q, &v) in nodes.iter().enumerate() {
-                    for (r, &w) in nodes.iter().enumerate() {
-                        slab[q * n + r] = f.eval(frustum.map(u, v, w).to_array());
-                    }
-                }
-            });
         let inv = collocation_inverse(d);
-        let mut g = samples;
+        let mut g = samples_at(f, frustum, &nodes);
         for axis in 0..3 {
             g = apply_along_axis(inv, &g, n, axis);
         }
@@ -221,16 +227,8 @@ impl FrustumForm {
         let d = f.degree() as usize;
         let n = d + 1;
         assert_eq!(nodes.len(), n, "one node per coefficient");
-        let mut samples = vec![0.0; n * n * n];
-        for (p, &u) in nodes.iter().enumerate() {
-            for (q, &v) in nodes.iter().enumerate() {
-                for (r, &w) in nodes.iter().enumerate() {
-                    samples[(p * n + q) * n + r] = f.eval(frustum.map(u, v, w).to_array());
-                }
-            }
-        }
         let inv = collocation_inverse_at(nodes);
-        let mut g = samples;
+        let mut g = samples_at(f, frustum, nodes);
         for axis in 0..3 {
             g = apply_along_axis(&inv, &g, n, axis);
         }

@@ -85,6 +85,24 @@ macro_rules! impl_real {
 impl_real!(f32, u32);
 impl_real!(f64, u64);
 
+/// A lane mask of `T`'s width from a condition: all ones or zero.
+#[inline(always)]
+pub(super) fn mask<T: Real>(c: bool) -> T::Mask {
+    if c { T::TRUE } else { T::Mask::default() }
+}
+
+/// Whether a mask is set.
+#[inline(always)]
+pub(super) fn is_set<T: Real>(m: T::Mask) -> bool {
+    m != T::Mask::default()
+}
+
+/// `a` where the mask is set, else `b`: a select.
+#[inline(always)]
+pub(super) fn pick<T: Real>(m: T::Mask, a: T, b: T) -> T {
+    if is_set::<T>(m) { a } else { b }
+}
+
 /// `a` where `mask` is all ones, `b` where it is zero, by bits: both values are read whole.
 /// A select `if c { a[k][l] } else { b[k][l] }` between two lane arrays can become a load
 /// from a selected address, lane by lane, where LLVM does not unroll the loop around it;

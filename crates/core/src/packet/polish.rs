@@ -13,7 +13,7 @@
 //! take the same products whatever `powi` lowers to on a target.
 
 use super::MAX_PACKET_DEGREE;
-use super::lanes::{LaneKernel, SimdLevel, select_bits};
+use super::lanes::{self, LaneKernel, Real, SimdLevel, pick, select_bits};
 use super::search::LaneResult;
 #[cfg(test)]
 use crate::shade::pow_int;
@@ -182,17 +182,11 @@ pub(super) fn polish_rays(
 /// A lane mask of f64's width (all ones or none), so that masks and values share vector
 /// registers of one shape: with `bool` lanes LLVM packed every compare to bytes and back,
 /// and kept much of the loop scalar.
-type Mask = u64;
+type Mask = <f64 as Real>::Mask;
 
 #[inline(always)]
 fn mask(c: bool) -> Mask {
-    if c { Mask::MAX } else { 0 }
-}
-
-/// `a` where the mask is set, else `b`: a select.
-#[inline(always)]
-fn pick(m: Mask, a: f64, b: f64) -> f64 {
-    if m != 0 { a } else { b }
+    lanes::mask::<f64>(c)
 }
 
 /// `x.clamp(lo, hi)` without its assertion (a finished lane's bracket may be anything).

@@ -21,7 +21,7 @@
 //! reports [`LaneStatus::Unsure`] and the caller searches that ray in f64; so an f32 search
 //! never turns a sign change of the f64 polynomial into a miss by rounding.
 
-use super::lanes::Real;
+use super::lanes::{Real, is_set as on, mask as m, pick};
 
 /// How a lane's search ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -86,24 +86,6 @@ impl LaneResult {
 #[inline(always)]
 fn lerp<T: Real, const FMA: bool>(a: T, b: T, t: T) -> T {
     T::fma::<FMA>(t, b - a, a)
-}
-
-/// A mask from a condition.
-#[inline(always)]
-fn m<T: Real>(c: bool) -> T::Mask {
-    if c { T::TRUE } else { T::Mask::default() }
-}
-
-/// Whether a mask is set.
-#[inline(always)]
-fn on<T: Real>(m: T::Mask) -> bool {
-    m != T::Mask::default()
-}
-
-/// `a` where the mask is set, else `b`.
-#[inline(always)]
-fn pick<T: Real>(mask: T::Mask, a: T, b: T) -> T {
-    if on::<T>(mask) { a } else { b }
 }
 
 /// One de Casteljau triangle per lane: the coefficients of each lane's polynomial on

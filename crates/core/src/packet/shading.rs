@@ -120,16 +120,14 @@ fn shade_lanes<const L: usize>(k: ShadeHits<'_>) {
         let mut point = d;
         let mut grad = d;
         let mut w = [0.0; L];
-        let mut column = [0.0; L];
+        let mut u = [0.0; L];
         for l in 0..L {
-            column[l] = f64::from(k.columns[at(l)]);
+            u[l] = f.u_of_column(k.columns[at(l)]);
         }
-        // `Frustum::u_of_column` and `Frustum::direction` (fwd + right s1 + up s2, added left
-        // to right) with the lanes inner, so that they are vector operations.
-        let last_column = f64::from(f.width - 1);
+        // `Frustum::direction` (fwd + right s1 + up s2, added left to right) with the lanes
+        // inner, so that it is vector operations.
         for l in 0..L {
-            let u = column[l] / last_column;
-            let s1 = (2.0 * u - 1.0) * f.tx;
+            let s1 = (2.0 * u[l] - 1.0) * f.tx;
             d.0[0][l] = f.fwd.x + f.right.x * s1 + f.up.x * s2;
             d.0[1][l] = f.fwd.y + f.right.y * s1 + f.up.y * s2;
             d.0[2][l] = f.fwd.z + f.right.z * s1 + f.up.z * s2;

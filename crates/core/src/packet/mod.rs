@@ -1680,8 +1680,8 @@ mod tests {
             assert_eq!(out[5].iterations, 0, "{level:?}");
             assert!(out.iter().any(|r| r.iterations > 2), "{level:?}");
         }
-        assert_eq!(search::ops_per_lane_step(7), 417);
-        assert_eq!(search::ops_per_lane_step(13), 792);
+        assert_eq!(search::ops_per_lane_step(7), 430);
+        assert_eq!(search::ops_per_lane_step(13), 805);
     }
 
     /// The f32 search's doubts are exercised on the gallery, and lifted in f64 for most

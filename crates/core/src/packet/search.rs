@@ -4,7 +4,9 @@
 //! Per lane it is [`crate::roots::bezier_subdivision`] on [0, 1] (the ray's clip interval,
 //! reparametrised): split the current piece [lo, hi] at its control polygon's first zero x by
 //! one de Casteljau triangle (which yields both halves); keep the left half if its polygon
-//! changes sign, else the right; stop when successive estimates agree to the tolerance. A
+//! changes sign, else the right (after a step right whose split was on the polygon's first
+//! leg, the next such split goes 7/4 of the way: see [`search_packet`]); stop when successive
+//! estimates agree to the tolerance. A
 //! piece whose polygon has no sign change holds no zero (convex hull), and the search goes on
 //! with the remainder [hi, 1], the ray's coefficients restricted to it by the same triangle,
 //! so a lane misses only when [lo, 1] proves empty.
@@ -148,7 +150,7 @@ pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N
 ///   coefficient after the first (a zero test, four sign compares, the change and take
 ///   masks, three selects, the at-zero update, the found mask, |c_k|, two compares and two
 ///   selects), 2 for the first;
-/// - the split point x and its clamped parameter: 21;
+/// - the split point x and its clamped parameter, stretched after a creeping step: 27;
 /// - the lane's decision (converged, capped, empty, doubtful, miss, go on, hit, unsure, the
 ///   radius and the outputs): 76;
 /// - the triangle's parameter and the restart's coefficients: 5 + N;
@@ -156,14 +158,14 @@ pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N
 /// - the left half's sign test (4N + 1) and its smallest interior |c_k| (3(N − 2));
 /// - going left or right, with the doubt's guard (its bound a multiply and an add): 23, and
 ///   2N selects for the new piece;
-/// - the new bounds, error bound, estimate and counter: 18.
+/// - the new bounds, error bound, estimate, creeping mask and counter: 25.
 ///
-/// In all 1.5 N² + 32.5 N + 116: 417 at the Barth sextic's N = 7, 792 at the Sarti
+/// In all 1.5 N² + 32.5 N + 129: 430 at the Barth sextic's N = 7, 805 at the Sarti
 /// dodecic's N = 13. The loop's two tests over all lanes (all done; any to subdivide) are
 /// per packet, not per lane, and not counted.
 pub fn ops_per_lane_step(n: usize) -> u64 {
     let n = n as u64;
-    (3 * n * n + 65 * n + 232) / 2
+    (3 * n * n + 65 * n + 258) / 2
 }
 
 /// Searches the L rays of `c` (coefficient k of lane l at `c[k][l]`, normalised, on [0, 1])
@@ -221,6 +223,9 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     // A seed in (0, 1) (a neighbour's root) is the first split point instead of the
     // polygon's first zero: any split point keeps the search exact, a good one saves steps.
     let mut seeded = [zero_mask; L];
+    // The lane's last step split at its polygon's first zero on the first leg (k = 1) and went
+    // right past an empty left half: see the stretched split below.
+    let mut crept = [zero_mask; L];
     for l in 0..L {
         done[l] = m::<T>(!live[l]);
         seeded[l] = m::<T>(seed[l] > eps) & m::<T>(seed[l] < T::ONE - eps);
@@ -267,6 +272,8 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         let mut x = [T::ZERO; L];
         let mut s = [T::ZERO; L];
         let mut width = [T::ZERO; L];
+        let mut stretched = [zero_mask; L];
+        let half = T::ONE / T::from_usize(2);
         for l in 0..L {
             let frac = pick(at_zero[l], T::ZERO, at[l] / (at[l] - before[l]));
             let hi_t = k_sel[l] * inv_d;
@@ -283,6 +290,16 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             );
             width[l] = hi[l] - lo[l];
             x[l] = T::fma::<FMA>(width[l], local, lo[l]);
+            // The first leg's zero is a Newton step from lo. Where the last step was one too,
+            // and its left half proved empty, the lane may be creeping toward a zero of even
+            // multiplicity or a near-tangency, where Newton's steps shrink by about 1/2: the
+            // split goes 7/4 of the way instead (the error shrinks by 1/8 a step at a double
+            // zero; twice the way would land on it, where the left half's emptiness is
+            // undecidable in rounding). Any split point keeps the search exact, and this one
+            // is not an estimate of the zero.
+            stretched[l] = crept[l] & m::<T>(k_sel[l] == T::ONE);
+            let far = local * T::from_f64(1.75);
+            let local = pick(stretched[l], pick(m::<T>(far > half), half, far), local);
             s[l] = pick(
                 m::<T>(local < eps),
                 eps,
@@ -415,7 +432,8 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
                 start_error + step_error,
                 pick(split[l], split_error[l], error[l]),
             );
-            let estimated = split[l] & !seeded_now[l];
+            let estimated = split[l] & !seeded_now[l] & !stretched[l];
+            crept[l] = split[l] & take_right[l] & !seeded_now[l] & m::<T>(k_sel[l] == T::ONE);
             previous[l] = pick(estimated, x[l], previous[l]);
             has_previous[l] = !restart[l] & (estimated | has_previous[l]);
             seeded[l] = T::Mask::default();

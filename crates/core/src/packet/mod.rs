@@ -1215,15 +1215,16 @@ fn restriction(a: f64, b: f64) -> (f64, f64, bool) {
     }
 }
 
-/// Where the span f64 must prove empty for a lane with a doubt ends: the end of its doubtful
-/// pieces, but for a hit no further than the polish's bracket, which starts a margin of f32
-/// rounding left of the estimate. (A doubtful piece ends where the f32 polygon of the piece
-/// right of it had its first sign change, so next to the zero, which f64 may well place a
-/// hair to its left: proving the span up to there failed on 7k of the Barth sextic's rays.)
+/// Where the span f64 must prove empty for a lane with a doubt ends: for a hit, where the
+/// polish's bracket starts (a margin of f32 rounding left of the estimate: f64 may well place
+/// the zero a hair left of the f32 one, and proving a span up to the estimate failed on 7k of
+/// the Barth sextic's rays), else the end of the ray. Ending it where the last doubtful piece
+/// ended instead left two Barth decic pixels at 512² with a zero 1.5–1.7% deeper than the
+/// reference's (`a_doubt_reaches_the_bracket_of_the_answer`).
 fn doubt_span_end(res: &LaneResult) -> f64 {
     match res.status {
-        LaneStatus::Hit => res.doubt_end.min(polish::bracket(res).0),
-        _ => res.doubt_end,
+        LaneStatus::Hit => polish::bracket(res).0,
+        _ => 1.0,
     }
 }
 
@@ -1680,8 +1681,8 @@ mod tests {
             assert_eq!(out[5].iterations, 0, "{level:?}");
             assert!(out.iter().any(|r| r.iterations > 2), "{level:?}");
         }
-        assert_eq!(search::ops_per_lane_step(7), 430);
-        assert_eq!(search::ops_per_lane_step(13), 805);
+        assert_eq!(search::ops_per_lane_step(7), 428);
+        assert_eq!(search::ops_per_lane_step(13), 803);
     }
 
     /// The f32 search's doubts are exercised on the gallery, and lifted in f64 for most
@@ -1703,6 +1704,56 @@ mod tests {
         println!("{c:?}");
         assert!(c.doubts_proved > c.queued / 20, "{c:?}");
         assert!(c.unsure < c.doubts_proved / 10, "{c:?}");
+    }
+
+    /// A Barth decic ray at 512² whose seed (the root of the ray above) fell 4e-7 short of its
+    /// first zero: the f32 search passed over a doubtful empty piece ending at the seed, and
+    /// the next piece began at a coefficient whose sign rounding had flipped, so the zero was
+    /// invisible to the rest of the search, which took the next one, 0.026 further. The doubt
+    /// then ended at the seed, f64 proved that span empty, and the frame took the far zero
+    /// (depth 7.2745 against the reference's 7.1681). A lane's answer is now taken only where
+    /// it is the first zero, or f64 is asked to prove a span that holds the first zero (and
+    /// fails), or the lane is unsure.
+    #[test]
+    fn a_doubt_reaches_the_bracket_of_the_answer() {
+        let c = [
+            0.15210439853741634,
+            -0.0830306698608588,
+            -0.04895370690039159,
+            0.19517285974148216,
+            -0.12472118409739628,
+            -0.23997869122648263,
+            0.7225976730597297,
+            -1.0,
+            0.8400395700050088,
+            -0.3597483693592391,
+            0.19340095768971047,
+        ];
+        let seed = 0.45939371881518676;
+        let n = c.len();
+        let first = search_rays(SimdLevel::Scalar, n, true, &c, 1e-12, 200)[0];
+        assert_eq!(first.status, LaneStatus::Hit, "{first:?}");
+        assert!((first.x - 0.459394).abs() < 1e-6, "{first:?}");
+        for level in SimdLevel::available() {
+            let mut out = Vec::new();
+            search_queue(level, n, false, &c, &[1e-5], &[seed], 200, &mut out);
+            let res = out[0];
+            let found = res.status == LaneStatus::Hit && (res.x - first.x).abs() < 1e-4;
+            let asked = res.doubt <= first.x && first.x <= doubt_span_end(&res);
+            let mut proved = [false];
+            prove_empty(
+                level,
+                n,
+                &c,
+                &[(0, res.doubt, doubt_span_end(&res))],
+                &mut proved,
+            );
+            assert!(
+                found || (asked && !proved[0]) || res.status == LaneStatus::Unsure,
+                "{level:?}: {res:?}, first zero {}",
+                first.x
+            );
+        }
     }
 
     #[test]
@@ -1774,6 +1825,37 @@ mod tests {
             }
         }
     }
+    /// Every pixel of every gallery surface at 512², as `surfcast render` draws it (the best
+    /// level, `Precision::Auto`): the same pixels hit as in the reference, and the depth
+    /// within 1e-5 of the reference's, relative (f32 storage of roots that agree to the
+    /// tolerance gives about 1e-7; before the doubt reached the answer's bracket, two Barth
+    /// decic pixels were 1.5e-2 off).
+    #[test]
+    fn gallery_frames_match_the_reference_on_every_pixel() {
+        for name in gallery::names() {
+            let scene = gallery::scene(name)
+                .and_then(|s| s.with_size(512, 512))
+                .expect("scene");
+            let reference = render::render_cpu(&scene).expect("reference");
+            let fast = render_fast(&scene).expect("fast");
+            assert_eq!(fast.depth.len(), reference.depth.len(), "{name}");
+            for (i, (&a, &b)) in fast.depth.iter().zip(&reference.depth).enumerate() {
+                let (row, column) = (i / 512, i % 512);
+                assert_eq!(
+                    a.is_finite(),
+                    b.is_finite(),
+                    "{name} ({row}, {column}): {a} against {b}"
+                );
+                if b.is_finite() {
+                    assert!(
+                        (a - b).abs() <= 1e-5 * b.abs(),
+                        "{name} ({row}, {column}): {a} against {b}"
+                    );
+                }
+            }
+        }
+    }
+
     /// The parallel column pass is `ray::column_coefficients` bit for bit on the columns it
     /// is given, and zero on the others.
     #[test]

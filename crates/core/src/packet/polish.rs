@@ -423,7 +423,6 @@ mod tests {
                     },
                     radius: [0.0, 1e-6, 1e-4][ray % 3],
                     doubt: f64::NAN,
-                    doubt_end: f64::NAN,
                     iterations: 0,
                 };
                 hits.push((ray, res, [1e-9, 1e-12, 1e-5][ray % 3]));

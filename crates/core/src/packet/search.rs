@@ -46,15 +46,15 @@ pub enum LaneStatus {
 pub struct LaneResult {
     pub status: LaneStatus,
     pub x: f64,
-    /// Everything left of `lo` proved empty, except `[doubt, doubt_end]` where `doubt` is a
-    /// number.
+    /// Everything left of `lo` proved empty, except right of `doubt` where it is a number.
     pub lo: f64,
-    /// The pieces the search declared empty although rounding could not rule a zero out lie
-    /// in [doubt, doubt_end] (NaN for none): with `defer_doubt` the lane goes on as if they
-    /// were empty, and the caller must prove that interval free of zeros in f64 before it
-    /// takes the answer. (Every other piece it passed over it proved empty.)
+    /// Where the first piece the search declared empty although rounding could not rule a
+    /// zero out began (NaN for none). With `defer_doubt` the lane goes on as if such pieces
+    /// were empty, and the caller must prove everything from `doubt` on free of zeros in f64
+    /// (for a hit, up to its polish bracket) before it takes the answer: not just the doubtful
+    /// pieces, because the piece after one starts at a coefficient rounding may have given the
+    /// wrong sign, and a zero next to it is then invisible to the rest of the search.
     pub doubt: f64,
-    pub doubt_end: f64,
     /// How far the zero may be from `x`: the last step, at least the tolerance.
     pub radius: f64,
     pub iterations: u32,
@@ -67,7 +67,6 @@ impl Default for LaneResult {
             x: 0.0,
             lo: 0.0,
             doubt: f64::NAN,
-            doubt_end: f64::NAN,
             radius: 0.0,
             iterations: 0,
         }
@@ -152,20 +151,20 @@ pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N
 ///   selects), 2 for the first;
 /// - the split point x and its clamped parameter, stretched after a creeping step: 27;
 /// - the lane's decision (converged, capped, empty, doubtful, miss, go on, hit, unsure, the
-///   radius and the outputs): 76;
+///   radius and the outputs): 75;
 /// - the triangle's parameter and the restart's coefficients: 5 + N;
 /// - the de Casteljau triangle: N(N − 1)/2 lerps of a subtraction and an FMA, 1.5 N(N − 1);
 /// - the left half's sign test (4N + 1) and its smallest interior |c_k| (3(N − 2));
 /// - going left or right, with the doubt's guard (its bound a multiply and an add): 23, and
 ///   2N selects for the new piece;
-/// - the new bounds, error bound, estimate, creeping mask and counter: 25.
+/// - the new bounds, error bound, estimate, creeping mask and counter: 24.
 ///
-/// In all 1.5 N² + 32.5 N + 129: 430 at the Barth sextic's N = 7, 805 at the Sarti
+/// In all 1.5 N² + 32.5 N + 127: 428 at the Barth sextic's N = 7, 803 at the Sarti
 /// dodecic's N = 13. The loop's two tests over all lanes (all done; any to subdivide) are
 /// per packet, not per lane, and not counted.
 pub fn ops_per_lane_step(n: usize) -> u64 {
     let n = n as u64;
-    (3 * n * n + 65 * n + 258) / 2
+    (3 * n * n + 65 * n + 254) / 2
 }
 
 /// Searches the L rays of `c` (coefficient k of lane l at `c[k][l]`, normalised, on [0, 1])
@@ -174,7 +173,7 @@ pub fn ops_per_lane_step(n: usize) -> u64 {
 ///
 /// `defer_doubt`: a piece without a sign change of its polygon, or a left half that keeps
 /// one sign, but either not by more than the rounding bound, is passed over as empty and
-/// its span joins [`LaneResult::doubt`]..[`LaneResult::doubt_end`] instead of ending the
+/// [`LaneResult::doubt`] records where the first such piece began, instead of ending the
 /// lane as [`LaneStatus::Unsure`]. Near a simple zero the pieces the search passes over are that
 /// small in f32 (about a fifth of the Barth sextic's rays ended so), and proving one piece
 /// empty in f64 costs two de Casteljau triangles where searching the ray again in f64 costs
@@ -216,7 +215,6 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     let mut x_out = [T::ZERO; L];
     let mut radius = [T::ZERO; L];
     let mut doubt = [T::from_f64(f64::NAN); L];
-    let mut doubt_end = [T::from_f64(f64::NAN); L];
     let mut deferred = [zero_mask; L];
     let mut doubted = [zero_mask; L];
     let defer = m::<T>(defer_doubt);
@@ -327,7 +325,6 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             let deferred_empty = active & doubtful_empty & defer;
             doubt[l] = pick(deferred_empty & !doubted[l], lo[l], doubt[l]);
             doubted[l] = doubted[l] | deferred_empty;
-            doubt_end[l] = pick(deferred_empty, hi[l], doubt_end[l]);
             let unsure_empty = doubtful_empty & !defer;
             let miss = empty & !unsure_empty & m::<T>(hi[l] >= T::ONE);
             let go_on = empty & !unsure_empty & !miss;
@@ -382,10 +379,10 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         // decision: its interior coefficients must share the sign by more than the rounding
         // bound after this triangle, else the lane is unsure (f32 rounding flipped the dip
         // between two roots 1e-4 apart, and the search returned the far one). The end
-        // coefficients are p(lo) and p(x): a zero that rounding hides next to either end is
-        // within rounding of where the search goes on, and the f64 polish brackets it. (The
-        // f64 retry of an unsure lane makes its first split at the lane's `lo`; any split
-        // point keeps a search exact, and left of `lo` this one found nothing.)
+        // coefficients are p(lo) and p(x): a zero that rounding hides next to p(lo) the
+        // search has passed already, and one next to p(x) is guarded below. (The f64 retry
+        // of an unsure lane makes its first split at the lane's `lo`; any split point keeps
+        // a search exact, and left of `lo` this one found nothing.)
         let left_signed = one_signed(&left);
         let mut left_min = [T::ONE; L];
         for k in 1..N - 1 {
@@ -399,7 +396,15 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         let mut split_error = [T::ZERO; L];
         for l in 0..L {
             split_error[l] = error[l] + step_error * max_abs[l];
-            let doubtful = split[l] & left_signed[l] & m::<T>(left_min[l] <= split_error[l]);
+            // p(x), where the search goes on from, may have the wrong sign too, and a zero
+            // that rounding hides next to it would be invisible to the rest of the search,
+            // which goes on to the next sign change it sees. In f32 that is a doubt (f64 then
+            // proves the span up to the answer's bracket empty, which holds where the search
+            // found this zero after all); in f64 it is left to rounding, as in the reference's
+            // finders.
+            let end_doubtful = defer & m::<T>(left[N - 1][l].abs() <= split_error[l]);
+            let doubtful =
+                split[l] & left_signed[l] & (m::<T>(left_min[l] <= split_error[l]) | end_doubtful);
             deferred[l] = doubtful & defer;
             doubt[l] = pick(deferred[l] & !doubted[l], lo[l], doubt[l]);
             doubted[l] = doubted[l] | deferred[l];
@@ -422,8 +427,6 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         }
         for l in 0..L {
             let split_at = T::fma::<FMA>(width[l], t[l], lo[l]);
-            // A deferred left half is [lo, split_at].
-            doubt_end[l] = pick(deferred[l], split_at, doubt_end[l]);
             let new_lo = pick(restart[l], t[l], split_at);
             lo[l] = pick(take_right[l], new_lo, lo[l]);
             hi[l] = pick(restart[l], T::ONE, pick(keep_left[l], split_at, hi[l]));
@@ -455,7 +458,6 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             x: x_out[l].to_f64(),
             lo: lo[l].to_f64(),
             doubt: doubt[l].to_f64(),
-            doubt_end: doubt_end[l].to_f64(),
             radius: radius[l].to_f64(),
             iterations: iterations[l].to_f64() as u32,
         };

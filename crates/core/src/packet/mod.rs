@@ -1681,8 +1681,8 @@ mod tests {
             assert_eq!(out[5].iterations, 0, "{level:?}");
             assert!(out.iter().any(|r| r.iterations > 2), "{level:?}");
         }
-        assert_eq!(search::ops_per_lane_step(7), 428);
-        assert_eq!(search::ops_per_lane_step(13), 803);
+        assert_eq!(search::ops_per_lane_step(7), 432);
+        assert_eq!(search::ops_per_lane_step(13), 807);
     }
 
     /// The f32 search's doubts are exercised on the gallery, and lifted in f64 for most
@@ -1825,6 +1825,7 @@ mod tests {
             }
         }
     }
+
     /// Every pixel of every gallery surface at 512², as `surfcast render` draws it (the best
     /// level, `Precision::Auto`): the same pixels hit as in the reference, and the depth
     /// within 1e-5 of the reference's, relative (f32 storage of roots that agree to the

@@ -155,16 +155,16 @@ pub(super) fn one_signed<T: Real, const N: usize, const L: usize>(c: &[[T; L]; N
 /// - the triangle's parameter and the restart's coefficients: 5 + N;
 /// - the de Casteljau triangle: N(N − 1)/2 lerps of a subtraction and an FMA, 1.5 N(N − 1);
 /// - the left half's sign test (4N + 1) and its smallest interior |c_k| (3(N − 2));
-/// - going left or right, with the doubt's guard (its bound a multiply and an add): 23, and
-///   2N selects for the new piece;
+/// - going left or right, with the doubt's guard (its bound a multiply and an add, and the
+///   test of p(x) against it): 27, and 2N selects for the new piece;
 /// - the new bounds, error bound, estimate, creeping mask and counter: 24.
 ///
-/// In all 1.5 N² + 32.5 N + 127: 428 at the Barth sextic's N = 7, 803 at the Sarti
+/// In all 1.5 N² + 32.5 N + 131: 432 at the Barth sextic's N = 7, 807 at the Sarti
 /// dodecic's N = 13. The loop's two tests over all lanes (all done; any to subdivide) are
 /// per packet, not per lane, and not counted.
 pub fn ops_per_lane_step(n: usize) -> u64 {
     let n = n as u64;
-    (3 * n * n + 65 * n + 254) / 2
+    (3 * n * n + 65 * n + 262) / 2
 }
 
 /// Searches the L rays of `c` (coefficient k of lane l at `c[k][l]`, normalised, on [0, 1])

@@ -1711,9 +1711,8 @@ mod tests {
     /// the next piece began at a coefficient whose sign rounding had flipped, so the zero was
     /// invisible to the rest of the search, which took the next one, 0.026 further. The doubt
     /// then ended at the seed, f64 proved that span empty, and the frame took the far zero
-    /// (depth 7.2745 against the reference's 7.1681). A lane's answer is now taken only where
-    /// it is the first zero, or f64 is asked to prove a span that holds the first zero (and
-    /// fails), or the lane is unsure.
+    /// (depth 7.2745 against the reference's 7.1681). Settled as a frame settles it
+    /// (`packet_root`), the ray now gets its first zero at every level.
     #[test]
     fn a_doubt_reaches_the_bracket_of_the_answer() {
         let c = [
@@ -1730,27 +1729,14 @@ mod tests {
             0.19340095768971047,
         ];
         let seed = 0.45939371881518676;
-        let n = c.len();
-        let first = search_rays(SimdLevel::Scalar, n, true, &c, 1e-12, 200)[0];
+        let first = search_rays(SimdLevel::Scalar, c.len(), true, &c, 1e-12, 200)[0];
         assert_eq!(first.status, LaneStatus::Hit, "{first:?}");
         assert!((first.x - 0.459394).abs() < 1e-6, "{first:?}");
         for level in SimdLevel::available() {
-            let mut out = Vec::new();
-            search_queue(level, n, false, &c, &[1e-5], &[seed], 200, &mut out);
-            let res = out[0];
-            let found = res.status == LaneStatus::Hit && (res.x - first.x).abs() < 1e-4;
-            let asked = res.doubt <= first.x && first.x <= doubt_span_end(&res);
-            let mut proved = [false];
-            prove_empty(
-                level,
-                n,
-                &c,
-                &[(0, res.doubt, doubt_span_end(&res))],
-                &mut proved,
-            );
+            let x = packet_root(level, false, &c, 1e-9, seed);
             assert!(
-                found || (asked && !proved[0]) || res.status == LaneStatus::Unsure,
-                "{level:?}: {res:?}, first zero {}",
+                x.is_some_and(|x| (x - first.x).abs() < 1e-4),
+                "{level:?}: {x:?}, first zero {}",
                 first.x
             );
         }

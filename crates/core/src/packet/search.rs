@@ -198,6 +198,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     let zero_mask = T::Mask::default();
     let d = N - 1;
     let inv_d = T::ONE / T::from_usize(d);
+    let half = T::ONE / T::from_usize(2);
     let d_f = T::from_usize(d);
     let eps = T::EPSILON;
     let cap = T::from_f64(f64::from(max_iterations));
@@ -271,7 +272,6 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
         let mut s = [T::ZERO; L];
         let mut width = [T::ZERO; L];
         let mut stretched = [zero_mask; L];
-        let half = T::ONE / T::from_usize(2);
         for l in 0..L {
             let frac = pick(at_zero[l], T::ZERO, at[l] / (at[l] - before[l]));
             let hi_t = k_sel[l] * inv_d;

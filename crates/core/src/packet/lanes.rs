@@ -128,9 +128,11 @@ pub enum SimdLevel {
 
 impl SimdLevel {
     /// The level the fast path runs by default: the widest this CPU has, except that AVX2
-    /// is preferred over AVX-512. LLVM's AVX-512 code for the packet search (masks in k
-    /// registers) measured about 3× slower than its AVX2 code on the project's Xeon
-    /// (`cargo bench --bench cpu_frame -- packet_search`), at 8 lanes as at 16.
+    /// is preferred over AVX-512. LLVM's AVX-512 code for the packet kernels loads and stores
+    /// lane arrays by gathers and scatters of per-lane addresses: about 3× slower than its
+    /// AVX2 code on an Intel Xeon (`cargo bench --bench cpu_frame -- packet_search`), 1.7×
+    /// (Barth sextic) to 4× (Sarti dodecic) a frame on an AMD Zen 5, at 8 lanes as at 16
+    /// (ARCHITECTURE.md, "CPU fast path").
     pub fn detected() -> SimdLevel {
         let levels = Self::available();
         if levels.contains(&SimdLevel::Avx2) {

@@ -862,16 +862,17 @@ fn render_row(
 }
 
 /// The first split point of a ray whose column's roots in the two rows above were `a` (the
-/// row above) and `b` (NaN where there is none: then so is the prediction): the line through
-/// them, a quarter of their difference further on in w. Any split point keeps the search
+/// row above) and `b` (NaN where there is none: then so is the prediction): where the line
+/// through them meets this row, moved a quarter of their difference deeper (to larger w, away
+/// from the camera, whichever way the line runs). Any split point keeps the search
 /// exact, so this only has to be a good guess. At 512² against `a` alone, the lane-steps of
 /// the packet search were 1.7–11% fewer over the gallery (Barth sextic −4.3%, Sarti dodecic
 /// −3.3%, torus −11.0%) with every image the same to the byte; the line itself saved less
 /// (−3.0%, −1.6%, −9.3%), and a quarter back towards the camera less still (−1.3%, +0.4%,
 /// −6.9%). The quarter is measured, not derived.
 fn predicted_root(a: f64, b: f64) -> f64 {
-    const BEYOND: f64 = 0.25;
-    2.0 * a - b + BEYOND * (a - b).abs()
+    const DEEPER: f64 = 0.25;
+    2.0 * a - b + DEEPER * (a - b).abs()
 }
 
 /// A placeholder for [`RowScratch::shaded`] entries before the shading writes them.
@@ -1657,8 +1658,9 @@ mod tests {
         }
     }
 
-    /// The seed from two rows continues their line a quarter further on, and is NaN without
-    /// the second row, so that the row above's root alone seeds the ray then.
+    /// The seed from two rows is their line's point on this row a quarter of their difference
+    /// deeper, whichever way the line runs, and is NaN without the second row, so that the
+    /// row above's root alone seeds the ray then.
     #[test]
     fn predicted_roots_continue_the_rows_above() {
         assert!((predicted_root(0.5, 0.4) - 0.625).abs() < 1e-15);

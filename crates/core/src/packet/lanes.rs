@@ -5,7 +5,9 @@
 //! instruction set: `pulp` runs them inside a function with that set's target features
 //! enabled (AVX2 + FMA, AVX-512, NEON), chosen at run time from what the CPU has, so a stock
 //! x86-64 build (SSE2 only) still uses AVX2 or AVX-512 where they exist. Within such a
-//! function LLVM turns the lane loops into vector instructions. The scalar level runs the
+//! function LLVM turns the lane loops into vector instructions; at AVX-512 the search's
+//! de Casteljau triangle and row selects are written on 512-bit vectors instead ([`Wide`]),
+//! because LLVM's own code for them there is gathers. The scalar level runs the
 //! same code with the baseline features (SSE2 on x86-64) and no fused multiply-add, and is
 //! correct everywhere.
 
@@ -49,10 +51,24 @@ pub trait Real:
     /// a·b + c, fused when `FMA` (only where the instruction set has it: elsewhere a fused
     /// multiply-add is a slow library call).
     fn fma<const FMA: bool>(a: Self, b: Self, c: Self) -> Self;
+    /// [`super::search::subdivide`]'s triangle with each lane array in one 512-bit register,
+    /// for L lanes that fill one (see [`Wide`]); fused multiply-adds.
+    fn subdivide_wide<const N: usize, const L: usize>(
+        simd: Wide,
+        b: [[Self; L]; N],
+        t: &[Self; L],
+    ) -> ([[Self; L]; N], [[Self; L]; N]);
+    /// [`blend_rows`] on [`Wide`]'s registers.
+    fn blend_rows_wide<const N: usize, const L: usize>(
+        simd: Wide,
+        mask: &[Self::Mask; L],
+        a: &[[Self; L]; N],
+        b: &mut [[Self; L]; N],
+    );
 }
 
 macro_rules! impl_real {
-    ($t:ty, $m:ty) => {
+    ($t:ty, $m:ty, $wide:ident, $sub:ident, $fma:ident, $bits:ident, $and:ident, $or:ident, $not:ident) => {
         impl Real for $t {
             type Mask = $m;
             const TRUE: $m = <$m>::MAX;
@@ -79,11 +95,133 @@ macro_rules! impl_real {
             fn fma<const FMA: bool>(a: Self, b: Self, c: Self) -> Self {
                 if FMA { a.mul_add(b, c) } else { a * b + c }
             }
+            #[cfg(target_arch = "x86_64")]
+            #[inline(always)]
+            fn subdivide_wide<const N: usize, const L: usize>(
+                simd: Wide,
+                mut b: [[Self; L]; N],
+                t: &[Self; L],
+            ) -> ([[Self; L]; N], [[Self; L]; N]) {
+                use pulp::Simd;
+                const W: usize = 64 / size_of::<$t>();
+                // L == W wherever `Wide` exists (see `wide`), so these conversions compile
+                // to plain vector loads and stores.
+                let load = |row: &[$t; L]| -> pulp::$wide {
+                    let mut v = [0.0; W];
+                    v.copy_from_slice(&row[..W]);
+                    bytemuck::cast(v)
+                };
+                let store = |v: pulp::$wide, row: &mut [$t; L]| {
+                    let v: [$t; W] = bytemuck::cast(v);
+                    row[..W].copy_from_slice(&v);
+                };
+                let tv = load(t);
+                let mut v = [load(&b[0]); N];
+                for i in 1..N {
+                    v[i] = load(&b[i]);
+                }
+                let mut left = b;
+                for r in 1..N {
+                    for i in 0..N - r {
+                        v[i] = simd.$fma(tv, simd.$sub(v[i + 1], v[i]), v[i]);
+                    }
+                    store(v[0], &mut left[r]);
+                }
+                for i in 0..N {
+                    store(v[i], &mut b[i]);
+                }
+                (left, b)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[inline(always)]
+            fn blend_rows_wide<const N: usize, const L: usize>(
+                simd: Wide,
+                mask: &[$m; L],
+                a: &[[Self; L]; N],
+                b: &mut [[Self; L]; N],
+            ) {
+                use pulp::Simd;
+                const W: usize = 64 / size_of::<$t>();
+                let mut m = [0; W];
+                m.copy_from_slice(&mask[..W]);
+                let m: pulp::$bits = bytemuck::cast(m);
+                let keep = simd.$not(m);
+                for k in 0..N {
+                    let (mut x, mut y) = ([0.0; W], [0.0; W]);
+                    x.copy_from_slice(&a[k][..W]);
+                    y.copy_from_slice(&b[k][..W]);
+                    let (x, y): (pulp::$bits, pulp::$bits) = (bytemuck::cast(x), bytemuck::cast(y));
+                    let v: [$t; W] = bytemuck::cast(simd.$or(simd.$and(m, x), simd.$and(keep, y)));
+                    b[k][..W].copy_from_slice(&v);
+                }
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            #[inline(always)]
+            fn blend_rows_wide<const N: usize, const L: usize>(
+                simd: Wide,
+                _mask: &[$m; L],
+                _a: &[[Self; L]; N],
+                _b: &mut [[Self; L]; N],
+            ) {
+                match simd {}
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            #[inline(always)]
+            fn subdivide_wide<const N: usize, const L: usize>(
+                simd: Wide,
+                _b: [[Self; L]; N],
+                _t: &[Self; L],
+            ) -> ([[Self; L]; N], [[Self; L]; N]) {
+                match simd {}
+            }
         }
     };
 }
-impl_real!(f32, u32);
-impl_real!(f64, u64);
+impl_real!(
+    f32,
+    u32,
+    f32x16,
+    sub_f32s,
+    mul_add_e_f32s,
+    u32x16,
+    and_u32s,
+    or_u32s,
+    not_u32s
+);
+impl_real!(
+    f64,
+    u64,
+    f64x8,
+    sub_f64s,
+    mul_add_e_f64s,
+    u64x8,
+    and_u64s,
+    or_u64s,
+    not_u64s
+);
+
+/// The instruction set of one 512-bit register per lane array: AVX-512 where the CPU has it.
+/// LLVM's own vector code for the triangle at the AVX-512 level loads the lane arrays by
+/// gathers (ARCHITECTURE.md, "CPU fast path"); spelled out on its vectors, the triangle is
+/// plain loads, subtractions and FMAs.
+#[cfg(target_arch = "x86_64")]
+pub type Wide = pulp::x86::V4;
+
+/// No 512-bit level off x86-64.
+#[cfg(not(target_arch = "x86_64"))]
+#[derive(Clone, Copy, Debug)]
+pub enum Wide {}
+
+/// [`Wide`], where L lanes of `T` fill one 512-bit register (the AVX-512 level's lane
+/// counts) and the CPU has it.
+#[inline(always)]
+pub fn wide<T: Real, const L: usize>() -> Option<Wide> {
+    #[cfg(target_arch = "x86_64")]
+    if L * size_of::<T>() == 64 {
+        return pulp::x86::V4::try_new();
+    }
+    None
+}
 
 /// A lane mask of `T`'s width from a condition: all ones or zero.
 #[inline(always)]
@@ -103,6 +241,25 @@ pub(super) fn pick<T: Real>(m: T::Mask, a: T, b: T) -> T {
     if is_set::<T>(m) { a } else { b }
 }
 
+/// Each row `b[k]` replaced by `a[k]` in the lanes where `mask` is set: [`pick`] over lane
+/// arrays, on `wide`'s registers where it is given.
+#[inline(always)]
+pub(super) fn blend_rows<T: Real, const N: usize, const L: usize>(
+    wide: Option<Wide>,
+    mask: &[T::Mask; L],
+    a: &[[T; L]; N],
+    b: &mut [[T; L]; N],
+) {
+    if let Some(simd) = wide {
+        return T::blend_rows_wide(simd, mask, a, b);
+    }
+    for k in 0..N {
+        for l in 0..L {
+            b[k][l] = pick(mask[l], a[k][l], b[k][l]);
+        }
+    }
+}
+
 /// `a` where `mask` is all ones, `b` where it is zero, by bits: both values are read whole.
 /// A select `if c { a[k][l] } else { b[k][l] }` between two lane arrays can become a load
 /// from a selected address, lane by lane, where LLVM does not unroll the loop around it;
@@ -120,25 +277,26 @@ pub enum SimdLevel {
     Scalar,
     /// x86-64-v3: AVX2 + FMA, 8 f32 / 4 f64 lanes.
     Avx2,
-    /// x86-64-v4: AVX-512 (F, BW, CD, DQ, VL), 16 f32 / 8 f64 lanes.
+    /// x86-64-v4: AVX-512 (F, BW, CD, DQ, VL), 16 f32 / 8 f64 lanes for the search, AVX2's
+    /// lane counts for the other kernels ([`LaneKernel::WIDE`]).
     Avx512,
     /// aarch64 NEON (FMA is baseline there), 8 f32 / 4 f64 lanes.
     Neon,
 }
 
 impl SimdLevel {
-    /// The level the fast path runs by default: the widest this CPU has, except that AVX2
-    /// is preferred over AVX-512. LLVM's AVX-512 code for the packet kernels loads and stores
-    /// lane arrays by gathers and scatters of per-lane addresses: about 3× slower than its
-    /// AVX2 code on an Intel Xeon (`cargo bench --bench cpu_frame -- packet_search`), 1.7×
-    /// (Barth sextic) to 4× (Sarti dodecic) a frame on an AMD Zen 5, at 8 lanes as at 16
-    /// (ARCHITECTURE.md, "CPU fast path").
+    /// The level the fast path runs by default: the widest this CPU has. At
+    /// [`SimdLevel::Avx512`] only the search runs on 512-bit registers ([`LaneKernel::WIDE`]):
+    /// LLVM's own AVX-512 code for the packet kernels loads and stores lane arrays by gathers
+    /// and scatters of per-lane addresses, which made a frame 1.7× (Barth sextic) to 4×
+    /// (Sarti dodecic) slower than at AVX2 on an AMD Zen 5; the search's triangle and row
+    /// selects are spelled out on 512-bit vectors instead ([`Wide`]), and the other kernels
+    /// run AVX2's lane counts (ARCHITECTURE.md, "CPU fast path").
     pub fn detected() -> SimdLevel {
-        let levels = Self::available();
-        if levels.contains(&SimdLevel::Avx2) {
-            return SimdLevel::Avx2;
-        }
-        levels.last().copied().unwrap_or(SimdLevel::Scalar)
+        Self::available()
+            .last()
+            .copied()
+            .unwrap_or(SimdLevel::Scalar)
     }
 
     /// Every level this CPU runs, from the scalar one up.
@@ -175,6 +333,11 @@ impl SimdLevel {
 /// A kernel generic over its lane counts and FMA use, run at one [`SimdLevel`].
 pub trait LaneKernel {
     type Output;
+    /// Whether the kernel runs on 512-bit registers at [`SimdLevel::Avx512`]; the others run
+    /// at AVX2's lane counts there. Only the search is written for them ([`Wide`]): LLVM's
+    /// own AVX-512 code for the other kernels loads their lane arrays by gathers and is
+    /// slower than its AVX2 code.
+    const WIDE: bool = false;
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) -> Self::Output;
 }
 
@@ -198,13 +361,13 @@ pub fn dispatch<K: LaneKernel>(level: SimdLevel, kernel: K) -> K::Output {
     use pulp::Simd;
     match level {
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => {
+        SimdLevel::Avx512 if K::WIDE => {
             if let Some(simd) = pulp::x86::V4::try_new() {
                 return Simd::vectorize(simd, AtLevel::<K, 16, 8, true>(kernel));
             }
         }
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2 => {
+        SimdLevel::Avx2 | SimdLevel::Avx512 => {
             if let Some(simd) = pulp::x86::V3::try_new() {
                 return Simd::vectorize(simd, AtLevel::<K, 8, 4, true>(kernel));
             }

@@ -1335,6 +1335,7 @@ struct SearchQueue<'a, const N: usize> {
 
 impl<const N: usize> LaneKernel for SearchQueue<'_, N> {
     type Output = (u64, u64);
+    const WIDE: bool = true;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) -> (u64, u64) {
         if self.f64_search {
@@ -1678,6 +1679,8 @@ mod tests {
         struct F32Lanes;
         impl LaneKernel for F32Lanes {
             type Output = usize;
+            // The search's lane counts.
+            const WIDE: bool = true;
             fn run<const L32: usize, const L64: usize, const FMA: bool>(self) -> usize {
                 L32
             }
@@ -2021,5 +2024,54 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// At AVX-512 the search's triangle and row selects run on 512-bit vectors
+    /// (`lanes::Wide`): the same bits as the lane loops, for both float types, a small and
+    /// the largest packet degree. (On a CPU without AVX-512 there is nothing to compare.)
+    #[test]
+    fn wide_triangles_and_blends_are_the_lane_loops() {
+        fn check<T: lanes::Real, const N: usize, const L: usize>() {
+            let Some(simd) = lanes::wide::<T, L>() else {
+                eprintln!("no 512-bit level here: nothing to compare");
+                return;
+            };
+            let mut x = 0.3f64;
+            let mut next = || {
+                x = (x * 3.7 + 0.11).fract();
+                x
+            };
+            let mut b = [[T::ZERO; L]; N];
+            let mut other = [[T::ZERO; L]; N];
+            let mut t = [T::ZERO; L];
+            let mut mask = [T::Mask::default(); L];
+            for l in 0..L {
+                for k in 0..N {
+                    b[k][l] = T::from_f64(2.0 * next() - 1.0);
+                    other[k][l] = T::from_f64(2.0 * next() - 1.0);
+                }
+                t[l] = T::from_f64(next());
+                mask[l] = lanes::mask::<T>(next() < 0.5);
+            }
+            let bits = |rows: &[[T; L]; N]| -> Vec<u64> {
+                rows.iter()
+                    .flatten()
+                    .map(|v| v.to_f64().to_bits())
+                    .collect()
+            };
+            let (left, right) = search::subdivide_on::<T, N, L, true>(None, b, &t);
+            let (wide_left, wide_right) = search::subdivide_on::<T, N, L, true>(Some(simd), b, &t);
+            assert_eq!(bits(&left), bits(&wide_left), "N = {N}, L = {L}");
+            assert_eq!(bits(&right), bits(&wide_right), "N = {N}, L = {L}");
+            let (mut blended, mut wide_blended) = (b, b);
+            lanes::blend_rows(None, &mask, &other, &mut blended);
+            lanes::blend_rows(Some(simd), &mask, &other, &mut wide_blended);
+            assert_eq!(bits(&blended), bits(&wide_blended), "N = {N}, L = {L}");
+            assert_ne!(bits(&blended), bits(&b), "the masks pick some of `other`");
+        }
+        check::<f32, 7, 16>();
+        check::<f32, 17, 16>();
+        check::<f64, 7, 8>();
+        check::<f64, 17, 8>();
     }
 }

@@ -23,7 +23,7 @@
 //! reports [`LaneStatus::Unsure`] and the caller searches that ray in f64; so an f32 search
 //! never turns a sign change of the f64 polynomial into a miss by rounding.
 
-use super::lanes::{Real, is_set as on, mask as m, pick};
+use super::lanes::{Real, Wide, blend_rows, is_set as on, mask as m, pick, wide};
 
 /// How a lane's search ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -93,9 +93,22 @@ fn lerp<T: Real, const FMA: bool>(a: T, b: T, t: T) -> T {
 /// [0, t] and on [t, 1], both reparametrised to [0, 1].
 #[inline(always)]
 pub fn subdivide<T: Real, const N: usize, const L: usize, const FMA: bool>(
+    b: [[T; L]; N],
+    t: &[T; L],
+) -> ([[T; L]; N], [[T; L]; N]) {
+    subdivide_on::<T, N, L, FMA>(wide::<T, L>(), b, t)
+}
+
+/// [`subdivide`], on `wide`'s registers where it is given (hoist [`wide`] out of a loop).
+#[inline(always)]
+pub fn subdivide_on<T: Real, const N: usize, const L: usize, const FMA: bool>(
+    wide: Option<Wide>,
     mut b: [[T; L]; N],
     t: &[T; L],
 ) -> ([[T; L]; N], [[T; L]; N]) {
+    if let Some(simd) = wide {
+        return T::subdivide_wide(simd, b, t);
+    }
     let mut left = b;
     // The levels written out (up to the largest packet degree), so that every loop has a
     // constant trip count and LLVM unrolls the triangle: with `for r in 1..N` it kept the
@@ -204,6 +217,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
     let cap = T::from_f64(f64::from(max_iterations));
     let start_error = T::from_usize(2) * eps;
     let step_error = T::from_usize(2 * N) * eps;
+    let wide = wide::<T, L>();
     let mut piece = *c;
     let mut lo = [T::ZERO; L];
     let mut hi = [T::ONE; L];
@@ -367,12 +381,8 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
                 pick(seeded_now[l], seed[l], s[l]),
             );
         }
-        for k in 0..N {
-            for l in 0..L {
-                b[k][l] = pick(restart[l], c[k][l], b[k][l]);
-            }
-        }
-        let (left, right) = subdivide::<T, N, L, FMA>(b, &t);
+        blend_rows(wide, &restart, c, &mut b);
+        let (left, right) = subdivide_on::<T, N, L, FMA>(wide, b, &t);
         // Go right past a left half whose polygon keeps one sign (the classical rule: no
         // sign change, no zero); its last coefficient p(x) = 0 keeps the left half.
         // Going right declares the left half empty, so it is guarded like every emptiness
@@ -416,15 +426,8 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             done[l] = done[l] | unsure_left;
             split[l] = split[l] & !unsure_left;
         }
-        for k in 0..N {
-            for l in 0..L {
-                piece[k][l] = pick(
-                    keep_left[l],
-                    left[k][l],
-                    pick(take_right[l], right[k][l], piece[k][l]),
-                );
-            }
-        }
+        blend_rows(wide, &take_right, &right, &mut piece);
+        blend_rows(wide, &keep_left, &left, &mut piece);
         for l in 0..L {
             let split_at = T::fma::<FMA>(width[l], t[l], lo[l]);
             let new_lo = pick(restart[l], t[l], split_at);

@@ -15,6 +15,7 @@ pub(crate) struct Gradients<'a> {
 
 impl LaneKernel for Gradients<'_> {
     type Output = ();
+    const WIDE: bool = true;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         // Twice the f64 lanes (two vector registers per array): each term's exponents and

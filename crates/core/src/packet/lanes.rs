@@ -277,8 +277,8 @@ pub enum SimdLevel {
     Scalar,
     /// x86-64-v3: AVX2 + FMA, 8 f32 / 4 f64 lanes.
     Avx2,
-    /// x86-64-v4: AVX-512 (F, BW, CD, DQ, VL), 16 f32 / 8 f64 lanes for the search, AVX2's
-    /// lane counts for the other kernels ([`LaneKernel::WIDE`]).
+    /// x86-64-v4: AVX-512 (F, BW, CD, DQ, VL), 16 f32 / 8 f64 lanes for the kernels that
+    /// are faster so, AVX2's lane counts for the others ([`LaneKernel::WIDE`]).
     Avx512,
     /// aarch64 NEON (FMA is baseline there), 8 f32 / 4 f64 lanes.
     Neon,
@@ -286,12 +286,12 @@ pub enum SimdLevel {
 
 impl SimdLevel {
     /// The level the fast path runs by default: the widest this CPU has. At
-    /// [`SimdLevel::Avx512`] only the search runs on 512-bit registers ([`LaneKernel::WIDE`]):
-    /// LLVM's own AVX-512 code for the packet kernels loads and stores lane arrays by gathers
-    /// and scatters of per-lane addresses, which made a frame 1.7× (Barth sextic) to 4×
-    /// (Sarti dodecic) slower than at AVX2 on an AMD Zen 5; the search's triangle and row
-    /// selects are spelled out on 512-bit vectors instead ([`Wide`]), and the other kernels
-    /// run AVX2's lane counts (ARCHITECTURE.md, "CPU fast path").
+    /// [`SimdLevel::Avx512`] the kernels that measured faster there run on 512-bit registers
+    /// ([`LaneKernel::WIDE`]), the others at AVX2's lane counts. LLVM's own AVX-512 code for
+    /// the search loaded and stored lane arrays by gathers and scatters of per-lane
+    /// addresses, which made a frame 1.7× (Barth sextic) to 4× (Sarti dodecic) slower than at
+    /// AVX2 on an AMD Zen 5; its triangle and row selects are spelled out on 512-bit vectors
+    /// instead ([`Wide`]) (ARCHITECTURE.md, "CPU fast path").
     pub fn detected() -> SimdLevel {
         Self::available()
             .last()
@@ -333,10 +333,10 @@ impl SimdLevel {
 /// A kernel generic over its lane counts and FMA use, run at one [`SimdLevel`].
 pub trait LaneKernel {
     type Output;
-    /// Whether the kernel runs on 512-bit registers at [`SimdLevel::Avx512`]; the others run
-    /// at AVX2's lane counts there. Only the search is written for them ([`Wide`]): LLVM's
-    /// own AVX-512 code for the other kernels loads their lane arrays by gathers and is
-    /// slower than its AVX2 code.
+    /// Whether the kernel runs at AVX-512's lane counts (and on its registers) at
+    /// [`SimdLevel::Avx512`]; the others run at AVX2's there. Set where it measured faster:
+    /// LLVM's own AVX-512 code for some kernels loads their lane arrays by gathers, and the
+    /// search's hot spots are written on [`Wide`] for that reason.
     const WIDE: bool = false;
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) -> Self::Output;
 }

@@ -960,6 +960,7 @@ struct ClipSphereRow<'a> {
 
 impl LaneKernel for ClipSphereRow<'_> {
     type Output = ();
+    const WIDE: bool = true;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         clip_sphere_lanes::<L64>(self);
@@ -1121,6 +1122,8 @@ struct QueueRowOf<'a, const N: usize>(QueueRow<'a>);
 
 impl<const N: usize> LaneKernel for QueueRowOf<'_, N> {
     type Output = (u64, u64);
+    // Not `WIDE`: at AVX-512's 8 f64 lanes the Barth sextic's coefficient stage took 15%
+    // longer (4.52 against 3.93 ms, Zen 5), the Sarti dodecic's the same.
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) -> (u64, u64) {
         queue_lanes::<N, L64, FMA>(self.0)
@@ -1215,17 +1218,16 @@ fn restricted<const N: usize, const L: usize, const FMA: bool>(
     second: &[f64; L],
     left_first: &[bool; L],
 ) -> ([[f64; L]; N], [f64; L]) {
-    let (l1, r1) = search::subdivide::<f64, N, L, FMA>(c, first);
-    for k in 0..N {
-        for l in 0..L {
-            c[k][l] = if left_first[l] { l1[k][l] } else { r1[k][l] };
-        }
-    }
-    let (l2, r2) = search::subdivide::<f64, N, L, FMA>(c, second);
+    let wide = lanes::wide::<f64, L>();
+    let left_first = left_first.map(lanes::mask::<f64>);
+    let (l1, mut r1) = search::subdivide_on::<f64, N, L, FMA>(wide, c, first);
+    lanes::blend_rows(wide, &left_first, &l1, &mut r1);
+    let (mut l2, r2) = search::subdivide_on::<f64, N, L, FMA>(wide, r1, second);
+    lanes::blend_rows(wide, &left_first, &r2, &mut l2);
+    c = l2;
     let mut scale = [0.0f64; L];
     for k in 0..N {
         for l in 0..L {
-            c[k][l] = if left_first[l] { r2[k][l] } else { l2[k][l] };
             scale[l] = scale[l].max(c[k][l].abs());
         }
     }
@@ -1270,6 +1272,7 @@ struct ProveEmpty<'a, const N: usize> {
 
 impl<const N: usize> LaneKernel for ProveEmpty<'_, N> {
     type Output = ();
+    const WIDE: bool = true;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         prove_empty_lanes::<N, L64, FMA>(self);

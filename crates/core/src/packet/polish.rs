@@ -162,6 +162,10 @@ pub(super) struct PolishRays<'a, const N: usize> {
 
 impl<const N: usize> LaneKernel for PolishRays<'_, N> {
     type Output = ();
+    // At AVX-512 (8 f64 lanes) the polish stage took 6–11% less than at AVX2 up to degree 8
+    // (Barth sextic, heart, Chmutov octic, torus) and 10% (Barth decic) to 39% (Sarti
+    // dodecic) more above it, where LLVM keeps the coefficient loops rolled.
+    const WIDE: bool = N <= 9;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         polish_lanes::<N, L64>(self);

@@ -30,6 +30,7 @@ pub(crate) struct ShadeHits<'a> {
 
 impl LaneKernel for ShadeHits<'_> {
     type Output = ();
+    const WIDE: bool = true;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         // Twice the f64 lanes (two vector registers per array), so that each hit's chains

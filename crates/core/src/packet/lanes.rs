@@ -58,7 +58,8 @@ pub trait Real:
         b: [[Self; L]; N],
         t: &[Self; L],
     ) -> ([[Self; L]; N], [[Self; L]; N]);
-    /// [`blend_rows`] on [`Wide`]'s registers.
+    /// `lanes::blend_rows` (each row of `b` replaced by `a`'s where `mask` is set) on
+    /// [`Wide`]'s registers.
     fn blend_rows_wide<const N: usize, const L: usize>(
         simd: Wide,
         mask: &[Self::Mask; L],

@@ -104,18 +104,8 @@ macro_rules! impl_real {
                 t: &[Self; L],
             ) -> ([[Self; L]; N], [[Self; L]; N]) {
                 use pulp::Simd;
-                const W: usize = 64 / size_of::<$t>();
-                // L == W wherever `Wide` exists (see `wide`), so these conversions compile
-                // to plain vector loads and stores.
-                let load = |row: &[$t; L]| -> pulp::$wide {
-                    let mut v = [0.0; W];
-                    v.copy_from_slice(&row[..W]);
-                    bytemuck::cast(v)
-                };
-                let store = |v: pulp::$wide, row: &mut [$t; L]| {
-                    let v: [$t; W] = bytemuck::cast(v);
-                    row[..W].copy_from_slice(&v);
-                };
+                let load = load_vector::<$t, pulp::$wide, L>;
+                let store = store_vector::<$t, pulp::$wide, L>;
                 let tv = load(t);
                 let mut v = [load(&b[0]); N];
                 for i in 1..N {
@@ -142,18 +132,12 @@ macro_rules! impl_real {
                 b: &mut [[Self; L]; N],
             ) {
                 use pulp::Simd;
-                const W: usize = 64 / size_of::<$t>();
-                let mut m = [0; W];
-                m.copy_from_slice(&mask[..W]);
-                let m: pulp::$bits = bytemuck::cast(m);
+                let load = load_vector::<$t, pulp::$bits, L>;
+                let m = load_vector::<$m, pulp::$bits, L>(mask);
                 let keep = simd.$not(m);
                 for k in 0..N {
-                    let (mut x, mut y) = ([0.0; W], [0.0; W]);
-                    x.copy_from_slice(&a[k][..W]);
-                    y.copy_from_slice(&b[k][..W]);
-                    let (x, y): (pulp::$bits, pulp::$bits) = (bytemuck::cast(x), bytemuck::cast(y));
-                    let v: [$t; W] = bytemuck::cast(simd.$or(simd.$and(m, x), simd.$and(keep, y)));
-                    b[k][..W].copy_from_slice(&v);
+                    let (x, y) = (load(&a[k]), load(&b[k]));
+                    store_vector(simd.$or(simd.$and(m, x), simd.$and(keep, y)), &mut b[k]);
                 }
             }
             #[cfg(not(target_arch = "x86_64"))]
@@ -200,6 +184,22 @@ impl_real!(
     or_u64s,
     not_u64s
 );
+
+/// A lane array as one vector `V` (L lanes fill it wherever [`Wide`] is used, so this is a
+/// plain vector load).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn load_vector<X: bytemuck::Pod, V: bytemuck::Pod, const L: usize>(row: &[X; L]) -> V {
+    bytemuck::pod_read_unaligned(&bytemuck::cast_slice::<X, u8>(row)[..size_of::<V>()])
+}
+
+/// [`load_vector`]'s inverse: a plain vector store.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn store_vector<X: bytemuck::Pod, V: bytemuck::Pod, const L: usize>(v: V, row: &mut [X; L]) {
+    bytemuck::cast_slice_mut::<X, u8>(row)[..size_of::<V>()]
+        .copy_from_slice(bytemuck::bytes_of(&v));
+}
 
 /// The instruction set of one 512-bit register per lane array: AVX-512 where the CPU has it.
 /// LLVM's own vector code for the triangle at the AVX-512 level loads the lane arrays by

@@ -1134,6 +1134,7 @@ impl<const N: usize> LaneKernel for QueueRowOf<'_, N> {
 fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>) -> (u64, u64) {
     let width = q.intervals.len();
     let (mut searched, mut misses) = (0u64, 0u64);
+    let wide = lanes::wide::<f64, L>();
     for p0 in (0..width).step_by(L) {
         let count = L.min(width - p0);
         let mut inside = [false; L];
@@ -1179,7 +1180,7 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
                 (first[l], second[l], left_first[l]) = restriction(a, b);
             }
         }
-        let (c, scale) = restricted::<N, L, FMA>(c, &first, &second, &left_first);
+        let (c, scale) = restricted::<N, L, FMA>(wide, c, &first, &second, &left_first);
         let signed = search::one_signed::<f64, N, L>(&c);
         for l in 0..count {
             if !candidate[l] {
@@ -1210,19 +1211,19 @@ fn queue_row(level: SimdLevel, n: usize, q: QueueRow<'_>) -> (u64, u64) {
 
 /// Each lane's coefficients restricted by two de Casteljau subdivisions (`first`, then
 /// `second`, taking the left then right halves where `left_first`, else right then left),
-/// and the largest |c_k| of each.
+/// and the largest |c_k| of each; on `wide`'s registers where it is given.
 #[inline(always)]
 fn restricted<const N: usize, const L: usize, const FMA: bool>(
+    wide: Option<lanes::Wide>,
     mut c: [[f64; L]; N],
     first: &[f64; L],
     second: &[f64; L],
     left_first: &[bool; L],
 ) -> ([[f64; L]; N], [f64; L]) {
-    let wide = lanes::wide::<f64, L>();
     let left_first = left_first.map(lanes::mask::<f64>);
-    let (l1, mut r1) = search::subdivide_on::<f64, N, L, FMA>(wide, c, first);
+    let (l1, mut r1) = search::subdivide::<f64, N, L, FMA>(wide, c, first);
     lanes::blend_rows(wide, &left_first, &l1, &mut r1);
-    let (mut l2, r2) = search::subdivide_on::<f64, N, L, FMA>(wide, r1, second);
+    let (mut l2, r2) = search::subdivide::<f64, N, L, FMA>(wide, r1, second);
     lanes::blend_rows(wide, &left_first, &r2, &mut l2);
     c = l2;
     let mut scale = [0.0f64; L];
@@ -1283,6 +1284,7 @@ impl<const N: usize> LaneKernel for ProveEmpty<'_, N> {
 fn prove_empty_lanes<const N: usize, const L: usize, const FMA: bool>(k: ProveEmpty<'_, N>) {
     let bound = (4 * N) as f64 * f64::EPSILON;
     let widen = 8.0 * f64::EPSILON;
+    let wide = lanes::wide::<f64, L>();
     for (pieces, out) in k.pieces.chunks(L).zip(k.out.chunks_mut(L)) {
         let mut c = [[0.0f64; L]; N];
         let mut first = [0.5; L];
@@ -1299,7 +1301,7 @@ fn prove_empty_lanes<const N: usize, const L: usize, const FMA: bool>(k: ProveEm
                 (first[l], second[l], left_first[l]) = restriction(a, b);
             }
         }
-        let (c, _) = restricted::<N, L, FMA>(c, &first, &second, &left_first);
+        let (c, _) = restricted::<N, L, FMA>(wide, c, &first, &second, &left_first);
         let mut above = [true; L];
         let mut below = [true; L];
         for row in &c {
@@ -2062,8 +2064,8 @@ mod tests {
                     .map(|v| v.to_f64().to_bits())
                     .collect()
             };
-            let (left, right) = search::subdivide_on::<T, N, L, true>(None, b, &t);
-            let (wide_left, wide_right) = search::subdivide_on::<T, N, L, true>(Some(simd), b, &t);
+            let (left, right) = search::subdivide::<T, N, L, true>(None, b, &t);
+            let (wide_left, wide_right) = search::subdivide::<T, N, L, true>(Some(simd), b, &t);
             assert_eq!(bits(&left), bits(&wide_left), "N = {N}, L = {L}");
             assert_eq!(bits(&right), bits(&wide_right), "N = {N}, L = {L}");
             let (mut blended, mut wide_blended) = (b, b);

@@ -90,18 +90,10 @@ fn lerp<T: Real, const FMA: bool>(a: T, b: T, t: T) -> T {
 }
 
 /// One de Casteljau triangle per lane: the coefficients of each lane's polynomial on
-/// [0, t] and on [t, 1], both reparametrised to [0, 1].
+/// [0, t] and on [t, 1], both reparametrised to [0, 1]; on `wide`'s registers where it is
+/// given ([`wide`], fetched once outside the caller's loop).
 #[inline(always)]
 pub fn subdivide<T: Real, const N: usize, const L: usize, const FMA: bool>(
-    b: [[T; L]; N],
-    t: &[T; L],
-) -> ([[T; L]; N], [[T; L]; N]) {
-    subdivide_on::<T, N, L, FMA>(wide::<T, L>(), b, t)
-}
-
-/// [`subdivide`], on `wide`'s registers where it is given (hoist [`wide`] out of a loop).
-#[inline(always)]
-pub fn subdivide_on<T: Real, const N: usize, const L: usize, const FMA: bool>(
     wide: Option<Wide>,
     mut b: [[T; L]; N],
     t: &[T; L],
@@ -382,7 +374,7 @@ pub fn search_packet<T: Real, const N: usize, const L: usize, const FMA: bool>(
             );
         }
         blend_rows(wide, &restart, c, &mut b);
-        let (left, right) = subdivide_on::<T, N, L, FMA>(wide, b, &t);
+        let (left, right) = subdivide::<T, N, L, FMA>(wide, b, &t);
         // Go right past a left half whose polygon keeps one sign (the classical rule: no
         // sign change, no zero); its last coefficient p(x) = 0 keeps the left half.
         // Going right declares the left half empty, so it is guarded like every emptiness

@@ -213,9 +213,10 @@ pub fn to_rgba8(c: [f64; 3]) -> [u8; 4] {
 /// number of the 255 linear-light values where the 8-bit sRGB code steps up (found once, to
 /// the last bit, on the same function) that are ≤ the channel. A table over 4096 even buckets
 /// of [0, 1] gives the count at the bucket's start, and at most two steps lie in a bucket (the
-/// steps are ≥ 1/(255·12.92) ≈ 3.0e-4 apart, a bucket 2.4e-4 wide), so a channel costs one
-/// lookup and a compare or two. The result is the same byte for byte (the test
-/// `srgb8_table_matches_the_transfer_function` checks it on a dense sample and at every step).
+/// steps are ≥ 1/(255·12.92) ≈ 3.0e-4 apart, a bucket 2.4e-4 wide; the table's construction
+/// checks it), so a channel costs one lookup and two compares, without a branch. The result
+/// is the same byte for byte (the test `srgb8_table_matches_the_transfer_function` checks it
+/// on a dense sample and at every step).
 pub fn linear_to_srgb8(c: [f64; 3]) -> [u8; 4] {
     let table = Srgb8Table::get();
     [table.code(c[0]), table.code(c[1]), table.code(c[2]), 255]
@@ -223,10 +224,12 @@ pub fn linear_to_srgb8(c: [f64; 3]) -> [u8; 4] {
 
 /// The steps of [`linear_to_srgb8`] and the bucket index over them.
 struct Srgb8Table {
-    /// steps[j]: the smallest x with code(x) > j.
-    steps: [f64; 255],
-    /// bucket_start[b]: how many steps are ≤ b / BUCKETS.
-    bucket_start: [u8; Srgb8Table::BUCKETS],
+    /// steps[j]: the smallest x with code(x) > j; the last two infinite, so that the two
+    /// steps read after any bucket's start exist.
+    steps: [f64; 257],
+    /// bucket_start[b]: how many steps are ≤ b / BUCKETS, for b = 0..=BUCKETS (x = 1 is the
+    /// last bucket's start).
+    bucket_start: [u8; Srgb8Table::BUCKETS + 1],
 }
 
 impl Srgb8Table {
@@ -239,8 +242,8 @@ impl Srgb8Table {
 
     fn new() -> Srgb8Table {
         let code = |x: f64| to_rgba8(linear_to_srgb([x; 3]))[0];
-        let mut steps = [0.0; 255];
-        for (j, step) in steps.iter_mut().enumerate() {
+        let mut steps = [f64::INFINITY; 257];
+        for (j, step) in steps[..255].iter_mut().enumerate() {
             let above = |x: f64| code(x) > j as u8;
             // Bisect to the last bit, from a bracket a few thousand ulps around the step's
             // closed form (the linear value of the code boundary (j + ½)/255) when it holds,
@@ -267,11 +270,16 @@ impl Srgb8Table {
             }
             *step = hi;
         }
-        let mut bucket_start = [0u8; Srgb8Table::BUCKETS];
+        let mut bucket_start = [0u8; Srgb8Table::BUCKETS + 1];
         for (b, start) in bucket_start.iter_mut().enumerate() {
             let x = b as f64 / Srgb8Table::BUCKETS as f64;
             *start = steps.partition_point(|&s| s <= x) as u8;
         }
+        // `code` reads two steps past a bucket's start.
+        assert!(
+            bucket_start.windows(2).all(|b| b[1] - b[0] <= 2),
+            "more than two sRGB steps in a bucket"
+        );
         Srgb8Table {
             steps,
             bucket_start,
@@ -280,18 +288,14 @@ impl Srgb8Table {
 
     #[inline]
     fn code(&self, x: f64) -> u8 {
-        // NaN clamps to 0 in `to_rgba8`'s cast; so it does here.
-        if x.is_nan() || x <= 0.0 {
-            return 0;
-        }
-        if x >= 1.0 {
-            return 255;
-        }
-        // x·4096 is exact, so the bucket's start is ≤ x and its count a lower bound.
-        let mut code = self.bucket_start[(x * Srgb8Table::BUCKETS as f64) as usize] as usize;
-        while code < 255 && self.steps[code] <= x {
-            code += 1;
-        }
+        // Clamped to [0, 1], NaN to 0 (`f64::max` takes the number), as `to_rgba8`'s cast
+        // takes NaN to 0. x·4096 is exact, so the bucket's start is ≤ x, a lower bound of
+        // the count, and at most its next two steps are ≤ x too.
+        #[allow(clippy::manual_clamp, reason = "clamp keeps NaN, and NaN must go to 0")]
+        let x = x.max(0.0).min(1.0);
+        let start = self.bucket_start[(x * Srgb8Table::BUCKETS as f64) as usize] as usize;
+        let code =
+            start + usize::from(self.steps[start] <= x) + usize::from(self.steps[start + 1] <= x);
         code as u8
     }
 }

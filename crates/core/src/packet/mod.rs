@@ -265,7 +265,7 @@ struct RowOut<'a> {
 /// Per-thread scratch: the row's coefficients and its queue.
 #[derive(Default)]
 struct RowScratch {
-    /// The band's coefficients: c_k of pixel p in the band's row r at (r n + k)·W + p.
+    /// The band's coefficients: c_k of pixel p in the band's row r at (r n + k)·S + p, S the [`row_stride`].
     coeffs: Vec<f64>,
     /// Each pixel's clip interval, (NaN, NaN) for none.
     intervals: Vec<(f64, f64)>,
@@ -353,6 +353,18 @@ impl StageClock {
 /// row made the coefficients memory-bound).
 const BAND: usize = 8;
 
+/// The distance in f64s between successive rows of a frame's per-pixel coefficient arrays
+/// (the column pass's and the band's): the width rounded up to whole 64-byte cache lines, and
+/// to an odd number of them. The band kernel reads n rows of the column pass and writes
+/// BAND · n rows at once, all at the same pixel, and the queue reads n rows; at a width of 512
+/// the rows were 4 KiB apart, so that all of them fell in one set of the L1 data cache (64
+/// sets of 64-byte lines), more of them than it has ways. Rows an odd number of lines apart
+/// fall in 64 different sets in turn.
+fn row_stride(width: usize) -> usize {
+    let lines = width.div_ceil(8);
+    8 * (lines | 1)
+}
+
 fn render_rows(
     scene: &Scene,
     frustum: &Frustum,
@@ -430,7 +442,7 @@ fn render_rows(
                 }
             }
             // Left as the last band wrote them: only the band's span is computed and read.
-            scratch.coeffs.resize(BAND * n * width, 0.0);
+            scratch.coeffs.resize(BAND * n * row_stride(width), 0.0);
             // The columns any row of the band can see the clip region in; the rest keep what
             // an earlier band left there, which no ray in the clip region reads.
             let band_columns = union(&row_columns[r0..r0 + outs.len()]);
@@ -440,7 +452,7 @@ fn render_rows(
                     columns: &columns,
                     basis: &basis[..n],
                     n,
-                    width,
+                    stride: row_stride(width),
                     span: band_columns,
                     out: &mut scratch.coeffs,
                 },
@@ -527,34 +539,34 @@ fn union(ranges: &[Range<usize>]) -> Range<usize> {
 }
 
 /// The column pass, transposed: H_p\[j\]\[k\] ([`crate::ray::column_coefficients`]) at
-/// (j n + k) W + p for the pixels `span` (zero elsewhere), a row of jk at a time in
+/// (j n + k) S + p for the pixels `span` (zero elsewhere; S the [`row_stride`]), a row of jk at a time in
 /// parallel: each is contiguous, and its sums over i run over the pixels in vector lanes
 /// in the scalar version's order (zero, then + B_i(u) g_ijk for i = 0..n, unfused), so the
 /// same bits. (One column at a time on one thread it was 0.4 ms of a 35 ms Sarti dodecic
 /// frame with the other thread idle.)
 fn column_pass(form: &FrustumForm, frustum: &Frustum, span: Range<usize>) -> Vec<f64> {
-    let width = frustum.width as usize;
+    let stride = row_stride(frustum.width as usize);
     let n = form.degree() + 1;
-    // B_i(u_p) at i W + p.
-    let mut basis = vec![0.0; n * width];
+    // B_i(u_p) at i S + p.
+    let mut basis = vec![0.0; n * stride];
     let mut b = [0.0; MAX_PACKET_DEGREE + 1];
     for p in span.clone() {
         bernstein::basis_into(frustum.u_of_column(p as u32), &mut b[..n]);
         for i in 0..n {
-            basis[i * width + p] = b[i];
+            basis[i * stride + p] = b[i];
         }
     }
     let g = form.coefficients();
-    let mut columns = vec![0.0; n * n * width];
+    let mut columns = vec![0.0; n * n * stride];
     columns
-        .par_chunks_mut(width)
+        .par_chunks_mut(stride)
         .with_min_len(8)
         .enumerate()
         .for_each(|(jk, row)| {
             let row = &mut row[span.clone()];
             for i in 0..n {
                 let gijk = g[i * n * n + jk];
-                let bi = &basis[i * width + span.start..i * width + span.end];
+                let bi = &basis[i * stride + span.start..i * stride + span.end];
                 for (h, &b) in row.iter_mut().zip(bi) {
                     *h += b * gijk;
                 }
@@ -594,7 +606,8 @@ fn render_row(
 
     // 1. The row's coefficients, computed with its band's.
     let t = Instant::now();
-    let row_coeffs = row_in_band * n * width;
+    let stride = row_stride(width);
+    let row_coeffs = row_in_band * n * stride;
     // 2. Clip; a ray whose coefficients on [0, 1] share one sign misses; the others are
     // restricted to their clip interval in packets, and those still of one sign miss too;
     // the rest are queued.
@@ -606,7 +619,8 @@ fn render_row(
         level,
         n,
         QueueRow {
-            coeffs: &scratch.coeffs[row_coeffs..row_coeffs + n * width],
+            coeffs: &scratch.coeffs[row_coeffs..row_coeffs + n * stride],
+            stride,
             intervals: &scratch.intervals,
             pixels: &mut scratch.pixels,
             queue: &mut scratch.queue,
@@ -1022,7 +1036,7 @@ fn search_tolerance(tolerance: f64, span: f64, f64_search: bool) -> f64 {
 }
 
 /// c_k(p) for every pixel p of BAND rows: for row r, Σ_j basis\[j\]\[r\] · H_p\[j\]\[k\] at
-/// `(r n + k) W + p` of `out`. `basis[j]` holds B_j(v) of the band's rows (zero past the
+/// `(r n + k) S + p` of `out` (S the [`row_stride`], as in `columns`). `basis[j]` holds B_j(v) of the band's rows (zero past the
 /// band's end, whose output is unused). Blocks of 4 pixels accumulate all the band's rows in registers
 /// over j, so each H value is read once per band; every sum is the same fused chain over j
 /// from zero as one row alone would take, so the same bits.
@@ -1030,7 +1044,7 @@ struct BandCoefficients<'a> {
     columns: &'a [f64],
     basis: &'a [[f64; BAND]],
     n: usize,
-    width: usize,
+    stride: usize,
     /// The pixels to compute (the band's clip region); the others' outputs are untouched.
     span: Range<usize>,
     out: &'a mut [f64],
@@ -1041,7 +1055,7 @@ impl LaneKernel for BandCoefficients<'_> {
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         const BLOCK: usize = 4;
-        let (n, w) = (self.n, self.width);
+        let (n, w) = (self.n, self.stride);
         let end = self.span.end;
         for k in 0..n {
             let mut p = self.span.start;
@@ -1098,7 +1112,7 @@ fn fma_block<const FMA: bool>(b: f64, h: &[f64; 4], acc: &mut [f64; 4]) {
 }
 
 /// Clips, culls and queues one row, L pixels at a time in f64 lanes, straight from the
-/// row's coefficients (c_k(p) at k·W + p, so a lane block is one vector load per k). A pixel
+/// row's coefficients (c_k(p) at k·S + p, S the [`row_stride`], so a lane block is one vector load per k). A pixel
 /// outside the clip region is skipped; one whose coefficients on [0, 1] share one sign
 /// misses (convex hull); the others are restricted to their clip interval [w0, w1] as
 /// [`bernstein::restrict_in_place`] does (two de Casteljau subdivisions, the second's
@@ -1109,7 +1123,9 @@ fn fma_block<const FMA: bool>(b: f64, h: &[f64; 4], acc: &mut [f64; 4]) {
 /// reference to settle). Returns how many pixels were in the clip region, and how many of
 /// them missed.
 struct QueueRow<'a> {
+    /// c_k(p) at k·`stride` + p.
     coeffs: &'a [f64],
+    stride: usize,
     intervals: &'a [(f64, f64)],
     pixels: &'a mut Vec<(u32, f64, f64)>,
     queue: &'a mut Vec<f64>,
@@ -1146,7 +1162,7 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
         }
         let mut c = [[0.0f64; L]; N];
         for (k, ck) in c.iter_mut().enumerate() {
-            let row = &q.coeffs[k * width + p0..k * width + p0 + count];
+            let row = &q.coeffs[k * q.stride + p0..k * q.stride + p0 + count];
             if count == L {
                 // A fixed-size copy is a vector load; one of a run-time length a memcpy.
                 *ck = row
@@ -1908,7 +1924,7 @@ mod tests {
                     for (jk, &value) in h.iter().enumerate() {
                         let expected = if span.contains(&p) { value } else { 0.0 };
                         assert_eq!(
-                            columns[jk * width + p].to_bits(),
+                            columns[jk * row_stride(width) + p].to_bits(),
                             expected.to_bits(),
                             "{name} {span:?}: column {p}, jk {jk}"
                         );

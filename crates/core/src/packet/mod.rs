@@ -1,11 +1,12 @@
 //! The fast CPU renderer: the stages fused per image row, each ray's search run in packets
 //! of rays with their coefficients in SIMD registers.
 //!
-//! Per frame: the view frustum form G (f64, as everywhere) and the column pass
-//! H_p\[j\]\[k\] = Σ_i g_ijk B_i(u_p), stored with the column index fastest. Then, per band
-//! of `BAND` (8) image rows (rayon over bands), and per row of the band:
-//! 1. coefficients: c_k(p) = Σ_j B_j(v) H_p\[j\]\[k\] for the band's rows at once, (d + 1)²
-//!    vector multiply-adds per pixel (f64), H read once per band;
+//! Per frame: the view frustum form G (f64, as everywhere) and the table of B_i(u_p), stored
+//! with the column index fastest. Then, per band of `BAND` (8) image rows (rayon over
+//! bands), and per row of the band:
+//! 1. coefficients: R_ik = Σ_j B_j(v) g_ijk once for the row, then
+//!    c_k(p) = Σ_i B_i(u_p) R_ik, (d + 1)² vector multiply-adds per pixel (f64) on values
+//!    that stay in the L1 cache;
 //! 2. clip interval [w0, w1] per pixel; a ray whose coefficients on [0, 1] share one sign
 //!    misses (convex hull), for one pass over d + 1 values; so does one whose coefficients
 //!    restricted to [w0, w1] (de Casteljau, f64) share one sign; the rest are normalised to
@@ -265,7 +266,7 @@ struct RowOut<'a> {
 /// Per-thread scratch: the row's coefficients and its queue.
 #[derive(Default)]
 struct RowScratch {
-    /// The band's coefficients: c_k of pixel p in the band's row r at (r n + k)·S + p, S the [`row_stride`].
+    /// The row's coefficients: c_k of pixel p at k·S + p, S the [`row_stride`].
     coeffs: Vec<f64>,
     /// Each pixel's clip interval, (NaN, NaN) for none.
     intervals: Vec<(f64, f64)>,
@@ -353,13 +354,13 @@ impl StageClock {
 /// row made the coefficients memory-bound).
 const BAND: usize = 8;
 
-/// The distance in f64s between successive rows of a frame's per-pixel coefficient arrays
-/// (the column pass's and the band's): the width rounded up to whole 64-byte cache lines, and
-/// to an odd number of them. The band kernel reads n rows of the column pass and writes
-/// BAND · n rows at once, all at the same pixel, and the queue reads n rows; at a width of 512
-/// the rows were 4 KiB apart, so that all of them fell in one set of the L1 data cache (64
-/// sets of 64-byte lines), more of them than it has ways. Rows an odd number of lines apart
-/// fall in 64 different sets in turn.
+/// The distance in f64s between successive rows of a frame's per-pixel arrays (the B_i(u)
+/// table and a row's coefficients): the width rounded up to whole 64-byte cache lines, and
+/// to an odd number of them. The coefficient kernel reads n rows of the table and writes n
+/// rows, all at the same pixel, and the queue reads n rows; at a width of 512 the rows were
+/// 4 KiB apart, so that all of them fell in one set of the L1 data cache (64 sets of 64-byte
+/// lines), more of them than it has ways. Rows an odd number of lines apart fall in 64
+/// different sets in turn.
 fn row_stride(width: usize) -> usize {
     let lines = width.div_ceil(8);
     8 * (lines | 1)
@@ -389,7 +390,7 @@ fn render_rows(
                 .map_or(0..0, |c| c.start as usize..c.end as usize)
         })
         .collect();
-    let columns = column_pass(form, frustum, union(&row_columns));
+    let basis = column_basis(frustum, n, union(&row_columns));
     let columns_seconds = wall.elapsed().as_secs_f64();
 
     // A buffer left out is empty, and so is each of its rows.
@@ -431,44 +432,17 @@ fn render_rows(
                 None => fresh.insert(RowScratch::default()),
             };
             let r0 = b * BAND;
-            // 1. The band's coefficients, its rows at once.
-            let t = Instant::now();
-            let mut basis = [[0.0; BAND]; MAX_PACKET_DEGREE + 1];
-            let mut row_basis = [0.0; MAX_PACKET_DEGREE + 1];
-            for i in 0..outs.len() {
-                bernstein::basis_into(frustum.v_of_row((r0 + i) as u32), &mut row_basis[..n]);
-                for j in 0..n {
-                    basis[j][i] = row_basis[j];
-                }
-            }
-            // Left as the last band wrote them: only the band's span is computed and read.
-            scratch.coeffs.resize(BAND * n * row_stride(width), 0.0);
-            // The columns any row of the band can see the clip region in; the rest keep what
-            // an earlier band left there, which no ray in the clip region reads.
-            let band_columns = union(&row_columns[r0..r0 + outs.len()]);
-            dispatch(
-                level,
-                BandCoefficients {
-                    columns: &columns,
-                    basis: &basis[..n],
-                    n,
-                    stride: row_stride(width),
-                    span: band_columns,
-                    out: &mut scratch.coeffs,
-                },
-            );
             let mut total = (
                 IterationStats::default(),
                 PacketCounts::default(),
-                StageClock {
-                    coefficients: t.elapsed().as_secs_f64(),
-                    ..StageClock::default()
-                },
+                StageClock::default(),
             );
             for (i, out) in outs.into_iter().enumerate() {
                 let (s, c, k) = render_row(
                     scene,
                     frustum,
+                    form,
+                    &basis,
                     &lights,
                     &bases,
                     n,
@@ -538,47 +512,27 @@ fn union(ranges: &[Range<usize>]) -> Range<usize> {
         .unwrap_or(0..0)
 }
 
-/// The column pass, transposed: H_p\[j\]\[k\] ([`crate::ray::column_coefficients`]) at
-/// (j n + k) S + p for the pixels `span` (zero elsewhere; S the [`row_stride`]), a row of jk at a time in
-/// parallel: each is contiguous, and its sums over i run over the pixels in vector lanes
-/// in the scalar version's order (zero, then + B_i(u) g_ijk for i = 0..n, unfused), so the
-/// same bits. (One column at a time on one thread it was 0.4 ms of a 35 ms Sarti dodecic
-/// frame with the other thread idle.)
-fn column_pass(form: &FrustumForm, frustum: &Frustum, span: Range<usize>) -> Vec<f64> {
+/// B_i(u_p) for the pixels `span` of every row (zero elsewhere), at i S + p (S the
+/// [`row_stride`]): each row's coefficients are sums over i of these ([`RowCoefficients`]).
+fn column_basis(frustum: &Frustum, n: usize, span: Range<usize>) -> Vec<f64> {
     let stride = row_stride(frustum.width as usize);
-    let n = form.degree() + 1;
-    // B_i(u_p) at i S + p.
     let mut basis = vec![0.0; n * stride];
     let mut b = [0.0; MAX_PACKET_DEGREE + 1];
-    for p in span.clone() {
+    for p in span {
         bernstein::basis_into(frustum.u_of_column(p as u32), &mut b[..n]);
         for i in 0..n {
             basis[i * stride + p] = b[i];
         }
     }
-    let g = form.coefficients();
-    let mut columns = vec![0.0; n * n * stride];
-    columns
-        .par_chunks_mut(stride)
-        .with_min_len(8)
-        .enumerate()
-        .for_each(|(jk, row)| {
-            let row = &mut row[span.clone()];
-            for i in 0..n {
-                let gijk = g[i * n * n + jk];
-                let bi = &basis[i * stride + span.start..i * stride + span.end];
-                for (h, &b) in row.iter_mut().zip(bi) {
-                    *h += b * gijk;
-                }
-            }
-        });
-    columns
+    basis
 }
 
 #[allow(clippy::too_many_arguments)]
 fn render_row(
     scene: &Scene,
     frustum: &Frustum,
+    form: &FrustumForm,
+    basis: &[f64],
     lights: &[ResolvedLight],
     bases: &[[f64; 3]; 2],
     n: usize,
@@ -604,10 +558,22 @@ fn render_row(
     out.depth.fill(f32::INFINITY);
     let v = frustum.v_of_row(row);
 
-    // 1. The row's coefficients, computed with its band's.
+    // 1. The row's coefficients.
     let t = Instant::now();
     let stride = row_stride(width);
-    let row_coeffs = row_in_band * n * stride;
+    scratch.coeffs.resize(n * stride, 0.0);
+    row_coefficients_at(
+        level,
+        n,
+        RowCoefficients {
+            form: form.coefficients(),
+            basis,
+            stride,
+            v,
+            span: columns.clone(),
+            out: &mut scratch.coeffs,
+        },
+    );
     // 2. Clip; a ray whose coefficients on [0, 1] share one sign misses; the others are
     // restricted to their clip interval in packets, and those still of one sign miss too;
     // the rest are queued.
@@ -619,7 +585,7 @@ fn render_row(
         level,
         n,
         QueueRow {
-            coeffs: &scratch.coeffs[row_coeffs..row_coeffs + n * stride],
+            coeffs: &scratch.coeffs,
             stride,
             intervals: &scratch.intervals,
             pixels: &mut scratch.pixels,
@@ -1035,79 +1001,93 @@ fn search_tolerance(tolerance: f64, span: f64, f64_search: bool) -> f64 {
     (tolerance / span).max(floor)
 }
 
-/// c_k(p) for every pixel p of BAND rows: for row r, Σ_j basis\[j\]\[r\] · H_p\[j\]\[k\] at
-/// `(r n + k) S + p` of `out` (S the [`row_stride`], as in `columns`). `basis[j]` holds B_j(v) of the band's rows (zero past the
-/// band's end, whose output is unused). Blocks of 4 pixels accumulate all the band's rows in registers
-/// over j, so each H value is read once per band; every sum is the same fused chain over j
-/// from zero as one row alone would take, so the same bits.
-struct BandCoefficients<'a> {
-    columns: &'a [f64],
-    basis: &'a [[f64; BAND]],
-    n: usize,
+/// c_k(p) of one row, v, for the pixels `span`: Σ_i B_i(u_p) R_ik at k S + p of `out` (S the
+/// [`row_stride`]; the other pixels keep what they held), with R_ik = Σ_j B_j(v) g_ijk the
+/// frustum form `form` (g_ijk at (i n + j) n + k) contracted over j once for the row, and
+/// B_i(u_p) from `basis` (at i S + p, [`column_basis`]). The sums run from zero in index
+/// order, fused where the level has FMA. Contracting j first, per row, is the same n² products
+/// per pixel as contracting i first per column (`ray::column_coefficients` and
+/// `ray::pixel_coefficients`, the reference's order), but its pixels read n rows of B_i(u)
+/// that stay in the L1 cache, where the n² rows of H_p\[j\]\[k\] of a column pass (700 KB for
+/// the Sarti dodecic at 512 wide) came from further out on every band of rows.
+struct RowCoefficients<'a> {
+    form: &'a [f64],
+    basis: &'a [f64],
     stride: usize,
-    /// The pixels to compute (the band's clip region); the others' outputs are untouched.
+    v: f64,
     span: Range<usize>,
     out: &'a mut [f64],
 }
 
-impl LaneKernel for BandCoefficients<'_> {
+/// [`RowCoefficients`] for N = n coefficients, so that a block's N sums stay in registers.
+struct RowCoefficientsOf<'a, const N: usize>(RowCoefficients<'a>);
+
+impl<const N: usize> LaneKernel for RowCoefficientsOf<'_, N> {
     type Output = ();
+    // At 512 bits from N = 10 on the stage took three times as long (Sarti dodecic, Zen 5):
+    // there LLVM no longer keeps the block's N sums in registers.
+    const WIDE: bool = N <= 9;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
-        const BLOCK: usize = 4;
-        let (n, w) = (self.n, self.stride);
-        let end = self.span.end;
-        for k in 0..n {
-            let mut p = self.span.start;
-            while p < end {
-                // A short last block computes on zeros past the span's end and stores only
-                // its pixels.
-                let len = BLOCK.min(end - p);
-                let mut acc = [[0.0f64; BLOCK]; BAND];
-                for (j, b) in self.basis.iter().enumerate() {
-                    let at = (j * n + k) * w + p;
-                    let mut h = [0.0f64; BLOCK];
-                    if len == BLOCK {
-                        // A fixed-size copy is a vector load; one of a run-time length is a
-                        // memcpy call.
-                        h = block(&self.columns[at..]);
-                    } else {
-                        h[..len].copy_from_slice(&self.columns[at..at + len]);
-                    }
-                    for (acc, &b) in acc.iter_mut().zip(b) {
-                        fma_block::<FMA>(b, &h, acc);
-                    }
-                }
-                for (r, acc) in acc.iter().enumerate() {
-                    let at = (r * n + k) * w + p;
-                    if len == BLOCK {
-                        let out: &mut [f64; BLOCK] = (&mut self.out[at..at + BLOCK])
-                            .try_into()
-                            .unwrap_or_else(|_| unreachable!("a block of {BLOCK}"));
-                        *out = *acc;
-                    } else {
-                        self.out[at..at + len].copy_from_slice(&acc[..len]);
-                    }
-                }
-                p += len;
-            }
-        }
+        row_coefficients::<N, L64, FMA>(self.0);
     }
 }
 
-/// The first four values of `x`.
-#[inline(always)]
-fn block(x: &[f64]) -> [f64; 4] {
-    x[..4]
-        .try_into()
-        .unwrap_or_else(|_| unreachable!("a block of 4"))
+fn row_coefficients_at(level: SimdLevel, n: usize, k: RowCoefficients<'_>) {
+    dispatch_by_degree!(level, n, N => RowCoefficientsOf::<N>(k))
 }
 
-/// acc += b · h, four lanes (one vector register of f64 on AVX2).
 #[inline(always)]
-fn fma_block<const FMA: bool>(b: f64, h: &[f64; 4], acc: &mut [f64; 4]) {
-    for l in 0..4 {
-        acc[l] = f64::fma::<FMA>(b, h[l], acc[l]);
+fn row_coefficients<const N: usize, const L: usize, const FMA: bool>(k: RowCoefficients<'_>) {
+    let stride = k.stride;
+    let mut bv = [0.0; N];
+    bernstein::basis_into(k.v, &mut bv);
+    // R_ik, k inner: each sum over j is a run of vector FMAs along k.
+    let mut r = [[0.0f64; N]; N];
+    for (i, ri) in r.iter_mut().enumerate() {
+        for (j, &b) in bv.iter().enumerate() {
+            let g = &k.form[(i * N + j) * N..(i * N + j + 1) * N];
+            for (r, &g) in ri.iter_mut().zip(g) {
+                *r = f64::fma::<FMA>(b, g, *r);
+            }
+        }
+    }
+    let end = k.span.end;
+    let mut p = k.span.start;
+    while p < end {
+        // A short last block computes on zeros past the span's end and stores only its
+        // pixels.
+        let len = L.min(end - p);
+        let mut acc = [[0.0f64; L]; N];
+        for (i, ri) in r.iter().enumerate() {
+            let at = i * stride + p;
+            let mut bu = [0.0f64; L];
+            if len == L {
+                // A fixed-size copy is a vector load; one of a run-time length a memcpy.
+                bu = k.basis[at..at + L]
+                    .try_into()
+                    .unwrap_or_else(|_| unreachable!("a block of {L}"));
+            } else {
+                bu[..len].copy_from_slice(&k.basis[at..at + len]);
+            }
+            for (acc, &ric) in acc.iter_mut().zip(ri) {
+                for l in 0..L {
+                    acc[l] = f64::fma::<FMA>(bu[l], ric, acc[l]);
+                }
+            }
+        }
+        for (c, acc) in acc.iter().enumerate() {
+            let at = c * stride + p;
+            if len == L {
+                let out: &mut [f64; L] = (&mut k.out[at..at + L])
+                    .try_into()
+                    .unwrap_or_else(|_| unreachable!("a block of {L}"));
+                *out = *acc;
+            } else {
+                k.out[at..at + len].copy_from_slice(&acc[..len]);
+            }
+        }
+        p += len;
     }
 }
 
@@ -1907,27 +1887,56 @@ mod tests {
         }
     }
 
-    /// The parallel column pass is `ray::column_coefficients` bit for bit on the columns it
-    /// is given, and zero on the others.
+    /// A row's coefficients are c_k = Σ_ij g_ijk B_i(u) B_j(v) (`ray::ray_coefficients_direct`)
+    /// on the pixels of its span, at every level, to within the rounding of the two: every
+    /// term is a product of nonnegative B's with g, so each is within γ_m Σ_ij B_i B_j |g_ijk|
+    /// of the exact sum, m = 2n + 1 for the row's two nested sums of n (fused or not) and
+    /// m = n² + 2 for the direct one; twice their sum is the bound. The pixels outside the
+    /// span keep what they held.
     #[test]
-    fn column_pass_is_the_scalar_column_pass() {
+    fn row_coefficients_are_the_direct_sums() {
         for name in ["barth_sextic", "sarti_dodecic", "torus"] {
             let scene = small(name, 37);
             let frustum = scene.frustum().expect("view");
             let form = FrustumForm::by_interpolation(&scene.polynomial, &frustum);
             let (width, n) = (frustum.width as usize, form.degree() + 1);
-            for span in [0..width, 5..29] {
-                let columns = column_pass(&form, &frustum, span.clone());
-                let mut h = vec![0.0; n * n];
-                for p in 0..width {
-                    crate::ray::column_coefficients(&form, frustum.u_of_column(p as u32), &mut h);
-                    for (jk, &value) in h.iter().enumerate() {
-                        let expected = if span.contains(&p) { value } else { 0.0 };
-                        assert_eq!(
-                            columns[jk * row_stride(width) + p].to_bits(),
-                            expected.to_bits(),
-                            "{name} {span:?}: column {p}, jk {jk}"
-                        );
+            let stride = row_stride(width);
+            let g = form.coefficients();
+            let basis = column_basis(&frustum, n, 0..width);
+            let m = (n * n + 2 * n + 3) as f64;
+            for level in SimdLevel::available() {
+                for (r, span) in [(0, 0..width), (17, 5..29), (36, 3..4)] {
+                    let v = frustum.v_of_row(r);
+                    let mut out = vec![7.0; n * stride];
+                    let row = RowCoefficients {
+                        form: g,
+                        basis: &basis,
+                        stride,
+                        v,
+                        span: span.clone(),
+                        out: &mut out,
+                    };
+                    row_coefficients_at(level, n, row);
+                    let bv = bernstein::basis(n - 1, v);
+                    for p in 0..width {
+                        let u = frustum.u_of_column(p as u32);
+                        let direct = crate::ray::ray_coefficients_direct(&form, u, v);
+                        let bu = bernstein::basis(n - 1, u);
+                        for (k, &want) in direct.iter().enumerate() {
+                            let got = out[k * stride + p];
+                            if !span.contains(&p) {
+                                assert_eq!(got, 7.0, "{name} {level:?} ({p}, {r}) k {k}");
+                                continue;
+                            }
+                            let size: f64 = (0..n * n)
+                                .map(|ij| bu[ij / n] * bv[ij % n] * g[ij * n + k].abs())
+                                .sum();
+                            let bound = 2.0 * m * f64::EPSILON * size;
+                            assert!(
+                                (got - want).abs() <= bound,
+                                "{name} {level:?} ({p}, {r}) k {k}: {got} against {want}, bound {bound:e}"
+                            );
+                        }
                     }
                 }
             }

@@ -1024,8 +1024,11 @@ struct RowCoefficientsOf<'a, const N: usize>(RowCoefficients<'a>);
 
 impl<const N: usize> LaneKernel for RowCoefficientsOf<'_, N> {
     type Output = ();
-    // At 512 bits from N = 10 on the stage took three times as long (Sarti dodecic, Zen 5):
-    // there LLVM no longer keeps the block's N sums in registers.
+    // At 512 bits the Sarti dodecic's stage (N = 13) took three times as long (Zen 5), most
+    // likely because LLVM no longer kept the block's sums in registers; at AVX2's width it
+    // was 19% faster than the column pass. Up to N = 9 (the polish's cut) it runs at 512
+    // bits: the Barth sextic's and Chmutov octic's stages were 7% and 14% faster than the
+    // column pass; 256 bits was not tried there.
     const WIDE: bool = N <= 9;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {

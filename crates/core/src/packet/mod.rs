@@ -1028,7 +1028,7 @@ impl<const N: usize> LaneKernel for RowCoefficientsOf<'_, N> {
     // likely because LLVM no longer kept the block's sums in registers; at AVX2's width it
     // was 19% faster than the column pass. Up to N = 9 (the polish's cut) it runs at 512
     // bits: the Barth sextic's and Chmutov octic's stages were 7% and 14% faster than the
-    // column pass; 256 bits was not tried there.
+    // column pass, and at 256 bits 3% and 11% slower than at 512 (the torus's 13%).
     const WIDE: bool = N <= 9;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {

@@ -1063,16 +1063,7 @@ fn row_coefficients<const N: usize, const L: usize, const FMA: bool>(k: RowCoeff
         let len = L.min(end - p);
         let mut acc = [[0.0f64; L]; N];
         for (i, ri) in r.iter().enumerate() {
-            let at = i * stride + p;
-            let mut bu = [0.0f64; L];
-            if len == L {
-                // A fixed-size copy is a vector load; one of a run-time length a memcpy.
-                bu = k.basis[at..at + L]
-                    .try_into()
-                    .unwrap_or_else(|_| unreachable!("a block of {L}"));
-            } else {
-                bu[..len].copy_from_slice(&k.basis[at..at + len]);
-            }
+            let bu = load_block::<L>(&k.basis[i * stride + p..], len);
             for (acc, &ric) in acc.iter_mut().zip(ri) {
                 for l in 0..L {
                     acc[l] = f64::fma::<FMA>(bu[l], ric, acc[l]);
@@ -1080,23 +1071,43 @@ fn row_coefficients<const N: usize, const L: usize, const FMA: bool>(k: RowCoeff
             }
         }
         for (c, acc) in acc.iter().enumerate() {
-            let at = c * stride + p;
-            if len == L {
-                let out: &mut [f64; L] = (&mut k.out[at..at + L])
-                    .try_into()
-                    .unwrap_or_else(|_| unreachable!("a block of {L}"));
-                *out = *acc;
-            } else {
-                k.out[at..at + len].copy_from_slice(&acc[..len]);
-            }
+            store_block(acc, &mut k.out[c * stride + p..], len);
         }
         p += len;
     }
 }
 
+/// The first `len` ≤ L values of `src` as a block of L lanes, zero past `len`. A whole
+/// block is a fixed-size copy, a vector load; a copy of a run-time length is a memcpy call.
+#[inline(always)]
+fn load_block<const L: usize>(src: &[f64], len: usize) -> [f64; L] {
+    let mut block = [0.0; L];
+    if len == L {
+        block = src[..L]
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("a block of {L}"));
+    } else {
+        block[..len].copy_from_slice(&src[..len]);
+    }
+    block
+}
+
+/// The first `len` ≤ L lanes of `block` to the start of `dst`, as [`load_block`] reads them.
+#[inline(always)]
+fn store_block<const L: usize>(block: &[f64; L], dst: &mut [f64], len: usize) {
+    if len == L {
+        let whole: &mut [f64; L] = (&mut dst[..L])
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("a block of {L}"));
+        *whole = *block;
+    } else {
+        dst[..len].copy_from_slice(&block[..len]);
+    }
+}
+
 /// Clips, culls and queues one row, L pixels at a time in f64 lanes, straight from the
-/// row's coefficients (c_k(p) at k·S + p, S the [`row_stride`], so a lane block is one vector load per k). A pixel
-/// outside the clip region is skipped; one whose coefficients on [0, 1] share one sign
+/// row's coefficients (c_k(p) at k·S + p, S the [`row_stride`], so a lane block is one
+/// vector load per k). A pixel outside the clip region is skipped; one whose coefficients on [0, 1] share one sign
 /// misses (convex hull); the others are restricted to their clip interval [w0, w1] as
 /// [`bernstein::restrict_in_place`] does (two de Casteljau subdivisions, the second's
 /// parameter a ratio of at least 1/2 in the denominator), and miss if those share one sign;
@@ -1145,15 +1156,7 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
         }
         let mut c = [[0.0f64; L]; N];
         for (k, ck) in c.iter_mut().enumerate() {
-            let row = &q.coeffs[k * q.stride + p0..k * q.stride + p0 + count];
-            if count == L {
-                // A fixed-size copy is a vector load; one of a run-time length a memcpy.
-                *ck = row
-                    .try_into()
-                    .unwrap_or_else(|_| unreachable!("a block of {L}"));
-            } else {
-                ck[..count].copy_from_slice(row);
-            }
+            *ck = load_block::<L>(&q.coeffs[k * q.stride + p0..], count);
         }
         // One sign on [0, 1], the first coefficient not zero: a miss before restriction.
         // (Lane-inner masks, as in the search: a lane-outer loop of short-circuit tests was

@@ -142,21 +142,95 @@ impl Polynomial {
 
     /// (f(p), ∇f(p)).
     pub fn eval_with_gradient(&self, p: [f64; 3]) -> (f64, [f64; 3]) {
-        let pw = Powers::new(p, self.degree);
-        let mut value = 0.0;
-        let mut grad = [0.0; 3];
-        for t in &self.terms {
-            let [i, j, k] = t.exponents;
-            let (xi, yj, zk) = (pw.get(0, i), pw.get(1, j), pw.get(2, k));
-            value += t.coefficient * xi * yj * zk;
+        let (value, grad) = self.eval_with_gradient_lanes::<1, { MAX_DEGREE as usize + 1 }, true>(
+            &p.map(|x| [x]),
+            self.degree as usize,
+        );
+        (value[0], grad.map(|g| g[0]))
+    }
+
+    /// (f, ∇f) at L points at once (coordinate `axis` of lane l at `points[axis][l]`), each
+    /// lane the same operations in the same order, so that any L gives
+    /// [`Polynomial::eval_with_gradient`]'s bits. The power tables hold x^0..x^`top`
+    /// (d ≤ `top` < `P`: a caller that knows the degree at compile time passes it, so the
+    /// tables' loops unroll); `VALUE` says whether f is wanted (else its lanes are zero).
+    ///
+    /// The terms are sorted by exponents, so those of one x^i y^j come together, and
+    /// ∇f = Σ_ij (i x^(i−1) y^j P_ij, x^i j y^(j−1) P_ij, x^i y^j P_ij') with
+    /// P_ij(z) = Σ_k f_ijk z^k: two multiply-adds per term and a few per (i, j), where a
+    /// term's three partial derivatives one by one took four products each (the Sarti
+    /// dodecic's 84 terms share 28 (i, j)). f(p) is summed term by term as
+    /// [`Polynomial::eval`] sums it, to the bit.
+    #[inline(always)]
+    pub(crate) fn eval_with_gradient_lanes<const L: usize, const P: usize, const VALUE: bool>(
+        &self,
+        points: &[[f64; L]; 3],
+        top: usize,
+    ) -> ([f64; L], [[f64; L]; 3]) {
+        let d = self.degree as usize;
+        assert!(
+            d <= top && top < P,
+            "degree {d}, power tables to {top} of {P}"
+        );
+        // x^e, y^e, z^e, as `Powers::new` builds them, and e x^(e−1), e y^(e−1).
+        let mut pw = [[[1.0f64; L]; P]; 3];
+        let mut slope = [[[0.0f64; L]; P]; 2];
+        for axis in 0..3 {
+            for e in 1..=top {
+                for l in 0..L {
+                    pw[axis][e][l] = pw[axis][e - 1][l] * points[axis][l];
+                }
+            }
+        }
+        for axis in 0..2 {
+            for e in 1..=top {
+                for l in 0..L {
+                    slope[axis][e][l] = e as f64 * pw[axis][e - 1][l];
+                }
+            }
+        }
+        let [x, y, z] = &pw;
+        let mut value = [0.0f64; L];
+        let mut grad = [[0.0f64; L]; 3];
+        let mut terms = self.terms.iter().peekable();
+        while let Some(&&Term { exponents, .. }) = terms.peek() {
+            let [i, j, _] = exponents.map(|e| e as usize);
+            let mut p = [0.0f64; L];
+            let mut pz = [0.0f64; L];
+            let mut has_z = false;
+            while let Some(t) = terms.next_if(|t| t.exponents[..2] == exponents[..2]) {
+                let k = t.exponents[2] as usize;
+                let c = t.coefficient;
+                for l in 0..L {
+                    p[l] += c * z[k][l];
+                }
+                if k > 0 {
+                    has_z = true;
+                    let ck = c * k as f64;
+                    for l in 0..L {
+                        pz[l] += ck * z[k - 1][l];
+                    }
+                }
+                if VALUE {
+                    for l in 0..L {
+                        value[l] += c * (x[i][l] * y[j][l] * z[k][l]);
+                    }
+                }
+            }
             if i > 0 {
-                grad[0] += t.coefficient * f64::from(i) * pw.get(0, i - 1) * yj * zk;
+                for l in 0..L {
+                    grad[0][l] += slope[0][i][l] * y[j][l] * p[l];
+                }
             }
             if j > 0 {
-                grad[1] += t.coefficient * f64::from(j) * xi * pw.get(1, j - 1) * zk;
+                for l in 0..L {
+                    grad[1][l] += x[i][l] * slope[1][j][l] * p[l];
+                }
             }
-            if k > 0 {
-                grad[2] += t.coefficient * f64::from(k) * xi * yj * pw.get(2, k - 1);
+            if has_z {
+                for l in 0..L {
+                    grad[2][l] += x[i][l] * y[j][l] * pz[l];
+                }
             }
         }
         (value, grad)
@@ -297,6 +371,33 @@ mod tests {
                 "axis {axis}: {fd} vs {}",
                 g[axis]
             );
+        }
+    }
+
+    /// Dense polynomials, where every (i, j) holds several powers of z: the gradient summed
+    /// per (i, j) is the central difference of `eval`'s sums.
+    #[test]
+    fn dense_gradients_match_central_differences() {
+        for (degree, seed) in [(3, 1), (5, 2), (8, 3)] {
+            let f = Polynomial::random_dense(degree, seed);
+            for p in [[0.3, -0.7, 0.5], [-0.9, 0.2, 0.8], [0.6, 0.6, -0.4]] {
+                let (v, g) = f.eval_with_gradient(p);
+                assert_eq!(v, f.eval(p));
+                let h = 1e-6;
+                for axis in 0..3 {
+                    let (mut a, mut b) = (p, p);
+                    a[axis] += h;
+                    b[axis] -= h;
+                    let fd = (f.eval(a) - f.eval(b)) / (2.0 * h);
+                    // h² f''' / 6 with |f'''| ≤ d³ · 165 terms ≈ 1e5 at degree 8, plus
+                    // rounding 165 ε / h ≈ 4e-8: below 1e-6.
+                    assert!(
+                        (fd - g[axis]).abs() < 1e-6,
+                        "degree {degree}, axis {axis} at {p:?}: {fd} vs {}",
+                        g[axis]
+                    );
+                }
+            }
         }
     }
 

@@ -1,10 +1,11 @@
 //! ∇f at a row's hits, a lane of hits at a time: [`Polynomial::eval_with_gradient`] with the
 //! hits in the lanes. Every term is the same for every hit, so the power tables are lane
 //! vectors and a term is a few lane multiplies; each lane does the scalar version's
-//! operations in its order, none fused, so the gradients are the same bits.
+//! operations in its order, none fused (they are one function), so the gradients are the
+//! same bits.
 
-use super::lanes::LaneKernel;
-use crate::poly::{MAX_DEGREE, Polynomial};
+use super::lanes::{LaneKernel, SimdLevel};
+use crate::poly::Polynomial;
 
 /// ∇f at each of `points`, into `out` (of the same length).
 pub(crate) struct Gradients<'a> {
@@ -13,7 +14,12 @@ pub(crate) struct Gradients<'a> {
     pub out: &'a mut [[f64; 3]],
 }
 
-impl LaneKernel for Gradients<'_> {
+/// [`Gradients`] of a polynomial of degree N − 1: the power tables N rows long and their
+/// loops unrolled. Against tables sized for degree 16 with loops to the degree at run time,
+/// the shading stage took 10% less for the Barth sextic and 3% less for the Sarti dodecic.
+struct GradientsOf<'a, const N: usize>(Gradients<'a>);
+
+impl<const N: usize> LaneKernel for GradientsOf<'_, N> {
     type Output = ();
     const WIDE: bool = true;
     #[inline(always)]
@@ -22,53 +28,27 @@ impl LaneKernel for Gradients<'_> {
         // coefficient are read once for twice the hits, and each component's sum runs two
         // independent chains. With one register the Sarti dodecic's frame took 4–5% longer;
         // with four it was within the noise of two.
-        gradients::<L32>(self);
+        gradients::<N, L32>(self.0);
     }
 }
 
-const POWERS: usize = MAX_DEGREE as usize + 1;
+/// Runs [`Gradients`] at `level` (the polynomial of degree 1 to 16).
+pub(crate) fn gradients_at(level: SimdLevel, k: Gradients<'_>) {
+    let n = k.f.degree() as usize + 1;
+    dispatch_by_degree!(level, n, N => GradientsOf::<N>(k))
+}
 
 #[inline(always)]
-fn gradients<const L: usize>(k: Gradients<'_>) {
-    let degree = k.f.degree().min(MAX_DEGREE) as usize;
+fn gradients<const N: usize, const L: usize>(k: Gradients<'_>) {
     for (points, out) in k.points.chunks(L).zip(k.out.chunks_mut(L)) {
-        // x^e, y^e, z^e per lane, as `Powers::new` builds them (e·1 = e exactly for e = 0).
-        let mut powers = [[[1.0f64; L]; POWERS]; 3];
-        for (axis, table) in powers.iter_mut().enumerate() {
-            let mut q = [0.0; L];
-            for (l, p) in points.iter().enumerate() {
-                q[l] = p[axis];
-            }
-            for e in 1..=degree {
-                for l in 0..L {
-                    table[e][l] = table[e - 1][l] * q[l];
-                }
+        // The hits' coordinates with the lanes inner; a short chunk's spare lanes are 0.
+        let mut q = [[0.0f64; L]; 3];
+        for (l, p) in points.iter().enumerate() {
+            for axis in 0..3 {
+                q[axis][l] = p[axis];
             }
         }
-        let mut grad = [[0.0f64; L]; 3];
-        for t in k.f.terms() {
-            let [i, j, e] = t.exponents.map(|x| x as usize);
-            let (x, y, z) = (&powers[0], &powers[1], &powers[2]);
-            // c · i · x^(i-1) · y^j · z^k, multiplied left to right as the scalar version.
-            if i > 0 {
-                let ci = t.coefficient * i as f64;
-                for l in 0..L {
-                    grad[0][l] += ci * x[i - 1][l] * y[j][l] * z[e][l];
-                }
-            }
-            if j > 0 {
-                let cj = t.coefficient * j as f64;
-                for l in 0..L {
-                    grad[1][l] += cj * x[i][l] * y[j - 1][l] * z[e][l];
-                }
-            }
-            if e > 0 {
-                let ck = t.coefficient * e as f64;
-                for l in 0..L {
-                    grad[2][l] += ck * x[i][l] * y[j][l] * z[e - 1][l];
-                }
-            }
-        }
+        let (_, grad) = k.f.eval_with_gradient_lanes::<L, N, false>(&q, N - 1);
         for (l, o) in out.iter_mut().enumerate() {
             *o = [grad[0][l], grad[1][l], grad[2][l]];
         }
@@ -78,7 +58,6 @@ fn gradients<const L: usize>(k: Gradients<'_>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::packet::lanes::{SimdLevel, dispatch};
 
     /// The same bits as `eval_with_gradient` at every level, for chunks that fill the lanes
     /// and one that does not.
@@ -95,7 +74,7 @@ mod tests {
                 .collect();
             for level in SimdLevel::available() {
                 let mut out = vec![[f64::NAN; 3]; points.len()];
-                dispatch(
+                gradients_at(
                     level,
                     Gradients {
                         f,

@@ -791,7 +791,7 @@ fn render_row(
     }
     scratch.gradients.clear();
     scratch.gradients.resize(scratch.hit_points.len(), [0.0; 3]);
-    dispatch(
+    gradient::gradients_at(
         level,
         gradient::Gradients {
             f: &scene.polynomial,

@@ -270,7 +270,8 @@ struct RowScratch {
     coeffs: Vec<f64>,
     /// Each pixel's clip interval, (NaN, NaN) for none.
     intervals: Vec<(f64, f64)>,
-    /// Queued rays: pixel, interval, normalised coefficients on it.
+    /// Queued rays: pixel, interval, normalised coefficients on it (a [`Queue`] of the
+    /// [`row_stride`]).
     pixels: Vec<(u32, f64, f64)>,
     queue: Vec<f64>,
     tolerance: Vec<f64>,
@@ -286,7 +287,8 @@ struct RowScratch {
     /// Hits to polish (queue index, packet answer, tolerance in s) and their answers.
     to_polish: Vec<(usize, LaneResult, f64)>,
     polished: Vec<Option<(f64, u32)>>,
-    /// Rays to search again (indices into the queue), and their f64 queue.
+    /// Rays to search again (indices into the queue), and their f64 queue (a [`Queue`] of
+    /// the [`row_stride`]).
     retry: Vec<usize>,
     retry_queue: Vec<f64>,
     retry_tolerance: Vec<f64>,
@@ -308,10 +310,14 @@ impl RowScratch {
     /// Polishes `to_polish` in f64 lanes: each root, in w, and the polish's steps go to the
     /// ray's entry of `hits`; a ray whose bracket shows no sign change is appended to `retry`.
     /// Returns how many were.
-    fn polish_hits(&mut self, level: SimdLevel, n: usize) -> u64 {
+    fn polish_hits(&mut self, level: SimdLevel, n: usize, stride: usize) -> u64 {
         self.polished.clear();
         self.polished.resize(self.to_polish.len(), None);
-        polish_rays(level, n, &self.queue, &self.to_polish, &mut self.polished);
+        let queue = Queue {
+            coeffs: &self.queue,
+            stride,
+        };
+        polish_rays(level, n, queue, &self.to_polish, &mut self.polished);
         let mut failed = 0;
         for (&(i, _, _), &p) in self.to_polish.iter().zip(&self.polished) {
             match p {
@@ -579,7 +585,7 @@ fn render_row(
     // the rest are queued.
     clip_row(level, frustum, v, columns, &mut scratch.intervals);
     scratch.pixels.clear();
-    scratch.queue.clear();
+    scratch.queue.resize(n * stride, 0.0);
     scratch.tolerance.clear();
     let (searched, misses) = queue_row(
         level,
@@ -630,11 +636,15 @@ fn render_row(
         };
         scratch.seed.push((w - w0) / (w1 - w0));
     }
+    let queue = Queue {
+        coeffs: &scratch.queue,
+        stride,
+    };
     let (steps, live_steps) = search_queue(
         level,
         n,
         f64_search,
-        &scratch.queue,
+        queue,
         &scratch.tolerance,
         &scratch.seed,
         scene.render.max_iterations,
@@ -683,7 +693,10 @@ fn render_row(
     prove_empty(
         level,
         n,
-        &scratch.queue,
+        Queue {
+            coeffs: &scratch.queue,
+            stride,
+        },
         &scratch.doubtful,
         &mut scratch.proved,
     );
@@ -702,15 +715,15 @@ fn render_row(
             }
         }
     }
-    counts.polish_failed += scratch.polish_hits(level, n);
+    counts.polish_failed += scratch.polish_hits(level, n, stride);
     if !f64_search && !scratch.retry.is_empty() {
-        scratch.retry_queue.clear();
+        scratch.retry_queue.resize(n * stride, 0.0);
         scratch.retry_tolerance.clear();
-        for &i in &scratch.retry {
+        for (j, &i) in scratch.retry.iter().enumerate() {
             let (_, w0, w1) = scratch.pixels[i];
-            scratch
-                .retry_queue
-                .extend_from_slice(&scratch.queue[i * n..(i + 1) * n]);
+            for k in 0..n {
+                scratch.retry_queue[k * stride + j] = scratch.queue[k * stride + i];
+            }
             scratch
                 .retry_tolerance
                 .push(if scratch.tolerance[i].is_nan() {
@@ -733,7 +746,10 @@ fn render_row(
             level,
             n,
             true,
-            &scratch.retry_queue,
+            Queue {
+                coeffs: &scratch.retry_queue,
+                stride,
+            },
             &scratch.retry_tolerance,
             &scratch.seed,
             scene.render.max_iterations,
@@ -755,13 +771,16 @@ fn render_row(
             }
         }
         scratch.retry = still;
-        scratch.polish_hits(level, n);
+        scratch.polish_hits(level, n, stride);
     }
     for &i in &scratch.retry {
         // The reference's search, as `render_cpu` runs it on this ray.
         let (_, w0, w1) = scratch.pixels[i];
-        let c = &scratch.queue[i * n..(i + 1) * n];
-        let r = roots::smallest_root(c, w0, w1, &scene.render, &mut scratch.roots);
+        let mut c = [0.0; MAX_PACKET_DEGREE + 1];
+        for (k, ck) in c[..n].iter_mut().enumerate() {
+            *ck = scratch.queue[k * stride + i];
+        }
+        let r = roots::smallest_root(&c[..n], w0, w1, &scene.render, &mut scratch.roots);
         counts.reference += 1;
         let hit = &mut scratch.hits[i];
         *hit = (r.root, hit.1 + r.iterations, r.converged);
@@ -1122,7 +1141,8 @@ struct QueueRow<'a> {
     stride: usize,
     intervals: &'a [(f64, f64)],
     pixels: &'a mut Vec<(u32, f64, f64)>,
-    queue: &'a mut Vec<f64>,
+    /// A [`Queue`] of `stride`, N rows long; ray i is `pixels[i]`.
+    queue: &'a mut [f64],
     scene_tolerance: f64,
     f64_search: bool,
     search_tolerance: &'a mut Vec<f64>,
@@ -1195,8 +1215,11 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
             let usable = scale[l].is_finite() && scale[l] > 0.0;
             let inv = if usable { 1.0 / scale[l] } else { 1.0 };
             let (a, b) = q.intervals[p0 + l];
+            let ray = q.pixels.len();
             q.pixels.push(((p0 + l) as u32, a, b));
-            q.queue.extend(c.iter().map(|ck| ck[l] * inv));
+            for (k, ck) in c.iter().enumerate() {
+                q.queue[k * q.stride + ray] = ck[l] * inv;
+            }
             q.search_tolerance.push(if usable {
                 search_tolerance(q.scene_tolerance, b - a, q.f64_search)
             } else {
@@ -1268,7 +1291,7 @@ fn doubt_span_end(res: &LaneResult) -> f64 {
 /// more than the two triangles' rounding bound (2 · 2N ε on coefficients of magnitude ≤ 1):
 /// then it has no zero there (convex hull). An empty interval (b ≤ a) is trivially empty.
 struct ProveEmpty<'a, const N: usize> {
-    queue: &'a [f64],
+    queue: Queue<'a>,
     pieces: &'a [(usize, f64, f64)],
     out: &'a mut [bool],
 }
@@ -1288,15 +1311,15 @@ fn prove_empty_lanes<const N: usize, const L: usize, const FMA: bool>(k: ProveEm
     let widen = 8.0 * f64::EPSILON;
     let wide = lanes::wide::<f64, L>();
     for (pieces, out) in k.pieces.chunks(L).zip(k.out.chunks_mut(L)) {
-        let mut c = [[0.0f64; L]; N];
+        // Spare lanes prove ray 0 on [0.5, 0.5], trivially.
+        let c = k.queue.lanes::<N, L>(&std::array::from_fn(|l| {
+            pieces.get(l).map_or(pieces[0].0, |p| p.0)
+        }));
         let mut first = [0.5; L];
         let mut second = [0.5; L];
         let mut left_first = [true; L];
         let mut trivial = [true; L];
-        for (l, &(ray, a, b)) in pieces.iter().enumerate() {
-            for j in 0..N {
-                c[j][l] = k.queue[ray * N + j];
-            }
+        for (l, &(_, a, b)) in pieces.iter().enumerate() {
             let (a, b) = ((a - widen).max(0.0), (b + widen).min(1.0));
             trivial[l] = b <= a || b.is_nan() || a.is_nan();
             if !trivial[l] {
@@ -1321,7 +1344,7 @@ fn prove_empty_lanes<const N: usize, const L: usize, const FMA: bool>(k: ProveEm
 fn prove_empty(
     level: SimdLevel,
     n: usize,
-    queue: &[f64],
+    queue: Queue<'_>,
     pieces: &[(usize, f64, f64)],
     out: &mut [bool],
 ) {
@@ -1331,7 +1354,7 @@ fn prove_empty(
 /// The packet search over a queue of rays of N coefficients.
 struct SearchQueue<'a, const N: usize> {
     f64_search: bool,
-    queue: &'a [f64],
+    queue: Queue<'a>,
     tolerance: &'a [f64],
     /// First split point per ray (NaN for none).
     seed: &'a [f64],
@@ -1368,15 +1391,18 @@ fn run_queue<T: Real, const N: usize, const L: usize, const FMA: bool>(
         let mut live = [false; L];
         let mut tol = [T::ONE; L];
         let mut seed = [T::from_f64(f64::NAN); L];
+        for (k, ck) in c.iter_mut().enumerate() {
+            let row = load_block::<L>(&q.queue.coeffs[k * q.queue.stride + start..], count);
+            for l in 0..L {
+                ck[l] = T::from_f64(row[l]);
+            }
+        }
         for l in 0..count {
             let ray = start + l;
             // A ray with a NaN tolerance is one the reference must settle.
             live[l] = !q.tolerance[ray].is_nan();
             tol[l] = T::from_f64(q.tolerance[ray]);
             seed[l] = T::from_f64(q.seed[ray]);
-            for k in 0..N {
-                c[k][l] = T::from_f64(q.queue[ray * N + k]);
-            }
         }
         let mut out = [LaneResult::default(); L];
         search_packet::<T, N, L, FMA>(
@@ -1408,7 +1434,7 @@ fn search_queue(
     level: SimdLevel,
     n: usize,
     f64_search: bool,
-    queue: &[f64],
+    queue: Queue<'_>,
     tolerance: &[f64],
     seed: &[f64],
     max_iterations: u32,
@@ -1437,12 +1463,13 @@ pub fn search_rays(
 ) -> Vec<LaneResult> {
     assert!((2..=MAX_PACKET_DEGREE + 1).contains(&n) && rays.len().is_multiple_of(n));
     let count = rays.len() / n;
-    let mut queue = Vec::with_capacity(rays.len());
+    let mut normalised = Vec::with_capacity(rays.len());
     for c in rays.chunks(n) {
         let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let inv = if scale > 0.0 { 1.0 / scale } else { 1.0 };
-        queue.extend(c.iter().map(|x| x * inv));
+        normalised.extend(c.iter().map(|x| x * inv));
     }
+    let coeffs = rays_inner(&normalised, n);
     let tol = vec![tolerance; count];
     let mut out = Vec::with_capacity(count);
     let seed = vec![f64::NAN; count];
@@ -1450,12 +1477,60 @@ pub fn search_rays(
         level,
         n,
         f64_search,
-        &queue,
+        Queue {
+            coeffs: &coeffs,
+            stride: count,
+        },
         &tol,
         &seed,
         max_iterations,
         &mut out,
     );
+    out
+}
+
+/// Queued rays' coefficients with the rays inner: coefficient k of ray i at
+/// k · `stride` + i, so that row k of a packet of consecutive rays is one contiguous load
+/// (with each ray's coefficients together, loading a packet was a transposition, and
+/// queueing a ray a copy of its N coefficients one by one).
+#[derive(Clone, Copy)]
+struct Queue<'a> {
+    coeffs: &'a [f64],
+    stride: usize,
+}
+
+impl Queue<'_> {
+    /// Coefficient k of ray `ray`.
+    #[inline(always)]
+    fn at(&self, ray: usize, k: usize) -> f64 {
+        self.coeffs[k * self.stride + ray]
+    }
+
+    /// The coefficients of L rays with the lanes inner: where they are consecutive (most
+    /// lane blocks of a row's hits), one contiguous load per coefficient, else one load per
+    /// lane and coefficient.
+    #[inline(always)]
+    fn lanes<const N: usize, const L: usize>(&self, rays: &[usize; L]) -> [[f64; L]; N] {
+        let first = rays[0];
+        if (0..L).all(|l| rays[l] == first + l) {
+            return std::array::from_fn(|k| {
+                load_block::<L>(&self.coeffs[k * self.stride + first..], L)
+            });
+        }
+        std::array::from_fn(|k| std::array::from_fn(|l| self.at(rays[l], k)))
+    }
+}
+
+/// `rays` (n coefficients each, one ray after another) in a [`Queue`]'s order, its stride the
+/// number of rays.
+fn rays_inner(rays: &[f64], n: usize) -> Vec<f64> {
+    let count = rays.len() / n;
+    let mut out = vec![0.0; rays.len()];
+    for (i, c) in rays.chunks(n).enumerate() {
+        for (k, &ck) in c.iter().enumerate() {
+            out[k * count + i] = ck;
+        }
+    }
     out
 }
 
@@ -1564,7 +1639,11 @@ mod tests {
         ];
         for level in SimdLevel::available() {
             let mut proved = [false; 7];
-            prove_empty(level, 4, &c, &pieces, &mut proved);
+            let queue = Queue {
+                coeffs: &c,
+                stride: 1,
+            };
+            prove_empty(level, 4, queue, &pieces, &mut proved);
             assert_eq!(
                 proved,
                 [true, true, true, false, false, false, true],
@@ -1712,8 +1791,13 @@ mod tests {
         let seed = vec![f64::NAN; rays];
         for level in SimdLevel::available() {
             let mut out = Vec::new();
+            let coeffs = rays_inner(&queue, n);
+            let queue = Queue {
+                coeffs: &coeffs,
+                stride: rays,
+            };
             let (steps, live) =
-                search_queue(level, n, false, &queue, &tolerance, &seed, 200, &mut out);
+                search_queue(level, n, false, queue, &tolerance, &seed, 200, &mut out);
             let lanes = dispatch(level, F32Lanes);
             let (mut want_steps, mut want_live) = (0, 0);
             for (packet, tolerance) in out.chunks(lanes).zip(tolerance.chunks(lanes)) {
@@ -2000,7 +2084,20 @@ mod tests {
         let c: Vec<f64> = c.iter().map(|x| x / scale).collect();
         let tol32 = search_tolerance(tolerance, 1.0, f64_search);
         let mut out = Vec::new();
-        search_queue(level, n, f64_search, &c, &[tol32], &[seed], 200, &mut out);
+        let queue = Queue {
+            coeffs: &c,
+            stride: 1,
+        };
+        search_queue(
+            level,
+            n,
+            f64_search,
+            queue,
+            &[tol32],
+            &[seed],
+            200,
+            &mut out,
+        );
         let res = out[0];
         let settings = crate::RootSettings {
             tolerance,
@@ -2014,7 +2111,7 @@ mod tests {
             prove_empty(
                 level,
                 n,
-                &c,
+                queue,
                 &[(0, res.doubt, doubt_span_end(&res))],
                 &mut proved,
             );

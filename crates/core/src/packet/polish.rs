@@ -12,9 +12,9 @@
 //! square-and-multiply of compiler-builtins' `__powidf2` written out, so that both versions
 //! take the same products whatever `powi` lowers to on a target.
 
-use super::MAX_PACKET_DEGREE;
 use super::lanes::{self, LaneKernel, Real, SimdLevel, pick, select_bits};
 use super::search::LaneResult;
+use super::{MAX_PACKET_DEGREE, Queue};
 #[cfg(test)]
 use crate::shade::pow_int;
 
@@ -151,11 +151,11 @@ pub(super) fn bracket(res: &LaneResult) -> (f64, f64) {
     (l, (res.x + slack).min(1.0))
 }
 
-/// Hits to polish: the queued ray's index (its coefficients at `index · N` of the queue),
+/// Hits to polish: the queued ray's index in `queue`,
 /// the packet's answer and the tolerance in s; each answer goes to `out` in order, as
 /// [`polish`] gives it.
 pub(super) struct PolishRays<'a, const N: usize> {
-    pub queue: &'a [f64],
+    pub queue: Queue<'a>,
     pub hits: &'a [(usize, LaneResult, f64)],
     pub out: &'a mut [Option<(f64, u32)>],
 }
@@ -176,7 +176,7 @@ impl<const N: usize> LaneKernel for PolishRays<'_, N> {
 pub(super) fn polish_rays(
     level: SimdLevel,
     n: usize,
-    queue: &[f64],
+    queue: Queue<'_>,
     hits: &[(usize, LaneResult, f64)],
     out: &mut [Option<(f64, u32)>],
 ) {
@@ -245,16 +245,11 @@ fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
         let mut lo = [0.0; L];
         let mut hi = [0.0; L];
         let mut tolerance = [0.0; L];
-        let mut c = [[0.0f64; L]; N];
+        // Padding lanes repeat the first hit, so that they compute on sane numbers.
+        let hit = |l: usize| hits[if l < count { l } else { 0 }];
+        let c = k.queue.lanes::<N, L>(&std::array::from_fn(|l| hit(l).0));
         for l in 0..L {
-            // Padding lanes repeat the first hit, so that they compute on sane numbers.
-            let (ray, res, tol) = hits[if l < count { l } else { 0 }];
-            let ray: &[f64; N] = k.queue[ray * N..ray * N + N]
-                .try_into()
-                .unwrap_or_else(|_| unreachable!("{N} coefficients"));
-            for j in 0..N {
-                c[j][l] = ray[j];
-            }
+            let (_, res, tol) = hit(l);
             (lo[l], hi[l]) = bracket(&res);
             x0[l] = res.x;
             tolerance[l] = tol;
@@ -444,7 +439,12 @@ mod tests {
             }
             for level in SimdLevel::available() {
                 let mut lanes = vec![None; hits.len()];
-                polish_rays(level, n, &queue, &hits, &mut lanes);
+                let coeffs = super::super::rays_inner(&queue, n);
+                let queue = Queue {
+                    coeffs: &coeffs,
+                    stride: hits.len(),
+                };
+                polish_rays(level, n, queue, &hits, &mut lanes);
                 for (i, (a, b)) in one_ray.iter().zip(&lanes).enumerate() {
                     let same = match (a, b) {
                         (None, None) => true,

@@ -353,10 +353,9 @@ mod tests {
         assert_eq!(zero.normalized().1, 0);
     }
 
-    #[test]
-    fn gradient_matches_central_differences() {
-        let f = Polynomial::from_terms([([3, 1, 0], 2.0), ([0, 2, 2], -1.5), ([0, 0, 1], 0.25)]);
-        let p = [0.3, -0.7, 1.1];
+    /// `eval_with_gradient` at `p`: its value `eval`'s, its gradient the central difference
+    /// of `eval` (step 1e-6) within `bound` on each axis.
+    fn assert_gradient_is_the_central_difference(f: &Polynomial, p: [f64; 3], bound: f64) {
         let (v, g) = f.eval_with_gradient(p);
         assert_eq!(v, f.eval(p));
         let h = 1e-6;
@@ -365,13 +364,19 @@ mod tests {
             a[axis] += h;
             b[axis] -= h;
             let fd = (f.eval(a) - f.eval(b)) / (2.0 * h);
-            // Central difference error is O(h^2 f''') plus rounding eps|f|/h ≈ 1e-10.
             assert!(
-                (fd - g[axis]).abs() < 1e-8,
-                "axis {axis}: {fd} vs {}",
+                (fd - g[axis]).abs() < bound,
+                "axis {axis} at {p:?}: {fd} vs {}",
                 g[axis]
             );
         }
+    }
+
+    #[test]
+    fn gradient_matches_central_differences() {
+        let f = Polynomial::from_terms([([3, 1, 0], 2.0), ([0, 2, 2], -1.5), ([0, 0, 1], 0.25)]);
+        // Central difference error is O(h^2 f''') plus rounding eps|f|/h ≈ 1e-10.
+        assert_gradient_is_the_central_difference(&f, [0.3, -0.7, 1.1], 1e-8);
     }
 
     /// Dense polynomials, where every (i, j) holds several powers of z: the gradient summed
@@ -381,22 +386,9 @@ mod tests {
         for (degree, seed) in [(3, 1), (5, 2), (8, 3)] {
             let f = Polynomial::random_dense(degree, seed);
             for p in [[0.3, -0.7, 0.5], [-0.9, 0.2, 0.8], [0.6, 0.6, -0.4]] {
-                let (v, g) = f.eval_with_gradient(p);
-                assert_eq!(v, f.eval(p));
-                let h = 1e-6;
-                for axis in 0..3 {
-                    let (mut a, mut b) = (p, p);
-                    a[axis] += h;
-                    b[axis] -= h;
-                    let fd = (f.eval(a) - f.eval(b)) / (2.0 * h);
-                    // h² f''' / 6 with |f'''| ≤ d³ · 165 terms ≈ 1e5 at degree 8, plus
-                    // rounding 165 ε / h ≈ 4e-8: below 1e-6.
-                    assert!(
-                        (fd - g[axis]).abs() < 1e-6,
-                        "degree {degree}, axis {axis} at {p:?}: {fd} vs {}",
-                        g[axis]
-                    );
-                }
+                // h² f''' / 6 with |f'''| ≤ d³ · 165 terms ≈ 1e5 at degree 8, plus rounding
+                // 165 ε / h ≈ 4e-8: below 1e-6.
+                assert_gradient_is_the_central_difference(&f, p, 1e-6);
             }
         }
     }

@@ -355,9 +355,9 @@ impl StageClock {
     }
 }
 
-/// Rows per band: a band's coefficients are computed together, so that the column table is
-/// read once a band rather than once a row (at degree 12 it is 0.7 MB, and reading it per
-/// row made the coefficients memory-bound).
+/// Rows per band, the unit rayon hands a thread: seeds come from the roots of the rows above
+/// within a band only (so that a frame does not depend on the threads), and a band's rows
+/// share its thread's scratch.
 const BAND: usize = 8;
 
 /// The distance in f64s between successive rows of a frame's per-pixel arrays (the B_i(u)
@@ -719,10 +719,14 @@ fn render_row(
     if !f64_search && !scratch.retry.is_empty() {
         scratch.retry_queue.resize(n * stride, 0.0);
         scratch.retry_tolerance.clear();
+        let queue = Queue {
+            coeffs: &scratch.queue,
+            stride,
+        };
         for (j, &i) in scratch.retry.iter().enumerate() {
             let (_, w0, w1) = scratch.pixels[i];
             for k in 0..n {
-                scratch.retry_queue[k * stride + j] = scratch.queue[k * stride + i];
+                scratch.retry_queue[k * stride + j] = queue.at(i, k);
             }
             scratch
                 .retry_tolerance
@@ -773,12 +777,16 @@ fn render_row(
         scratch.retry = still;
         scratch.polish_hits(level, n, stride);
     }
+    let queue = Queue {
+        coeffs: &scratch.queue,
+        stride,
+    };
     for &i in &scratch.retry {
         // The reference's search, as `render_cpu` runs it on this ray.
         let (_, w0, w1) = scratch.pixels[i];
         let mut c = [0.0; MAX_PACKET_DEGREE + 1];
         for (k, ck) in c[..n].iter_mut().enumerate() {
-            *ck = scratch.queue[k * stride + i];
+            *ck = queue.at(i, k);
         }
         let r = roots::smallest_root(&c[..n], w0, w1, &scene.render, &mut scratch.roots);
         counts.reference += 1;
@@ -1311,7 +1319,7 @@ fn prove_empty_lanes<const N: usize, const L: usize, const FMA: bool>(k: ProveEm
     let widen = 8.0 * f64::EPSILON;
     let wide = lanes::wide::<f64, L>();
     for (pieces, out) in k.pieces.chunks(L).zip(k.out.chunks_mut(L)) {
-        // Spare lanes prove ray 0 on [0.5, 0.5], trivially.
+        // Spare lanes load the first piece's ray, stay trivial and are not written out.
         let c = k.queue.lanes::<N, L>(&std::array::from_fn(|l| {
             pieces.get(l).map_or(pieces[0].0, |p| p.0)
         }));

@@ -1051,12 +1051,12 @@ struct RowCoefficientsOf<'a, const N: usize>(RowCoefficients<'a>);
 
 impl<const N: usize> LaneKernel for RowCoefficientsOf<'_, N> {
     type Output = ();
-    // At 512 bits the Sarti dodecic's stage (N = 13) took three times as long (Zen 5), most
-    // likely because LLVM no longer kept the block's sums in registers; at AVX2's width it
-    // was 19% faster than the column pass. Up to N = 9 (the polish's cut) it runs at 512
-    // bits: the Barth sextic's and Chmutov octic's stages were 7% and 14% faster than the
-    // column pass, and at 256 bits 3% and 11% slower than at 512 (the torus's 13%).
-    const WIDE: bool = N <= 9;
+    // Up to N = 11 (the Barth decic) at 512 bits: its stage took 12% less than at 256 (Zen 5,
+    // measured with whole blocks read by vector loads, [`load_block`]), the Barth sextic's
+    // and Chmutov octic's 3% and 11% less. At N = 13 (the Sarti dodecic) it took ten times
+    // as long at 512 bits: LLVM no longer unrolls the block's N² FMAs and keeps the sums in
+    // stack memory.
+    const WIDE: bool = N <= 11;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         row_coefficients::<N, L64, FMA>(self.0);
@@ -1105,18 +1105,17 @@ fn row_coefficients<const N: usize, const L: usize, const FMA: bool>(k: RowCoeff
 }
 
 /// The first `len` ≤ L values of `src` as a block of L lanes, zero past `len`. A whole
-/// block is a fixed-size copy, a vector load; a copy of a run-time length is a memcpy call.
+/// block is a fixed-size copy, a vector load. A short one is read lane by lane: written as a
+/// copy of `len` values, it let LLVM merge both cases into one memcpy call of `len` values,
+/// whole blocks too, and a call in the coefficient kernel's loop kept its sums in stack memory
+/// (without the call the Barth sextic's row coefficients took 41% less, Zen 5).
 #[inline(always)]
 fn load_block<const L: usize>(src: &[f64], len: usize) -> [f64; L] {
-    let mut block = [0.0; L];
     if len == L {
-        block = src[..L]
-            .try_into()
-            .unwrap_or_else(|_| unreachable!("a block of {L}"));
+        *<&[f64; L]>::try_from(&src[..L]).unwrap_or_else(|_| unreachable!("a block of {L}"))
     } else {
-        block[..len].copy_from_slice(&src[..len]);
+        std::array::from_fn(|l| if l < len { src[l] } else { 0.0 })
     }
-    block
 }
 
 /// The first `len` ≤ L lanes of `block` to the start of `dst`, as [`load_block`] reads them.

@@ -13,8 +13,13 @@
 //! a new user runs it; surf is the whole `surf-alggeo-nox -q` process (one core: surf has no
 //! threads). The two run alternately (surfcast, surf, surfcast, surf, …), 5 each
 //! (`--rounds`), and each figure is the median. surfcast *warm* is the median of as many
-//! frames after one warm-up frame in this process, on the backend `auto` chose; on the CPU it
-//! is given for the f32 and the f64 search (`--cpu-precision`; the default picks per view).
+//! frames in this process, on the backend `auto` chose, after one warm-up frame: one frame a
+//! round, right after that round's surf process, so that the warm frames and surf see the
+//! same load of a shared host (timed in one burst before the processes, a run's warm frames
+//! saw one moment's load: on a shared 2-core host the Barth sextic's warm median went from
+//! 8.8 to 11.7 ms between runs a minute apart while surf's stayed at 63–65 ms). On the CPU
+//! it is given for the f32 and the f64 search too (`--cpu-precision`; the default picks per
+//! view), each a frame a round in the same way.
 //! POV-Ray is its own "Trace Time" (both cores) and its whole process, median of 3. The
 //! ratios are surf's time over surfcast's; the ratios of the minima follow in parentheses.
 //! A shared host's noise only ever adds time, so the minima say what the work takes when
@@ -138,21 +143,34 @@ struct Row {
     gpu: Option<(f64, f64)>,
 }
 
-/// Median and minimum ms of `rounds` frames after one warm-up.
-fn warm_ms(
-    rounds: usize,
-    render: &dyn Fn() -> anyhow::Result<Frame>,
-) -> anyhow::Result<(Times, Frame)> {
-    render()?;
-    let mut ms = Vec::new();
-    let mut last = None;
-    for _ in 0..rounds {
-        let t = Instant::now();
-        let f = render()?;
-        ms.push(t.elapsed().as_secs_f64() * 1e3);
-        last = Some(f);
+/// Warm frames of one renderer in this process, timed one at a time (one a round of the
+/// alternation with the processes), after a warm-up frame.
+struct Warm<'a> {
+    render: Box<dyn Fn() -> anyhow::Result<Frame> + 'a>,
+    ms: Vec<f64>,
+}
+
+impl<'a> Warm<'a> {
+    /// The renderer and its warm-up frame.
+    fn new(render: impl Fn() -> anyhow::Result<Frame> + 'a) -> anyhow::Result<(Warm<'a>, Frame)> {
+        let first = render()?;
+        let warm = Warm {
+            render: Box::new(render),
+            ms: Vec::new(),
+        };
+        Ok((warm, first))
     }
-    Ok((times(ms), last.context("a frame")?))
+
+    fn frame(&mut self) -> anyhow::Result<()> {
+        let t = Instant::now();
+        (self.render)()?;
+        self.ms.push(t.elapsed().as_secs_f64() * 1e3);
+        Ok(())
+    }
+
+    fn times(self) -> Times {
+        times(self.ms)
+    }
 }
 
 fn main() -> anyhow::Result<()> {
@@ -217,33 +235,32 @@ fn main() -> anyhow::Result<()> {
     };
     for name in &names {
         let scene: Scene = gallery::scene(name)?.with_size(size, size)?;
-        let gpu_warm = match &forced_gpu {
-            Some(renderer) => Some(warm_ms(rounds, &|| Ok(renderer.render(&scene)?))?.0.median),
-            None => None,
+        // The buffers `surfcast render` fills when it writes only a PNG.
+        let with = |precision| FastOptions {
+            precision,
+            level: None,
+            buffers: FrameBuffers::IMAGE,
         };
-        let (warm, frame, warm_f32_f64) = match &gpu {
-            Some(renderer) => {
-                let (ms, frame) = warm_ms(rounds, &|| Ok(renderer.render(&scene)?))?;
-                (ms, frame, None)
-            }
-            None => {
-                // The buffers `surfcast render` fills when it writes only a PNG.
-                let with = |precision| FastOptions {
-                    precision,
-                    level: None,
-                    buffers: FrameBuffers::IMAGE,
-                };
-                let (ms, frame) = warm_ms(rounds, &|| {
-                    Ok(packet::render_fast_with(&scene, &with(Precision::Auto))?.frame)
-                })?;
-                let (ms32, _) = warm_ms(rounds, &|| {
-                    Ok(packet::render_fast_with(&scene, &with(Precision::F32))?.frame)
-                })?;
-                let (ms64, _) = warm_ms(rounds, &|| {
-                    Ok(packet::render_fast_with(&scene, &with(Precision::F64))?.frame)
-                })?;
-                (ms, frame, Some((ms32.median, ms64.median)))
-            }
+        let cpu = |precision| {
+            let options = with(precision);
+            let scene = &scene;
+            move || Ok(packet::render_fast_with(scene, &options)?.frame)
+        };
+        // The peers' masks are compared with the warm-up frame's.
+        let (mut warm, frame) = match &gpu {
+            Some(renderer) => Warm::new(|| Ok(renderer.render(&scene)?))?,
+            None => Warm::new(cpu(Precision::Auto))?,
+        };
+        let mut warm_f32_f64 = match &gpu {
+            Some(_) => None,
+            None => Some((
+                Warm::new(cpu(Precision::F32))?.0,
+                Warm::new(cpu(Precision::F64))?.0,
+            )),
+        };
+        let mut gpu_warm = match &forced_gpu {
+            Some(renderer) => Some(Warm::new(|| Ok(renderer.render(&scene)?))?.0),
+            None => None,
         };
         let ours: Vec<bool> = frame.flags.iter().map(|f| f.hit()).collect();
         if std::env::var_os("SURFCAST_PEERS_DEBUG").is_some() {
@@ -281,6 +298,14 @@ fn main() -> anyhow::Result<()> {
                     .arg(dir.join(format!("{name}.surfcast-gpu.png")));
                 gpu_cold.push(timed(&mut cmd)?.0);
             }
+            warm.frame()?;
+            if let Some((f32_search, f64_search)) = &mut warm_f32_f64 {
+                f32_search.frame()?;
+                f64_search.frame()?;
+            }
+            if let Some(gpu_warm) = &mut gpu_warm {
+                gpu_warm.frame()?;
+            }
         }
         let surf = if has_surf {
             Some((times(surf_ms), iou(&ours, &ppm_mask(&ppm)?)))
@@ -313,12 +338,12 @@ fn main() -> anyhow::Result<()> {
         let row = Row {
             name: name.clone(),
             degree: scene.degree(),
-            warm,
-            warm_f32_f64,
+            warm: warm.times(),
+            warm_f32_f64: warm_f32_f64.map(|(a, b)| (a.times().median, b.times().median)),
             cold: times(cold),
             surf,
             povray,
-            gpu: gpu_warm.map(|warm| (median(gpu_cold), warm)),
+            gpu: gpu_warm.map(|warm| (median(gpu_cold), warm.times().median)),
         };
         print_row(&row);
     }

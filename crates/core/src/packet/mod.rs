@@ -1051,12 +1051,11 @@ struct RowCoefficientsOf<'a, const N: usize>(RowCoefficients<'a>);
 
 impl<const N: usize> LaneKernel for RowCoefficientsOf<'_, N> {
     type Output = ();
-    // Up to N = 11 (the Barth decic) at 512 bits: its stage took 12% less than at 256 (Zen 5,
-    // measured with whole blocks read by vector loads, [`load_block`]), the Barth sextic's
-    // and Chmutov octic's 3% and 11% less. At N = 13 (the Sarti dodecic) it took ten times
-    // as long at 512 bits: LLVM no longer unrolls the block's N² FMAs and keeps the sums in
-    // stack memory.
-    const WIDE: bool = N <= 11;
+    // At 512 bits the Barth decic's stage (N = 11) took 12% less than at 256 (Zen 5, whole
+    // blocks read by vector loads, [`load_block`]), the Barth sextic's and Chmutov octic's 3%
+    // and 11% less; the Sarti dodecic's (N = 13, in two passes: see [`row_coefficients`])
+    // half as long.
+    const WIDE: bool = true;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
         row_coefficients::<N, L64, FMA>(self.0);
@@ -1068,8 +1067,7 @@ fn row_coefficients_at(level: SimdLevel, n: usize, k: RowCoefficients<'_>) {
 }
 
 #[inline(always)]
-fn row_coefficients<const N: usize, const L: usize, const FMA: bool>(k: RowCoefficients<'_>) {
-    let stride = k.stride;
+fn row_coefficients<const N: usize, const L: usize, const FMA: bool>(mut k: RowCoefficients<'_>) {
     let mut bv = [0.0; N];
     bernstein::basis_into(k.v, &mut bv);
     // R_ik, k inner: each sum over j is a run of vector FMAs along k.
@@ -1082,23 +1080,43 @@ fn row_coefficients<const N: usize, const L: usize, const FMA: bool>(k: RowCoeff
             }
         }
     }
-    let end = k.span.end;
+    // Above N = 11 half the coefficients a pass: with all N at 512 bits LLVM no longer
+    // unrolled a block's N² FMAs and kept its sums in stack memory (the Sarti dodecic's
+    // stage took ten times as long).
+    if N > 11 {
+        coefficient_pass::<N, L, FMA>(&mut k, &r, 0, N / 2);
+        coefficient_pass::<N, L, FMA>(&mut k, &r, N / 2, N);
+    } else {
+        coefficient_pass::<N, L, FMA>(&mut k, &r, 0, N);
+    }
+}
+
+/// The coefficients `first..end` of [`row_coefficients`] for every pixel of the span, from
+/// the row's R_ik (`r`).
+#[inline(always)]
+fn coefficient_pass<const N: usize, const L: usize, const FMA: bool>(
+    k: &mut RowCoefficients<'_>,
+    r: &[[f64; N]; N],
+    first: usize,
+    end: usize,
+) {
+    let stride = k.stride;
     let mut p = k.span.start;
-    while p < end {
+    while p < k.span.end {
         // A short last block computes on zeros past the span's end and stores only its
         // pixels.
-        let len = L.min(end - p);
+        let len = L.min(k.span.end - p);
         let mut acc = [[0.0f64; L]; N];
         for (i, ri) in r.iter().enumerate() {
             let bu = load_block::<L>(&k.basis[i * stride + p..], len);
-            for (acc, &ric) in acc.iter_mut().zip(ri) {
+            for c in first..end {
                 for l in 0..L {
-                    acc[l] = f64::fma::<FMA>(bu[l], ric, acc[l]);
+                    acc[c][l] = f64::fma::<FMA>(bu[l], ri[c], acc[c][l]);
                 }
             }
         }
-        for (c, acc) in acc.iter().enumerate() {
-            store_block(acc, &mut k.out[c * stride + p..], len);
+        for c in first..end {
+            store_block(&acc[c], &mut k.out[c * stride + p..], len);
         }
         p += len;
     }

@@ -1276,10 +1276,14 @@ fn restricted<const N: usize, const L: usize, const FMA: bool>(
     let (mut l2, r2) = search::subdivide::<f64, N, L, FMA>(wide, r1, second);
     lanes::blend_rows(wide, &left_first, &r2, &mut l2);
     c = l2;
+    // The largest |c_k| by compares: `f64::max`'s care for a NaN operand (it takes the
+    // number) cost more than the subdivisions' subtractions, and a NaN |c_k| is passed over
+    // here as `max` passes it over.
     let mut scale = [0.0f64; L];
     for k in 0..N {
         for l in 0..L {
-            scale[l] = scale[l].max(c[k][l].abs());
+            let a = c[k][l].abs();
+            scale[l] = if a > scale[l] { a } else { scale[l] };
         }
     }
     (c, scale)

@@ -2150,7 +2150,15 @@ mod tests {
         }
         match res.status {
             LaneStatus::Miss => None,
-            LaneStatus::Hit => polish(&c, res, tolerance).map_or_else(reference, |(x, _)| Some(x)),
+            LaneStatus::Hit => {
+                // Fused where the level has FMA, as the frame's polish runs.
+                let polished = if level == SimdLevel::Scalar {
+                    polish::<false>(&c, res, tolerance)
+                } else {
+                    polish::<true>(&c, res, tolerance)
+                };
+                polished.map_or_else(reference, |(x, _)| Some(x))
+            }
             _ => reference(),
         }
     }

@@ -4,8 +4,10 @@
 //! [`polish`] is the one-ray version, kept as the reference the lanes are tested against;
 //! [`PolishRays`], what the frame runs, does it on L rays at once in f64 lanes
 //! (the ray's scaled Bernstein coefficients in lane arrays with constant indices, the degree a
-//! const parameter). Each lane does the one-ray version's operations in its order, none
-//! fused, with selects where that takes a branch, so a lane's answer is the same bits; the
+//! const parameter). Each lane does the one-ray version's operations in its order, Horner's
+//! steps fused where the level has FMA (the one-ray version's `FMA`: the Sarti dodecic's
+//! polish, a chain of dependent steps, took 12% less than with a multiply and an add), with
+//! selects where that takes a branch, so a lane's answer is the same bits; the
 //! test `lane_polish_is_the_one_ray_polish` checks it at every instruction set.
 //!
 //! The power (1 - s)^d of the Horner form is [`crate::shade::pow_int`], the
@@ -21,21 +23,22 @@ use crate::shade::pow_int;
 #[cfg(test)]
 /// p(s) = Σ a_k s^k (1 - s)^(d - k) for a_k = c_k C(d, k) (binomials folded in), by Horner
 /// in s / (1 - s) for s ≤ 1/2 and in (1 - s) / s above: O(d), and as accurate as de
-/// Casteljau's O(d²) on [0, 1] up to a factor of the degree.
-fn horner_bernstein(a: &[f64], s: f64) -> f64 {
+/// Casteljau's O(d²) on [0, 1] up to a factor of the degree. Horner's steps are fused
+/// multiply-adds where `FMA`.
+fn horner_bernstein<const FMA: bool>(a: &[f64], s: f64) -> f64 {
     let d = a.len() - 1;
     if s <= 0.5 {
         let r = s / (1.0 - s);
         let mut acc = a[d];
         for k in (0..d).rev() {
-            acc = acc * r + a[k];
+            acc = f64::fma::<FMA>(acc, r, a[k]);
         }
         acc * pow_int(1.0 - s, d as u32)
     } else {
         let r = (1.0 - s) / s;
         let mut acc = a[0];
         for &x in &a[1..] {
-            acc = acc * r + x;
+            acc = f64::fma::<FMA>(acc, r, x);
         }
         acc * pow_int(s, d as u32)
     }
@@ -85,12 +88,15 @@ impl ScaledBernstein {
         out
     }
 
-    fn eval(&self, s: f64) -> f64 {
-        horner_bernstein(&self.value[..self.n], s)
+    fn eval<const FMA: bool>(&self, s: f64) -> f64 {
+        horner_bernstein::<FMA>(&self.value[..self.n], s)
     }
 
-    fn eval_with_derivative(&self, s: f64) -> (f64, f64) {
-        (self.eval(s), horner_bernstein(&self.slope[..self.n - 1], s))
+    fn eval_with_derivative<const FMA: bool>(&self, s: f64) -> (f64, f64) {
+        (
+            self.eval::<FMA>(s),
+            horner_bernstein::<FMA>(&self.slope[..self.n - 1], s),
+        )
     }
 }
 
@@ -102,14 +108,18 @@ const POLISH_STEPS: u32 = 60;
 /// the ray empty) must show a sign change of the f64 polynomial; then Newton steps,
 /// bisection where one would leave the bracket, until a step or the bracket is below
 /// `tolerance` (in s). `None` when the bracket shows no sign change.
-pub(super) fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64, u32)> {
+pub(super) fn polish<const FMA: bool>(
+    c: &[f64],
+    res: LaneResult,
+    tolerance: f64,
+) -> Option<(f64, u32)> {
     let (mut l, mut h) = bracket(&res);
     let p = ScaledBernstein::new(c);
-    let pl = p.eval(l);
+    let pl = p.eval::<FMA>(l);
     if pl == 0.0 {
         return Some((l, 0));
     }
-    let ph = p.eval(h);
+    let ph = p.eval::<FMA>(h);
     if ph == 0.0 && l == res.x {
         return Some((h, 0));
     }
@@ -119,7 +129,7 @@ pub(super) fn polish(c: &[f64], res: LaneResult, tolerance: f64) -> Option<(f64,
     let left_positive = pl > 0.0;
     let mut x = res.x.clamp(l, h);
     for step in 1..=POLISH_STEPS {
-        let (value, slope) = p.eval_with_derivative(x);
+        let (value, slope) = p.eval_with_derivative::<FMA>(x);
         if value == 0.0 {
             return Some((x, step));
         }
@@ -168,7 +178,7 @@ impl<const N: usize> LaneKernel for PolishRays<'_, N> {
     const WIDE: bool = N <= 9;
     #[inline(always)]
     fn run<const L32: usize, const L64: usize, const FMA: bool>(self) {
-        polish_lanes::<N, L64>(self);
+        polish_lanes::<N, L64, FMA>(self);
     }
 }
 
@@ -202,7 +212,7 @@ fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
 /// [`horner_bernstein`] per lane, on the scaled coefficients `a` (a slice of a length known
 /// where this inlines, so the loops unroll).
 #[inline(always)]
-fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
+fn horner_lanes<const L: usize, const FMA: bool>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
     let d = a.len() - 1;
     let mut low = [0; L];
     let mut r = [0.0; L];
@@ -221,7 +231,7 @@ fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
         // address.
         let (forward, backward) = (a[k], a[d - k]);
         for l in 0..L {
-            acc[l] = acc[l] * r[l] + select_bits(low[l], backward[l], forward[l]);
+            acc[l] = f64::fma::<FMA>(acc[l], r[l], select_bits(low[l], backward[l], forward[l]));
         }
     }
     // `pow_int` on all lanes at once: the same products per lane.
@@ -233,7 +243,7 @@ fn horner_lanes<const L: usize>(a: &[[f64; L]], s: &[f64; L]) -> [f64; L] {
 }
 
 #[inline(always)]
-fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
+fn polish_lanes<const N: usize, const L: usize, const FMA: bool>(k: PolishRays<'_, N>) {
     // The slope's d coefficients live in the first d rows of an N-row array, so that one
     // const parameter sizes both.
     let d = N - 1;
@@ -267,8 +277,8 @@ fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
                 slope[j][l] = d as f64 * (c[j + 1][l] - c[j][l]) * BINOMIALS[d - 1][j];
             }
         }
-        let pl = horner_lanes::<L>(&value, &lo);
-        let ph = horner_lanes::<L>(&value, &hi);
+        let pl = horner_lanes::<L, FMA>(&value, &lo);
+        let ph = horner_lanes::<L, FMA>(&value, &hi);
         // Per lane: done, with an answer (`found`: `answer` after `steps`) or without one
         // (no sign change); a lane that runs out of steps answers where it is.
         let mut done = [0; L];
@@ -291,8 +301,8 @@ fn polish_lanes<const N: usize, const L: usize>(k: PolishRays<'_, N>) {
             if done[..count].iter().all(|&d| d != 0) {
                 break;
             }
-            let v = horner_lanes::<L>(&value, &x);
-            let sl = horner_lanes::<L>(&slope[..d], &x);
+            let v = horner_lanes::<L, FMA>(&value, &x);
+            let sl = horner_lanes::<L, FMA>(&slope[..d], &x);
             let step_f = f64::from(step);
             for l in 0..L {
                 let zero = mask(v[l] == 0.0);
@@ -426,11 +436,20 @@ mod tests {
                 };
                 hits.push((ray, res, [1e-9, 1e-12, 1e-5][ray % 3]));
             }
-            let one_ray: Vec<_> = hits
-                .iter()
-                .map(|&(ray, res, tol)| polish(&queue[ray * n..(ray + 1) * n], res, tol))
-                .collect();
-            for p in &one_ray {
+            // Fused where the level has FMA, as `lanes::dispatch` runs the lanes.
+            let one_ray = |fused: bool| -> Vec<_> {
+                hits.iter()
+                    .map(|&(ray, res, tol)| {
+                        let c = &queue[ray * n..(ray + 1) * n];
+                        if fused {
+                            polish::<true>(c, res, tol)
+                        } else {
+                            polish::<false>(c, res, tol)
+                        }
+                    })
+                    .collect()
+            };
+            for p in &one_ray(false) {
                 outcomes[match p {
                     None => 0,
                     Some((_, 0)) => 1,
@@ -438,6 +457,7 @@ mod tests {
                 }] += 1;
             }
             for level in SimdLevel::available() {
+                let one_ray = one_ray(level != SimdLevel::Scalar);
                 let mut lanes = vec![None; hits.len()];
                 let coeffs = super::super::rays_inner(&queue, n);
                 let queue = Queue {

@@ -597,7 +597,6 @@ fn render_row(
             pixels: &mut scratch.pixels,
             queue: &mut scratch.queue,
             scene_tolerance: scene.render.tolerance,
-            f64_search,
             search_tolerance: &mut scratch.tolerance,
         },
     );
@@ -724,17 +723,11 @@ fn render_row(
             stride,
         };
         for (j, &i) in scratch.retry.iter().enumerate() {
-            let (_, w0, w1) = scratch.pixels[i];
             for k in 0..n {
                 scratch.retry_queue[k * stride + j] = queue.at(i, k);
             }
-            scratch
-                .retry_tolerance
-                .push(if scratch.tolerance[i].is_nan() {
-                    f64::NAN
-                } else {
-                    search_tolerance(scene.render.tolerance, w1 - w0, true)
-                });
+            // The same tolerance in f64 as in f32 (`search_tolerance`).
+            scratch.retry_tolerance.push(scratch.tolerance[i]);
         }
         // The f64 search makes its first split where the f32 lane's last piece began: left
         // of it the f32 search found nothing, and any split point keeps a search exact.
@@ -1022,10 +1015,17 @@ fn clip_sphere_lanes<const L: usize>(k: ClipSphereRow<'_>) {
 }
 
 /// The packet search's tolerance in s for a ray of span `span` in w: the scene's, but no
-/// finer than the search's float can resolve (the f64 polish then goes to the scene's).
-fn search_tolerance(tolerance: f64, span: f64, f64_search: bool) -> f64 {
-    let floor = if f64_search { 1e-12 } else { 1e-5 };
-    (tolerance / span).max(floor)
+/// finer than 1e-4, in f32 and in f64 alike; the f64 polish then goes to the scene's. The
+/// polish's bracket is at least 64 ε32 wide on either side of the search's answer whatever
+/// the search's own precision (`polish::bracket`), and Newton's steps in f64 close in on a
+/// simple zero faster than subdivisions do. Against floors of 1e-5 (f32) and 1e-12 (f64), at
+/// 512² with every image the same bytes: f64-search frames −12% (Barth sextic) and −14%
+/// (Sarti dodecic); f32 frames −1% to −3%, the Barth decic −5% to −7% (rays left to the
+/// reference finder 393 → 3: the f64 retry's deep subdivisions were what left them unsure).
+/// At 1e-3 the Sarti dodecic's polish brackets failed 370 times rather than 14, and its
+/// frames took longer than at 1e-5.
+fn search_tolerance(tolerance: f64, span: f64) -> f64 {
+    (tolerance / span).max(1e-4)
 }
 
 /// c_k(p) of one row, v, for the pixels `span`: Σ_i B_i(u_p) R_ik at k S + p of `out` (S the
@@ -1156,7 +1156,7 @@ fn store_block<const L: usize>(block: &[f64; L], dst: &mut [f64], len: usize) {
 /// [`bernstein::restrict_in_place`] does (two de Casteljau subdivisions, the second's
 /// parameter a ratio of at least 1/2 in the denominator), and miss if those share one sign;
 /// the rest are normalised to max |c_k| = 1 and appended to `pixels` and `queue`, with their
-/// [`search_tolerance`] (of `scene_tolerance` and the search's float type) in
+/// [`search_tolerance`] (of `scene_tolerance`) in
 /// `search_tolerance`, or NaN where the coefficients are all zero or not finite (for the
 /// reference to settle). Returns how many pixels were in the clip region, and how many of
 /// them missed.
@@ -1169,7 +1169,6 @@ struct QueueRow<'a> {
     /// A [`Queue`] of `stride`, N rows long; ray i is `pixels[i]`.
     queue: &'a mut [f64],
     scene_tolerance: f64,
-    f64_search: bool,
     search_tolerance: &'a mut Vec<f64>,
 }
 
@@ -1246,7 +1245,7 @@ fn queue_lanes<const N: usize, const L: usize, const FMA: bool>(q: QueueRow<'_>)
                 q.queue[k * q.stride + ray] = ck[l] * inv;
             }
             q.search_tolerance.push(if usable {
-                search_tolerance(q.scene_tolerance, b - a, q.f64_search)
+                search_tolerance(q.scene_tolerance, b - a)
             } else {
                 f64::NAN
             });
@@ -2111,7 +2110,7 @@ mod tests {
         let n = c.len();
         let scale = c.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let c: Vec<f64> = c.iter().map(|x| x / scale).collect();
-        let tol32 = search_tolerance(tolerance, 1.0, f64_search);
+        let tol32 = search_tolerance(tolerance, 1.0);
         let mut out = Vec::new();
         let queue = Queue {
             coeffs: &c,

@@ -329,6 +329,13 @@ impl SimdLevel {
             SimdLevel::Neon => "neon",
         }
     }
+
+    /// Whether [`dispatch`] runs kernels at this level with `FMA`: every level but the
+    /// scalar one (where a fused multiply-add would be a library call).
+    #[cfg(test)]
+    pub(crate) fn fuses(self) -> bool {
+        self != SimdLevel::Scalar
+    }
 }
 
 /// A kernel generic over its lane counts and FMA use, run at one [`SimdLevel`].

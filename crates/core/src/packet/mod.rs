@@ -1564,7 +1564,7 @@ fn rays_inner(rays: &[f64], n: usize) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::polish::polish;
+    use super::polish::polish_at;
     use super::*;
     use crate::gallery;
 
@@ -2150,13 +2150,7 @@ mod tests {
         match res.status {
             LaneStatus::Miss => None,
             LaneStatus::Hit => {
-                // Fused where the level has FMA, as the frame's polish runs.
-                let polished = if level == SimdLevel::Scalar {
-                    polish::<false>(&c, res, tolerance)
-                } else {
-                    polish::<true>(&c, res, tolerance)
-                };
-                polished.map_or_else(reference, |(x, _)| Some(x))
+                polish_at(level, &c, res, tolerance).map_or_else(reference, |(x, _)| Some(x))
             }
             _ => reference(),
         }

@@ -104,6 +104,21 @@ impl ScaledBernstein {
 const POLISH_STEPS: u32 = 60;
 
 #[cfg(test)]
+/// [`polish`] fused as the frame's lanes are at `level` ([`SimdLevel::fuses`]).
+pub(super) fn polish_at(
+    level: SimdLevel,
+    c: &[f64],
+    res: LaneResult,
+    tolerance: f64,
+) -> Option<(f64, u32)> {
+    if level.fuses() {
+        polish::<true>(c, res, tolerance)
+    } else {
+        polish::<false>(c, res, tolerance)
+    }
+}
+
+#[cfg(test)]
 /// Refines the packet's estimate in f64: a bracket around it (left of it the search proved
 /// the ray empty) must show a sign change of the f64 polynomial; then Newton steps,
 /// bisection where one would leave the bracket, until a step or the bracket is below
@@ -436,20 +451,14 @@ mod tests {
                 };
                 hits.push((ray, res, [1e-9, 1e-12, 1e-5][ray % 3]));
             }
-            // Fused where the level has FMA, as `lanes::dispatch` runs the lanes.
-            let one_ray = |fused: bool| -> Vec<_> {
+            let one_ray = |level: SimdLevel| -> Vec<_> {
                 hits.iter()
                     .map(|&(ray, res, tol)| {
-                        let c = &queue[ray * n..(ray + 1) * n];
-                        if fused {
-                            polish::<true>(c, res, tol)
-                        } else {
-                            polish::<false>(c, res, tol)
-                        }
+                        polish_at(level, &queue[ray * n..(ray + 1) * n], res, tol)
                     })
                     .collect()
             };
-            for p in &one_ray(false) {
+            for p in &one_ray(SimdLevel::Scalar) {
                 outcomes[match p {
                     None => 0,
                     Some((_, 0)) => 1,
@@ -457,7 +466,7 @@ mod tests {
                 }] += 1;
             }
             for level in SimdLevel::available() {
-                let one_ray = one_ray(level != SimdLevel::Scalar);
+                let one_ray = one_ray(level);
                 let mut lanes = vec![None; hits.len()];
                 let coeffs = super::super::rays_inner(&queue, n);
                 let queue = Queue {
